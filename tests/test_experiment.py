@@ -243,8 +243,9 @@ def test_summary_command_formats_and_plot(tmp_path, capsys):
     plot = tmp_path / "gaps.png"
     assert main(["experiment", "summary", "--store", str(store), "--plot", str(plot)]) == 0
     md = capsys.readouterr().out.splitlines()
-    assert md[0].startswith("| instance | algorithm | config | budget | runs | min |")
+    assert md[0].startswith("| instance | algorithm | config | settings | budget | runs | min |")
     assert len(md) == 4 and md[2].startswith("| c50 | greedy |") and md[3].startswith("| c75 | greedy |")
+    assert md[2].split(" | ")[3] == "defaults"
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
     assert main(["experiment", "summary", "--store", str(store), "--format", "csv"]) == 0
@@ -258,7 +259,7 @@ def test_summary_command_formats_and_plot(tmp_path, capsys):
 
     assert main(["experiment", "summary", "--store", str(store), "--format", "latex"]) == 0
     tex = capsys.readouterr().out
-    assert tex.startswith(r"\begin{tabular}{lllrrrrrrrrrrr}") and r"gap mean [\%]" in tex
+    assert tex.startswith(r"\begin{tabular}{llllrrrrrrrrrrr}") and r"gap mean [\%]" in tex
     assert main(["experiment", "summary", "--store", str(store), "--plot", str(tmp_path / "gaps.xyz")]) == 2
     assert "--plot" in capsys.readouterr().err
 

@@ -18,9 +18,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from .algorithms import ALGORITHMS
+from .algorithms import ALGORITHMS, UnknownAlgorithmError, make_algorithm
 from .instance import BENCHMARKS
 from .reference import paper_table3, static_bks
+from .solver import default_config
 from .store import RunRecord
 
 __all__ = [
@@ -30,6 +31,7 @@ __all__ = [
     "latex_escape",
     "SUMMARY_COLUMNS",
     "summary_rows",
+    "changed_settings",
     "gap_percent",
     "plot_gaps",
 ]
@@ -150,6 +152,7 @@ SUMMARY_COLUMNS: tuple[Column, ...] = (
     Column("instance", "instance"),
     Column("algorithm", "algorithm"),
     Column("config_hash", "config"),
+    Column("settings", "settings"),
     Column("budget", "budget", "d", "r"),
     Column("runs", "runs", "d", "r"),
     Column("min", "min", ".2f", "r"),
@@ -190,6 +193,28 @@ def _cells(runs: Iterable[RunRecord]) -> dict[tuple[str, str, str], list[RunReco
     )
 
 
+def changed_settings(run: RunRecord) -> str:
+    """The simulation settings (but the budget) and parameters of ``run`` that differ from its
+    algorithm's defaults, as ``name=value`` words; ``"defaults"`` when none does.
+
+    Tells the rows of a sweep apart where the configuration hash cannot.
+    """
+    try:
+        simulation = default_config(run.algorithm).to_dict()
+        params = make_algorithm(run.algorithm).params()
+    except UnknownAlgorithmError:  # a store written by a version with other algorithms
+        return "?"
+    changed = [f"{k}={v}" for k, v in run.simulation.items() if k != "budget" and simulation.get(k) != v]
+    changed += [f"{k}={v}" for k, v in run.params.items() if params.get(k) != v]
+    return " ".join(changed) or "defaults"
+
+
+def _series_label(run: RunRecord, digest: str) -> str:
+    """What sets a configuration apart, or its hash when only the budget does."""
+    settings = changed_settings(run)
+    return digest[:8] if settings in ("defaults", "?") else settings
+
+
 def gap_percent(total: float, bound: float) -> float:
     """How far ``total`` is above ``bound``, in percent of ``bound``."""
     return 100.0 * (total - bound) / bound
@@ -204,7 +229,8 @@ def summary_rows(runs: Iterable[RunRecord]) -> list[dict[str, Any]]:
     Returns
     -------
     list of dict
-        Keys: ``instance, algorithm, config_hash, budget, runs, min, mean,
+        Keys: ``instance, algorithm, config_hash, settings`` (see
+        :func:`changed_settings`), ``budget, runs, min, mean,
         std`` (sample standard deviation, ``None`` for a single run),
         ``median, wall_time_s`` (mean per run), ``paper_min, paper_avg``
         (the paper's Table 3 for 2MPSO and MEMSO, else ``None``),
@@ -223,6 +249,7 @@ def summary_rows(runs: Iterable[RunRecord]) -> list[dict[str, Any]]:
                 "instance": instance,
                 "algorithm": algorithm,
                 "config_hash": digest,
+                "settings": changed_settings(cell[0]),
                 "budget": cell[0].budget,
                 "runs": len(totals),
                 "min": min(totals),
@@ -243,8 +270,9 @@ def plot_gaps(runs: Iterable[RunRecord], path: str | Path) -> None:
     """Draw, per instance, a box plot of each algorithm's gaps to the static best-known value.
 
     One box per ``(algorithm, configuration)`` series, side by side within
-    an instance; a series is labelled by its algorithm, plus its
-    configuration hash when the algorithm appears with several.  Instances
+    an instance; a series is labelled by its algorithm, plus the settings
+    that set it apart (:func:`changed_settings`, or the configuration hash)
+    when the algorithm appears with several.  Instances
     without a static bound are left out.  Drawn on a bare
     :class:`matplotlib.figure.Figure` (Agg canvas), so no GUI backend or
     global pyplot state is involved; the format follows ``path``'s suffix.
@@ -261,7 +289,9 @@ def plot_gaps(runs: Iterable[RunRecord], path: str | Path) -> None:
     configs_of: dict[str, int] = {}
     for alg, _ in series:
         configs_of[alg] = configs_of.get(alg, 0) + 1
-    labels = [alg if configs_of[alg] == 1 else f"{alg} [{digest[:8]}]" for alg, digest in series]
+    first = {(k[1], k[2]): v[0] for k, v in cells.items()}
+    labels = [alg if configs_of[alg] == 1 else f"{alg} [{_series_label(first[alg, digest], digest)}]"
+              for alg, digest in series]
 
     width = 0.8 / len(series)
     fig = Figure(figsize=(max(6.0, 0.3 * len(instances) * len(series) + 2.0), 4.5), layout="constrained")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import asdict, is_dataclass
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -27,6 +27,20 @@ class Algorithm(ABC):
     name: ClassVar[str]
     #: simulation settings this algorithm was published with (override SimulationConfig defaults)
     config_defaults: ClassVar[dict] = {}
+    #: frozen dataclass of the algorithm's parameters (``None``: it has none)
+    parameters_class: ClassVar[type | None] = None
+
+    def __init__(self, **params: Any) -> None:
+        """Keep ``params`` as :attr:`parameters`, an instance of :attr:`parameters_class`.
+
+        The dataclass checks the values, so a bad one fails here, before a day starts.
+        """
+        if self.parameters_class is None:
+            if params:
+                raise TypeError(f"{self.name} takes no parameters, got {', '.join(sorted(params))}")
+            self.parameters = None
+        else:
+            self.parameters = self.parameters_class(**params)
 
     def start(self, instance: Instance, config: SimulationConfig, rng: np.random.Generator) -> None:
         """Begin a new day; ``rng`` is the only source of randomness allowed."""
@@ -40,5 +54,4 @@ class Algorithm(ABC):
 
     def params(self) -> dict:
         """The algorithm's parameters, for the results and the configuration hash."""
-        p = getattr(self, "parameters", None)
-        return asdict(p) if is_dataclass(p) else {}
+        return asdict(self.parameters) if is_dataclass(self.parameters) else {}

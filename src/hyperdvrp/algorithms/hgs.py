@@ -45,14 +45,17 @@ class HGSParameters:
     iterations: int = 500
     scale: int = 1000
 
+    def __post_init__(self) -> None:
+        for name in ("iterations", "scale"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be at least 1, got {getattr(self, name)}")
+
 
 class HGS(Algorithm):
     """Rolling-horizon re-optimization with PyVRP's HGS, warm-started every slice."""
 
     name = "hgs"
-
-    def __init__(self, iterations: int = 500, scale: int = 1000) -> None:
-        self.parameters = HGSParameters(iterations=iterations, scale=scale)
+    parameters_class = HGSParameters
 
     def start(self, instance, config, rng) -> None:
         super().start(instance, config, rng)

@@ -380,9 +380,7 @@ class MEMSO(Algorithm):
 
     name = "memso"
     config_defaults = {"slices": 25, "cutoff": 0.5, "advance": 0.0, "dispatch": "late"}
-
-    def __init__(self, **params) -> None:
-        self.parameters = MEMSOParameters(**params)
+    parameters_class = MEMSOParameters
 
     def start(self, instance: Instance, config: SimulationConfig, rng: np.random.Generator) -> None:
         super().start(instance, config, rng)

@@ -575,9 +575,7 @@ class TwoMPSO(Algorithm):
 
     name = "2mpso"
     config_defaults = {"slices": 40, "advance": 0.04, "dispatch": "late"}
-
-    def __init__(self, **params) -> None:
-        self.parameters = TwoMPSOParameters(**params)
+    parameters_class = TwoMPSOParameters
 
     def start(self, instance: Instance, config: SimulationConfig, rng: np.random.Generator) -> None:
         super().start(instance, config, rng)

@@ -15,12 +15,13 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..algorithms.parameters import ParameterError, parse_params, split_assignment
 from ..errors import HyperdvrpError
 from ..hyperheuristic import MIN_LOO, PAPER_BUDGET
 from ..instance import BENCHMARKS, UnknownInstanceError
 from ..store import DEFAULT_STORE, ResultsStore, StoreError, check_store
 
-__all__ = ["register", "run", "summary", "table3", "parse_runs"]
+__all__ = ["register", "run", "summary", "table3", "parse_runs", "grid_params"]
 
 
 def parse_runs(text: str) -> int | dict[str, int]:
@@ -39,6 +40,27 @@ def parse_runs(text: str) -> int | dict[str, int]:
 
 def _names(text: str) -> list[str]:
     return [name.strip() for name in text.split(",") if name.strip()]
+
+
+def grid_params(items: list[str], algorithms: list[str]) -> dict[str, dict]:
+    """``["2mpso.particles=40"]`` -> ``{"2mpso": {"particles": 40}}``, typed and checked.
+
+    The ``ALGORITHM.`` prefix may be left out when the grid has one algorithm.
+    """
+    by_algorithm: dict[str, list[str]] = {}
+    for item in items:
+        key, value = split_assignment(item)
+        algorithm, dot, name = key.rpartition(".")
+        if not dot:
+            if len(algorithms) != 1:
+                raise ParameterError(f"--param {item}: name the algorithm, like "
+                                     f"{algorithms[0] if algorithms else '2mpso'}.{key}={value.strip()}, "
+                                     "when the grid has several")
+            algorithm = algorithms[0]
+        if algorithm not in algorithms:
+            raise ParameterError(f"--param {item}: {algorithm} is not in the grid ({', '.join(algorithms)})")
+        by_algorithm.setdefault(algorithm, []).append(f"{name}={value}")
+    return {alg: parse_params(alg, given) for alg, given in by_algorithm.items()}
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -67,6 +89,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--runs", type=parse_runs, default=None, metavar="N|ALG=N,...",
                    help="runs per instance, for all algorithms or each (default: the paper's, "
                         "2mpso=20 and memso=30; 30 for other algorithms)")
+    p.add_argument("--param", "-p", action="append", default=[], metavar="[ALGORITHM.]NAME=VALUE",
+                   help="set a parameter of one algorithm of the grid, e.g. --param 2mpso.particles=40 "
+                        "(repeatable; the algorithm may be left out when the grid has one; 'hyperdvrp "
+                        "algorithms' lists the parameters). Runs with other parameters are another "
+                        "configuration in the store, summarized apart")
     p.add_argument("--seed-start", type=int, default=1, metavar="N", help="seed of run 0 (default: 1)")
     p.add_argument("--budget", type=int, metavar="N", help="fitness evaluations per run (default: the algorithm's)")
     p.add_argument("--slices", type=int, metavar="N", help="number of time slices (default: the algorithm's)")
@@ -142,11 +169,13 @@ def run(args: argparse.Namespace) -> int:
     from ..experiment import plan_grid, run_experiment
 
     instances = BENCHMARKS if args.instances.strip().lower() == "all" else _names(args.instances)
+    algorithms = [name.lower() for name in _names(args.algorithms)]
     specs = plan_grid(
         instances,
-        _names(args.algorithms),
+        algorithms,
         args.runs,
         seed_start=args.seed_start,
+        params=grid_params(args.param, algorithms),
         budget=args.budget,
         slices=args.slices,
         cutoff=args.cutoff,

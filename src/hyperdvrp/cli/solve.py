@@ -7,6 +7,7 @@ import json
 import sys
 
 from ..algorithms import ALGORITHMS
+from ..algorithms.parameters import parse_params
 from ..instance import load_instance
 from ..solver import default_config, solve
 from ..validate import InfeasibleScheduleError
@@ -25,6 +26,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("instance", help="a shipped benchmark name (c50, tai75a, ...; see 'hyperdvrp instances') or a .vrp file")
     p.add_argument("--algorithm", "-a", default="greedy", choices=sorted(ALGORITHMS), type=str.lower,
                    help="optimizer used at every time slice (default greedy)")
+    p.add_argument("--param", "-p", action="append", default=[], metavar="NAME=VALUE",
+                   help="set a parameter of the algorithm, e.g. --param particles=40 (repeatable; "
+                        "'hyperdvrp algorithms' lists them with their defaults)")
     add_simulation_options(p)
     p.add_argument("--output", "-o", metavar="FILE.json", help="write the result and schedule as JSON")
     p.add_argument("--plot", metavar="FILE.png", help="draw the routes (customers coloured by reveal time)")
@@ -37,10 +41,12 @@ def run(args: argparse.Namespace) -> int:
     output, plot = writable(args.output), writable(args.plot)
     instance = load_instance(args.instance)
     config = default_config(args.algorithm, **simulation_overrides(args))
+    params = parse_params(args.algorithm, args.param)
     show = not (args.no_progress or args.json) and sys.stderr.isatty()
     try:
         with progress_bar(f"{instance.name} · {args.algorithm}", show) as update:
-            result = solve(instance, args.algorithm, seed=args.seed, config=config, progress=update)
+            result = solve(instance, args.algorithm, seed=args.seed, config=config, params=params,
+                           progress=update)
     except InfeasibleScheduleError as exc:
         print(f"hyperdvrp: {args.algorithm} produced an infeasible schedule for {instance.name}:", file=sys.stderr)
         for v in exc.violations:
@@ -66,6 +72,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"algorithm       {args.algorithm} (seed {args.seed})")
     print(f"config          slices={config.slices} cutoff={config.cutoff} advance={config.advance} "
           f"budget={config.budget} dispatch={config.dispatch}")
+    if params:
+        print(f"params          {' '.join(f'{k}={v}' for k, v in params.items())}")
     print(f"total distance  {result.total_distance:.2f}")
     print(f"vehicles        {result.vehicles}")
     print(f"evaluations     {result.evaluations}")
