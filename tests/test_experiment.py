@@ -17,7 +17,7 @@ import pytest
 from hyperdvrp.algorithms import UnknownAlgorithmError
 from hyperdvrp.cli import main
 from hyperdvrp.experiment import ExperimentError, plan_grid, run_experiment
-from hyperdvrp.instance import BENCHMARKS, UnknownInstanceError
+from hyperdvrp.instance import BENCHMARKS, UnknownInstanceError, shipped_path
 from hyperdvrp.reference import paper_table3, static_bks
 from hyperdvrp.report import Column, render_table, summary_rows
 from hyperdvrp.store import ResultsStore, RunKey, StoreNotFoundError
@@ -76,6 +76,31 @@ def test_local_workers_store_every_run_and_a_rerun_skips_them(tmp_path):
         assert run.host == socket.gethostname() and run.started_at <= run.finished_at
     again = run_experiment(specs, store, workers=2, progress=False)
     assert (again.skipped, again.stored) == (4, 0)
+
+
+def test_an_instance_file_is_run_and_stored_under_its_absolute_path(tmp_path, monkeypatch, capsys):
+    day = tmp_path / "monday.vrp"
+    day.write_text(shipped_path("c50").read_text())
+    monkeypatch.chdir(tmp_path)
+    store = tmp_path / "r.sqlite"
+    argv = ["experiment", "run", "--instances", "monday.vrp,c50", "--runs", "1", "--workers", "1", *GREEDY,
+            "--store", str(store)]
+    assert main(argv) == 0 and "2 runs stored" in capsys.readouterr().out
+    with ResultsStore(store) as db:
+        runs = {r.instance: r for r in db.runs()}
+    assert set(runs) == {str(day.resolve()), "c50"}
+    # the same requests give the same day, whatever the file is called
+    assert runs[str(day.resolve())].total_distance == runs["c50"].total_distance
+
+    monkeypatch.chdir(tmp_path.parent)  # another directory: the absolute path still finds the run
+    assert plan_grid([str(day)], ["greedy"], 1)[0].key in {r.key for r in runs.values()}
+
+    bad = tmp_path / "tuesday.vrp"
+    bad.write_text(shipped_path("c50").read_text().replace("CAPACITIES: 160", "CAPACITIES: -1"))
+    assert main([*argv[:3], str(bad), *argv[4:-1], str(tmp_path / "other.sqlite")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"hyperdvrp: error: {bad}:") and err.count("\n") == 1
+    assert not (tmp_path / "other.sqlite").exists()
 
 
 def test_a_failing_run_is_reported_not_stored(tmp_path):

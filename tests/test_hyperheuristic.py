@@ -17,11 +17,10 @@ from hyperdvrp.hyperheuristic import (
     MIN_FIT,
     HyperHeuristic,
     computed_features,
-    instance_key,
     published_spec,
     training_data,
 )
-from hyperdvrp.instance import BENCHMARKS, shipped_path
+from hyperdvrp.instance import BENCHMARKS, instance_key, shipped_path
 from hyperdvrp.selection import fit_model, paper_features, paper_results
 from hyperdvrp.solver import solve
 from hyperdvrp.store import ResultsStore

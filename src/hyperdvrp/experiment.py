@@ -47,7 +47,7 @@ from typing import TYPE_CHECKING, Any
 from . import __version__
 from .algorithms import make_algorithm
 from .errors import HyperdvrpError
-from .instance import BENCHMARKS, Instance, UnknownInstanceError, load_instance
+from .instance import BENCHMARKS, Instance, instance_key, load_instance
 from .simulation import SimulationConfig
 from .solver import default_config, solve
 from .store import ResultsStore, RunKey, RunRecord, check_store, config_hash
@@ -160,7 +160,10 @@ def plan_grid(
     Parameters
     ----------
     instances
-        Shipped benchmark names (:data:`hyperdvrp.instance.BENCHMARKS`).
+        Shipped benchmark names (:data:`hyperdvrp.instance.BENCHMARKS`) or
+        paths of instance files; a file's runs are stored under its absolute
+        path (:func:`hyperdvrp.instance.instance_key`), which workers read, so
+        on a cluster every worker must see the file at that path.
     algorithms
         Registry names (:data:`hyperdvrp.algorithms.ALGORITHMS`).
     runs
@@ -179,7 +182,9 @@ def plan_grid(
     Raises
     ------
     hyperdvrp.instance.UnknownInstanceError, hyperdvrp.algorithms.UnknownAlgorithmError
-        For a name that is not shipped or registered.
+        For a name that is neither a file nor shipped, or not registered.
+    hyperdvrp.instance.InstanceFormatError
+        For an instance file that cannot be read.
     ExperimentError
         For an empty grid or a bad number of runs.
     hyperdvrp.simulation.ConfigError
@@ -191,11 +196,10 @@ def plan_grid(
     algs = list(dict.fromkeys(a.lower() for a in algorithms))
     if not insts or not algs:
         raise ExperimentError("the grid is empty: give at least one instance and one algorithm")
-    for name in insts:
-        if name not in BENCHMARKS:
-            raise UnknownInstanceError(
-                f"unknown instance {name!r}; choose from {', '.join(BENCHMARKS)} (or 'all')"
-            )
+    insts = list(dict.fromkeys(instance_key(name) for name in insts))
+    for key in insts:
+        if key not in BENCHMARKS:
+            _instance(key)  # a bad file fails here, with the reader's file:line message
     params = {k.lower(): dict(v) for k, v in (params or {}).items()}
     stray = set(params) - set(algs)
     if stray:

@@ -26,7 +26,7 @@ only one algorithm are left out.
 The store keys runs by instance *name*; the model needs the instance's
 features, so the name must lead back to the requests.  A shipped benchmark
 is stored under its name (``"c50"``); any other file under its absolute path
-(:func:`instance_key`), which :func:`hyperdvrp.instance.load_instance` reads
+(:func:`hyperdvrp.instance.instance_key`), which :func:`hyperdvrp.instance.load_instance` reads
 back.  The features of training instances and of the instance to solve are
 computed by the same function with the same settings, as they must be for
 the model to apply.
@@ -48,7 +48,7 @@ from .algorithms import make_algorithm
 from .errors import HyperdvrpError
 from .experiment import RunSpec, execute_run
 from .features import DEFAULT_N_REFS, compute_features
-from .instance import BENCHMARKS, Instance, load_instance
+from .instance import BENCHMARKS, Instance, instance_key, load_instance
 from .schedule import Schedule
 from .selection import (
     MEMSO,
@@ -74,7 +74,6 @@ __all__ = [
     "Choice",
     "Solution",
     "HyperHeuristic",
-    "instance_key",
     "published_spec",
     "training_data",
     "computed_features",
@@ -99,21 +98,6 @@ class NotEnoughInstancesError(HyperdvrpError):
     """The store holds too few instances with runs of both algorithms for what was asked."""
 
 
-def instance_key(instance: str | Path) -> str:
-    """The name a run of ``instance`` is stored under.
-
-    A shipped benchmark name stays as it is; anything else is a file, stored
-    under its absolute path so that a later fit, run from any directory, can
-    read its requests back and compute its features.
-    """
-    text = str(instance)
-    if text in BENCHMARKS:
-        return text
-    path = Path(text)
-    if not path.is_file():
-        # a shipped name's alias ("c50D") gives the name; anything else the reader's one-line error
-        return load_instance(text).name
-    return str(path.resolve())
 
 
 def published_spec(key: str, algorithm: str, seed: int, budget: int) -> RunSpec:

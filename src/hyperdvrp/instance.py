@@ -26,6 +26,7 @@ __all__ = [
     "BENCHMARKS",
     "read_instance",
     "load_instance",
+    "instance_key",
 ]
 
 #: The 21 shipped benchmarks, in the order of the paper's tables.
@@ -359,3 +360,26 @@ def load_instance(name_or_path: str | Path) -> Instance:
         return read_instance(p)
     path = shipped_path(str(name_or_path))
     return read_instance(path, name=path.stem.removesuffix("D"))
+
+
+def instance_key(instance: str | Path) -> str:
+    """The name a run of ``instance`` is stored under.
+
+    A shipped benchmark name stays as it is; anything else is a file, stored
+    under its absolute path so that a later fit or summary, run from any
+    directory, can read its requests back (the hyper-heuristic computes its
+    features from them).
+
+    Raises
+    ------
+    UnknownInstanceError, InstanceFormatError
+        For a name that is neither a file nor a benchmark, or a bad file.
+    """
+    text = str(instance)
+    if text in BENCHMARKS:
+        return text
+    path = Path(text)
+    if not path.is_file():
+        # a shipped name's alias ("c50D") gives the name; anything else the reader's one-line error
+        return load_instance(text).name
+    return str(path.resolve())

@@ -82,8 +82,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "again resumes it. Run k of a cell has seed SEED_START + k."
         ),
     )
-    p.add_argument("--instances", default="all", metavar="all|NAME,...",
-                   help="benchmarks to run (default: all 21)")
+    p.add_argument("--instances", default="all", metavar="all|NAME|FILE,...",
+                   help="shipped benchmarks or instance files to run (default: all 21 benchmarks); a "
+                        "file's runs are stored under its absolute path")
     p.add_argument("--algorithms", default="2mpso,memso", metavar="NAME,...",
                    help="algorithms to run (default: 2mpso,memso)")
     p.add_argument("--runs", type=parse_runs, default=None, metavar="N|ALG=N,...",

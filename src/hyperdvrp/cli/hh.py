@@ -32,9 +32,9 @@ from ..hyperheuristic import (
     HyperHeuristic,
     NotEnoughInstancesError,
     computed_features,
-    instance_key,
     training_data,
 )
+from ..instance import instance_key
 from ..selection import (
     PAPER_MODEL_FEATURES,
     TableFormatError,
