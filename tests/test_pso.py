@@ -87,3 +87,16 @@ def test_discrete_mode_stays_in_z_m():
         assert (x >= 0).all() and (x < m).all()
         swarm.tell(hamming(x))
     assert swarm.best()[1] <= hamming(x0).min()
+
+
+def test_groups_cut_the_neighbourhood_to_the_own_group():
+    rng = np.random.default_rng(3)
+    x = rng.uniform(-1, 1, size=(8, 2))
+    f = np.array([5.0, 4.0, 3.0, 0.0, 9.0, 8.0, 1.0, 7.0])
+    groups = np.array([0, 0, 0, 0, 1, 1, 1, 1])
+    swarm = Swarm(x, f, PSOParameters(neighbourhood=1.0), rng, -1.0, 1.0, groups=groups)
+    assert np.array_equal(swarm.neighbours, groups[:, None] == groups[None, :])
+    # everyone sees the best of its own group only: particle 3 in group 0, particle 6 in group 1
+    assert np.array_equal(swarm.neighbourhood_best(), x[[3, 3, 3, 3, 6, 6, 6, 6]])
+    with pytest.raises(ValueError, match=r"groups has shape \(3,\), expected \(8,\)"):
+        Swarm(x, f, PSOParameters(), rng, groups=np.zeros(3))

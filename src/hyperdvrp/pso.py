@@ -80,6 +80,10 @@ class Swarm:
         ``None`` for a continuous swarm; an integer ``m`` (or an array of one
         per dimension) makes the swarm discrete: velocities are rounded to
         integers and positions move in ``Z_m`` (``x <- (x + v) mod m``).
+    groups
+        ``(n_particles,)`` labels: a particle's neighbourhood is cut to the
+        particles of its own group, so several swarms step as one vectorized
+        object yet share nothing (multi-swarm methods; default: one group).
     """
 
     def __init__(
@@ -92,6 +96,7 @@ class Swarm:
         upper: np.ndarray | float | None = None,
         velocities: np.ndarray | None = None,
         modulus: int | np.ndarray | None = None,
+        groups: np.ndarray | None = None,
     ) -> None:
         x = np.array(positions, dtype=np.int64 if modulus is not None else np.float64)
         if x.ndim != 2:
@@ -123,6 +128,11 @@ class Swarm:
         self.evaluations = 0
         adj = rng.random((n, n)) < params.neighbourhood
         np.fill_diagonal(adj, True)
+        if groups is not None:
+            g = np.asarray(groups)
+            if g.shape != (n,):
+                raise ValueError(f"groups has shape {g.shape}, expected ({n},)")
+            adj &= g[:, None] == g[None, :]
         self.neighbours = adj
 
     @property

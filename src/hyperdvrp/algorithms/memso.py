@@ -342,10 +342,7 @@ def multi_swarm(X: np.ndarray, f: np.ndarray, swarms: int, params: PSOParameters
     knowledge only through :func:`migrate`; one object steps them all at once,
     which keeps the Python work of an iteration independent of their number.
     """
-    sw = Swarm(X, f, params, rng, modulus=m)
-    group = np.arange(X.shape[0]) // (X.shape[0] // swarms)
-    sw.neighbours &= group[:, None] == group[None, :]
-    return sw
+    return Swarm(X, f, params, rng, modulus=m, groups=np.arange(X.shape[0]) // (X.shape[0] // swarms))
 
 
 def migrate(swarm: Swarm, swarms: int) -> None:
