@@ -232,6 +232,11 @@ def test_hh_solve_fits_on_the_store_and_learns_from_a_user_file(capsys, tmp_path
     data = json.loads(out.read_text())["hyper_heuristic"]
     assert data["model_source"] == "store"
     assert data["prediction"] == pytest.approx(hh.model_.predict(compute_features("c75")))
+    # --json prints the same document on stdout, the notes stay on stderr
+    rc, stdout, err = run_cli(capsys, ["hh", "solve", "c75", "--store", str(store), "--budget", str(BUDGET), "--json"])
+    printed = json.loads(stdout)
+    assert rc == 0 and "12 instances with both" in err
+    assert printed["hyper_heuristic"] == data and printed["total_distance"] == json.loads(out.read_text())["total_distance"]
 
 
 def test_choose_without_fit_and_train_without_store():

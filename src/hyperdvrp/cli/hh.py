@@ -282,6 +282,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                     help="write the result as 'hyperdvrp solve --output' does, plus \"hyper_heuristic\": "
                          "{chosen, prediction, model_source, selected, features}")
     so.add_argument("--plot", metavar="FILE.png", help="draw the routes of the plan")
+    so.add_argument("--json", action="store_true",
+                    help="print that JSON on standard output instead of the summary (notes stay on stderr)")
     so.set_defaults(func=run_solve)
 
 
@@ -327,10 +329,14 @@ def run_solve(args: argparse.Namespace) -> int:
             print(f"  - {v}", file=sys.stderr)
         return 3
     choice, result = solution.choice, solution.result
+    data = {**result.to_dict(), "hyper_heuristic": choice.to_dict()}
     if output:
-        write_json(output, {**result.to_dict(), "hyper_heuristic": choice.to_dict()})
+        write_json(output, data)
     if plot:
         _plot(args.instance, result, plot, choice)
+    if args.json:
+        print(json.dumps(data, indent=2))
+        return 0
     cfg = result.config
     print(f"instance        {choice.instance}")
     print(f"model           {_model_line(hh)}")
