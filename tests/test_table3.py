@@ -104,6 +104,11 @@ def test_table3_no_run_writes_every_file(capsys, tmp_path, store21):
     assert f"| accuracy | {loo['accuracy']:.0%} ({right} of 21) | 67% (14 of 21) |" in summary
     assert "| averages vs MEMSO |" in summary and "| 2.873 | 2.8 |" in summary
     assert f"leave-one-out accuracy {loo['accuracy']:.0%} ({right} of 21)" in stdout
+    # the full model, as hh model prints it, and Listing 1's variables in every fold of the paper's tables
+    rc, model_text, _ = run_cli(capsys, ["hh", "model", "--store", str(store21)])
+    assert rc == 0 and model_text.strip() in summary
+    assert "selects sd_x, mu_y, sd_y, skew_y, mu_s, sd_s, skew_s" in summary
+    assert "| sd_x |" in summary and "| 21 of 21 | yes |" in summary
     t2 = _md_rows((out / "table2.md").read_text())
     assert t2["c50"][1:3] == ["0.53", "0.53"]  # mu_x, ours and the paper's
     for name in ("table2.tex", "table3.tex"):
@@ -135,7 +140,8 @@ def test_table3_tiny_grid_runs_and_says_leave_one_out_needs_13(capsys, tmp_path)
     t3 = _md_rows((out / "table3.md").read_text())
     assert t3["c50"][4] == f"{sum(totals['c50', '2mpso']) / 2:.2f}"
     assert t3["c50"][15] == "-"  # no choice
-    assert "| accuracy | n/a | 67% (14 of 21) |" in (out / "hyperheuristic.md").read_text()
+    summary = (out / "hyperheuristic.md").read_text()
+    assert "| accuracy | n/a | 67% (14 of 21) |" in summary and "## The model" not in summary  # 2 < 12 instances
     rc, stdout, _ = run_cli(capsys, argv)  # everything is stored: nothing runs again
     assert rc == 0 and "0 runs stored, 8 already in the store" in stdout
 

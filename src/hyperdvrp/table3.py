@@ -55,6 +55,7 @@ from .experiment import ExperimentReport, plan_grid, run_experiment
 from .features import DEFAULT_N_REFS
 from .hyperheuristic import (
     LABELS,
+    MIN_FIT,
     MIN_LOO,
     PAPER_BUDGET,
     NotEnoughInstancesError,
@@ -65,7 +66,19 @@ from .hyperheuristic import (
 from .instance import BENCHMARKS
 from .reference import paper_table2, paper_table3
 from .report import Column, render_table
-from .selection import MEMSO, PAPER_MODEL_FEATURES, PAPER_NOT_SIGNIFICANT, TWOMPSO, LooResult, leave_one_out
+from .selection import (
+    MEMSO,
+    PAPER_LISTING1_EXCLUDED,
+    PAPER_MODEL_FEATURES,
+    PAPER_NOT_SIGNIFICANT,
+    TWOMPSO,
+    FittedModel,
+    LooResult,
+    fit_model,
+    leave_one_out,
+    paper_features,
+    paper_results,
+)
 from .store import ResultsStore
 
 __all__ = [
@@ -237,6 +250,9 @@ class Table3:
         :data:`~hyperdvrp.hyperheuristic.MIN_LOO` instances.
     improvements
         Ours (``None`` without leave-one-out).
+    model
+        The model selected and fitted on all the tabulated instances (the
+        counterpart of the paper's Listing 1); ``None`` with too few.
     random_state, alpha
         The features' gap-statistic seed and the t-test's level, for the summary.
     notes
@@ -248,6 +264,7 @@ class Table3:
     rows: list[dict[str, Any]]
     loo: LooResult | None
     improvements: Improvements | None
+    model: FittedModel | None
     random_state: int
     alpha: float
     notes: list[str] = field(default_factory=list)
@@ -362,6 +379,7 @@ def build(
         rows=rows,
         loo=loo,
         improvements=improvements(rows) if loo else None,
+        model=fit_model(features, results) if len(keys) >= MIN_FIT else None,
         random_state=random_state,
         alpha=alpha,
         notes=notes,
@@ -485,11 +503,53 @@ def _summary(t3: Table3, figures: list[str]) -> str:
         Column("text", "paper's text [%]", ".1f", "r"),
     )
     lines += [render_table(rows, cols, "md", missing="n/a")]
+    if t3.model is not None:
+        lines += _model_section(t3)
     if t3.notes:
         lines += ["## Notes", "", *(f"- {n}" for n in t3.notes), ""]
     lines += ["## Files", "", "- Table 2: `table2.md`, `table2.tex`", "- Table 3: `table3.md`, `table3.tex`"]
     lines += [f"- Figure: `{f}`" for f in figures]
     return "\n".join(lines) + "\n"
+
+
+def _model_section(t3: Table3) -> list[str]:
+    """Our model next to Listing 1, and how often each variable survives selection in a fold."""
+    paper_f, paper_r = paper_features(), paper_results()
+    listing = fit_model(paper_f, paper_r, instances=[n for n in paper_r if n != PAPER_LISTING1_EXCLUDED])
+    paper_loo = leave_one_out(paper_f, paper_r)
+    lines = [
+        "## The model (the paper's Listing 1)",
+        "",
+        f"Selected by backward step-AIC and fitted on all {len(t3.model.instances)} instances of ours:",
+        "",
+        "```",
+        t3.model.summary().rstrip(),
+        "```",
+        "",
+        f"The paper's Listing 1 (refitted here on its Tables 2 and 3, all benchmarks but "
+        f"{PAPER_LISTING1_EXCLUDED}) selects {', '.join(listing.selected)}. "
+        "How often each candidate variable is selected in the leave-one-out folds:",
+        "",
+    ]
+    folds = t3.loo.rows if t3.loo else []
+    rows = [
+        {
+            "variable": name,
+            "ours": f"{sum(name in r.selected for r in folds)} of {len(folds)}" if folds else None,
+            "ours_all": "yes" if name in t3.model.selected else "no",
+            "paper": f"{sum(name in r.selected for r in paper_loo.rows)} of {len(paper_loo.rows)}",
+            "listing": "yes" if name in listing.selected else "no",
+        }
+        for name in PAPER_MODEL_FEATURES
+    ]
+    cols = (
+        Column("variable", "variable"),
+        Column("ours", "folds selecting it (ours)", "", "r"),
+        Column("ours_all", "in our full model"),
+        Column("paper", "folds selecting it (paper's tables)", "", "r"),
+        Column("listing", "in Listing 1"),
+    )
+    return [*lines, render_table(rows, cols, "md", missing="n/a")]
 
 
 def write(t3: Table3, out: str | Path) -> list[Path]:
