@@ -302,3 +302,25 @@ def test_render_table_formats():
     )
     with pytest.raises(ValueError, match="unknown table format"):
         render_table(rows, columns, "html")
+
+
+def test_summary_filters_instances_algorithms_and_budget(tmp_path, capsys):
+    store = tmp_path / "r.sqlite"
+    run = ["experiment", "run", "--instances", "c50,f71", "--algorithms", "greedy,memso", "--runs", "1",
+           "--workers", "1", "--no-progress", "--store", str(store)]
+    assert main([*run, "--budget", "2000"]) == 0 and main([*run, "--budget", "3000"]) == 0
+    capsys.readouterr()
+
+    def cells(*options):
+        assert main(["experiment", "summary", "--store", str(store), "--format", "csv", *options]) == 0
+        return [(r["instance"], r["algorithm"], r["budget"]) for r in csv.DictReader(io.StringIO(capsys.readouterr().out))]
+
+    assert len(cells()) == 8
+    assert cells("--instances", "f71", "--algorithms", "MEMSO", "--budget", "3000") == [("f71", "memso", "3000")]
+    assert cells("--algorithms", "greedy", "--budget", "2000") == [("c50", "greedy", "2000"), ("f71", "greedy", "2000")]
+    for options, message in ((["--instances", "c75"], "holds no runs of c75; it holds c50, f71"),
+                             (["--algorithms", "2mpso"], "holds no runs of 2mpso; it holds greedy, memso"),
+                             (["--budget", "5"], "holds no runs yet at budget 5")):
+        assert main(["experiment", "summary", "--store", str(store), *options]) == 2
+        err = capsys.readouterr().err
+        assert message in err and err.count("\n") == 1

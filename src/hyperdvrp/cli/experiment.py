@@ -18,7 +18,7 @@ from pathlib import Path
 from ..algorithms.parameters import ParameterError, parse_params, split_assignment
 from ..errors import HyperdvrpError
 from ..hyperheuristic import MIN_LOO, PAPER_BUDGET
-from ..instance import BENCHMARKS, UnknownInstanceError
+from ..instance import BENCHMARKS, UnknownInstanceError, instance_key
 from ..store import DEFAULT_STORE, ResultsStore, StoreError, check_store
 
 __all__ = ["register", "run", "summary", "table3", "parse_runs", "grid_params"]
@@ -124,6 +124,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     s.add_argument("--store", default=DEFAULT_STORE, metavar="PATH",
                    help=f"results store (default: {DEFAULT_STORE})")
+    s.add_argument("--instances", default="all", metavar="all|NAME|FILE,...",
+                   help="only these instances (default: every stored one)")
+    s.add_argument("--algorithms", default="all", metavar="all|NAME,...",
+                   help="only these algorithms (default: every stored one)")
+    s.add_argument("--budget", type=int, metavar="N", help="only the runs of this budget (default: every budget)")
     s.add_argument("--format", choices=("md", "csv", "latex"), default="md", help="table format (default: md)")
     s.add_argument("--plot", metavar="FILE.png",
                    help="also draw the gaps to the static best-known value, per instance and algorithm")
@@ -212,6 +217,27 @@ def _check_plot_path(path: str) -> None:
         raise HyperdvrpError(f"--plot {path}: no such directory")
 
 
+def _only(runs: list, field: str, text: str, store: str) -> list:
+    """The runs whose ``field`` (instance or algorithm) is one named in ``text`` ("all": every run).
+
+    Instance files are named as the store keys them, by absolute path; a name
+    the store has no run of is an error that lists what it has.
+    """
+    if text.strip().lower() == "all":
+        return runs
+    names = _names(text)
+    if field == "algorithm":
+        wanted = [n.lower() for n in names]
+    else:
+        wanted = [instance_key(n) if Path(n).is_file() else n for n in names]
+    stored = list(dict.fromkeys(getattr(r, field) for r in runs))
+    absent = [n for n in wanted if n not in stored]
+    if absent:
+        raise StoreError(f"--{field}s: the store {store} holds no runs of {', '.join(absent)}; "
+                         f"it holds {', '.join(stored)}")
+    return [r for r in runs if getattr(r, field) in wanted]
+
+
 def summary(args: argparse.Namespace) -> int:
     """Print the summary table; with ``--plot``, draw the figure too."""
     from ..report import SUMMARY_COLUMNS, plot_gaps, render_table, summary_rows
@@ -219,9 +245,12 @@ def summary(args: argparse.Namespace) -> int:
     if args.plot:
         _check_plot_path(args.plot)
     with ResultsStore(args.store, create=False) as store:
-        runs = store.runs()
+        runs = store.runs(budget=args.budget)
     if not runs:
-        raise StoreError(f"the store {args.store} holds no runs yet")
+        raise StoreError(f"the store {args.store} holds no runs yet"
+                         + (f" at budget {args.budget}" if args.budget is not None else ""))
+    runs = _only(runs, "instance", args.instances, args.store)
+    runs = _only(runs, "algorithm", args.algorithms, args.store)
     sys.stdout.write(render_table(summary_rows(runs), SUMMARY_COLUMNS, args.format))
     if args.plot:
         try:
