@@ -523,7 +523,7 @@ def _model_section(t3: Table3) -> list[str]:
         f"Selected by backward step-AIC and fitted on all {len(t3.model.instances)} instances of ours:",
         "",
         "```",
-        t3.model.summary().rstrip(),
+        t3.model.summary().strip(),
         "```",
         "",
         f"The paper's Listing 1 (refitted here on its Tables 2 and 3, all benchmarks but "
