@@ -111,6 +111,8 @@ def test_table3_no_run_writes_every_file(capsys, tmp_path, store21):
     assert "| sd_x |" in summary and "| 21 of 21 | yes |" in summary
     t2 = _md_rows((out / "table2.md").read_text())
     assert t2["c50"][1:3] == ["0.53", "0.53"]  # mu_x, ours and the paper's
+    tex = (out / "hyperheuristic.tex").read_text()
+    assert tex.count(r"\begin{tabular}") == 2 and "accuracy on significant cases" in tex and "82\\% (14 of 17)" in tex
     for name in ("table2.tex", "table3.tex"):
         text = (out / name).read_text()
         assert text.startswith("% Table") and r"\begin{tabular}" in text and r"c100b" in text
@@ -131,7 +133,7 @@ def test_table3_tiny_grid_runs_and_says_leave_one_out_needs_13(capsys, tmp_path)
     assert rc == 0
     assert "8 runs stored, 0 already in the store" in stdout
     assert "leave-one-out needs at least 13 instances" in err and "2 here" in err
-    assert sorted(p.name for p in out.iterdir()) == sorted(FILES[:5])  # no figures without leave-one-out
+    assert sorted(p.name for p in out.iterdir()) == sorted(FILES[:6])  # no figures without leave-one-out
     with ResultsStore(store, create=False) as db:
         totals = db.totals(budget=BUDGET)
     assert {k: len(v) for k, v in totals.items()} == {

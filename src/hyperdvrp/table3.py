@@ -123,7 +123,7 @@ MEASURES: tuple[tuple[str, str, str], ...] = (
 
 #: what :func:`write` writes into its directory (the figures only with leave-one-out)
 FILES: tuple[str, ...] = (
-    "table2.md", "table2.tex", "table3.md", "table3.tex", "hyperheuristic.md",
+    "table2.md", "table2.tex", "table3.md", "table3.tex", "hyperheuristic.md", "hyperheuristic.tex",
     "hh_predicted_vs_actual.png", "hh_gain.png",
 )
 
@@ -448,6 +448,50 @@ def _percent(k: int, n: int) -> str:
     return f"{k / n:.0%} ({k} of {n})"
 
 
+#: the accuracy table of the summary, keys of :func:`_accuracy_rows`
+ACCURACY_COLUMNS: tuple[Column, ...] = (
+    Column("measure", "measure"), Column("ours", "ours", "", "r"), Column("paper", "paper", "", "r"),
+)
+
+#: the Conclusions' improvements, keys of :func:`_improvement_rows`
+IMPROVEMENT_COLUMNS: tuple[Column, ...] = (
+    Column("measure", "measure"),
+    Column("ours", "ours [%]", ".2f", "r"),
+    Column("table", "paper's Table 3, same formula [%]", ".3f", "r"),
+    Column("text", "paper's text [%]", ".1f", "r"),
+)
+
+
+def _accuracy_rows(t3: Table3) -> list[dict[str, Any]]:
+    rows: list[dict[str, Any]] = [
+        {"measure": "accuracy", "paper": _percent(*PAPER_ACCURACY["overall"])},
+        {"measure": "accuracy on significant cases", "paper": _percent(*PAPER_ACCURACY["significant"])},
+    ]
+    if t3.loo:
+        sig = [r for r in t3.loo.rows if r.significant]
+        rows[0]["ours"] = _percent(sum(r.correct for r in t3.loo.rows), len(t3.loo.rows))
+        rows[1]["ours"] = _percent(sum(r.correct for r in sig), len(sig)) if sig else None
+    return rows
+
+
+def _improvement_rows(t3: Table3) -> list[dict[str, Any]]:
+    recomputed = improvements(paper_table3().values()).as_dict()
+    ours = t3.improvements.as_dict() if t3.improvements else {}
+    return [
+        {"measure": what, "ours": ours.get(key), "table": recomputed[key], "text": PAPER_CONCLUSIONS[key]}
+        for key, what, _ in MEASURES
+    ]
+
+
+def _summary_tex(t3: Table3) -> str:
+    """The accuracy and the improvements as two LaTeX tabulars, for a paper's appendix."""
+    return "\n".join([
+        "% The hyper-heuristic's accuracy and the Conclusions' improvements, written by hyperdvrp experiment table3",
+        render_table(_accuracy_rows(t3), ACCURACY_COLUMNS, "latex", missing="n/a"),
+        render_table(_improvement_rows(t3), IMPROVEMENT_COLUMNS, "latex", missing="n/a"),
+    ])
+
+
 def _summary(t3: Table3, figures: list[str]) -> str:
     tr = t3.training
     lines = [
@@ -465,17 +509,8 @@ def _summary(t3: Table3, figures: list[str]) -> str:
         "## Accuracy",
         "",
     ]
-    paper_rows = [
-        {"measure": "accuracy", "paper": _percent(*PAPER_ACCURACY["overall"])},
-        {"measure": "accuracy on significant cases", "paper": _percent(*PAPER_ACCURACY["significant"])},
-    ]
-    if t3.loo:
-        ok = sum(r.correct for r in t3.loo.rows)
-        sig = [r for r in t3.loo.rows if r.significant]
-        paper_rows[0]["ours"] = _percent(ok, len(t3.loo.rows))
-        paper_rows[1]["ours"] = _percent(sum(r.correct for r in sig), len(sig)) if sig else None
-    cols = (Column("measure", "measure"), Column("ours", "ours", "", "r"), Column("paper", "paper", "", "r"))
-    lines += [render_table(paper_rows, cols, "md", missing="n/a"), "## Improvements (the Conclusions)", ""]
+    lines += [render_table(_accuracy_rows(t3), ACCURACY_COLUMNS, "md", missing="n/a"),
+              "## Improvements (the Conclusions)", ""]
     lines += [
         "Improvement over algorithm A = 100 · mean over instances of (A_i − HH_i) / HH_i, where HH_i is the "
         "value of the algorithm the leave-one-out model chose (its average; its minimum for bests), and "
@@ -485,29 +520,13 @@ def _summary(t3: Table3, figures: list[str]) -> str:
         "figures on bests exactly (see `hyperdvrp.table3`).",
         "",
     ]
-    recomputed = improvements(paper_table3().values()).as_dict()
-    ours = t3.improvements.as_dict() if t3.improvements else {}
-    rows = [
-        {
-            "measure": what,
-            "ours": ours.get(key),
-            "table": recomputed[key],
-            "text": PAPER_CONCLUSIONS[key],
-        }
-        for key, what, _ in MEASURES
-    ]
-    cols = (
-        Column("measure", "measure"),
-        Column("ours", "ours [%]", ".2f", "r"),
-        Column("table", "paper's Table 3, same formula [%]", ".3f", "r"),
-        Column("text", "paper's text [%]", ".1f", "r"),
-    )
-    lines += [render_table(rows, cols, "md", missing="n/a")]
+    lines += [render_table(_improvement_rows(t3), IMPROVEMENT_COLUMNS, "md", missing="n/a")]
     if t3.model is not None:
         lines += _model_section(t3)
     if t3.notes:
         lines += ["## Notes", "", *(f"- {n}" for n in t3.notes), ""]
-    lines += ["## Files", "", "- Table 2: `table2.md`, `table2.tex`", "- Table 3: `table3.md`, `table3.tex`"]
+    lines += ["## Files", "", "- Table 2: `table2.md`, `table2.tex`", "- Table 3: `table3.md`, `table3.tex`",
+              "- Accuracy and improvements: `hyperheuristic.tex`"]
     lines += [f"- Figure: `{f}`" for f in figures]
     return "\n".join(lines) + "\n"
 
@@ -583,6 +602,7 @@ def write(t3: Table3, out: str | Path) -> list[Path]:
                 written.append(out / name)
                 figures.append(name)
         files["hyperheuristic.md"] = _summary(t3, figures)
+        files["hyperheuristic.tex"] = _summary_tex(t3)
         for name, text in files.items():
             (out / name).write_text(text, encoding="utf-8")
             written.append(out / name)

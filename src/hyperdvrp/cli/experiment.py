@@ -142,8 +142,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "settings), then write into --out, from the store: Table 2 (computed features next to "
             "the paper's), Table 3 (min and average of both, Welch t-test significance, the "
             "leave-one-out choice, whether right, the gain, next to the paper's), as Markdown and "
-            "LaTeX; hyperheuristic.md (accuracy, and the Conclusions' improvements, ours and the "
-            "paper's); and two figures (predicted vs observed ratio, gain per instance). "
+            "LaTeX; hyperheuristic.md (accuracy, the Conclusions' improvements, ours and the "
+            "paper's, and the fitted model next to Listing 1) with its tables in hyperheuristic.tex; "
+            "and two figures (predicted vs observed ratio, gain per instance). "
             f"Leave-one-out needs {MIN_LOO} instances with runs of both algorithms; with fewer, the "
             "tables are written without the hyper-heuristic's columns."
         ),
