@@ -29,6 +29,7 @@ def test_every_parameter_is_listed_with_its_default_and_a_description(name):
 def test_values_take_the_field_types():
     got = parse_params("2mpso", ["particles=40", "capacity_aware=false", "inertia=0.5", "OR_OPT=yes"])
     assert got == {"particles": 40, "capacity_aware": False, "inertia": 0.5, "or_opt": True}
+    assert parse_params("2mpso", ["2mpso.particles=40"]) == {"particles": 40}
     assert type(got["particles"]) is int and type(got["inertia"]) is float
     assert make_algorithm("2mpso", **got).params()["particles"] == 40
     assert parse_params("memso", []) == {} and parse_params("greedy", []) == {}
@@ -47,6 +48,7 @@ def test_values_take_the_field_types():
         ("memso", ["swarms=0"], "memso: swarms must be at least 1, got 0"),
         ("hgs", ["iterations=0"], "hgs: iterations must be at least 1, got 0"),
         ("greedy", ["particles=3"], "greedy takes no parameters"),
+        ("2mpso", ["memso.swarms=2"], "--param memso.swarms=2: a parameter of memso, not of 2mpso"),
     ],
 )
 def test_bad_parameters_are_named(name, items, message):
@@ -100,7 +102,7 @@ def test_experiment_stores_a_parameter_sweep_as_separate_configurations(tmp_path
     assert plot.read_bytes()[:4] == b"\x89PNG"
 
     rc, _, err = run_cli(capsys, [*base, "--param", "memso.spin=1"])
-    assert "memso has no parameter 'spin'" in one_line_error(rc, err)
+    assert "--param memso.spin=1: memso has no parameter 'spin'" in one_line_error(rc, err)
 
 
 def test_algorithms_command_lists_defaults_and_parameters(capsys):

@@ -192,11 +192,10 @@ def plan_grid(
     """
     if isinstance(instances, str) or isinstance(algorithms, str):
         raise TypeError("instances and algorithms are collections of names, not one string")
-    insts = list(dict.fromkeys(instances))
+    insts = list(dict.fromkeys(instance_key(name) for name in instances))
     algs = list(dict.fromkeys(a.lower() for a in algorithms))
     if not insts or not algs:
         raise ExperimentError("the grid is empty: give at least one instance and one algorithm")
-    insts = list(dict.fromkeys(instance_key(name) for name in insts))
     for key in insts:
         if key not in BENCHMARKS:
             _instance(key)  # a bad file fails here, with the reader's file:line message

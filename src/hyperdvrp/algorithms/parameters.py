@@ -147,20 +147,26 @@ def split_assignment(item: str) -> tuple[str, str]:
 def parse_params(name: str, items: Iterable[str]) -> dict[str, Any]:
     """Typed parameters of algorithm ``name`` from ``NAME=VALUE`` strings.
 
-    Values take the field's type (``true``/``false`` for flags, ``none``
+    A name may carry the algorithm as a prefix (``2mpso.particles=40``), as
+    the experiment grid's ``--param`` does.  Values take the field's type (``true``/``false`` for flags, ``none``
     where the field allows it).  The whole set is checked by building the
     parameters dataclass, so a value out of range fails here, before any run.
 
     Raises
     ------
     ParameterError
-        For a malformed item, an unknown or repeated name, a value of the
-        wrong type, or one the dataclass rejects.
+        For a malformed item, another algorithm's prefix, an unknown or
+        repeated name, a value of the wrong type, or one the dataclass rejects.
     """
     cls, hints = _hints(name)
     values: dict[str, Any] = {}
     for item in items:
         key, text = split_assignment(item)
+        prefix, dot, bare = key.rpartition(".")
+        if dot:
+            if prefix != name:
+                raise ParameterError(f"--param {item}: a parameter of {prefix}, not of {name}")
+            key = bare
         if cls is None:
             raise ParameterError(f"--param {item}: {name} takes no parameters")
         if key not in hints:

@@ -30,7 +30,7 @@ def describe(name: str) -> dict:
     cls = algorithm_class(name)
     return {
         "name": name,
-        "summary": (cls.__doc__ or "").strip().splitlines()[0] if cls.__doc__ else "",
+        "summary": cls.__doc__.strip().splitlines()[0] if cls.__doc__ else "",
         "simulation": default_config(name).to_dict(),
         "parameters": [
             {"name": s.name, "type": s.type, "default": s.default, "description": s.description}

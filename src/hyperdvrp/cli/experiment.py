@@ -50,7 +50,7 @@ def grid_params(items: list[str], algorithms: list[str]) -> dict[str, dict]:
     by_algorithm: dict[str, list[str]] = {}
     for item in items:
         key, value = split_assignment(item)
-        algorithm, dot, name = key.rpartition(".")
+        algorithm, dot, _ = key.rpartition(".")
         if not dot:
             if len(algorithms) != 1:
                 raise ParameterError(f"--param {item}: name the algorithm, like "
@@ -59,7 +59,7 @@ def grid_params(items: list[str], algorithms: list[str]) -> dict[str, dict]:
             algorithm = algorithms[0]
         if algorithm not in algorithms:
             raise ParameterError(f"--param {item}: {algorithm} is not in the grid ({', '.join(algorithms)})")
-        by_algorithm.setdefault(algorithm, []).append(f"{name}={value}")
+        by_algorithm.setdefault(algorithm, []).append(item)  # parse_params reads the prefix, errors quote the item
     return {alg: parse_params(alg, given) for alg, given in by_algorithm.items()}
 
 
