@@ -23,8 +23,8 @@ AFTER_CUTOFF = {"c50": 27, "c75": 36, "c100": 41, "c199": 105, "f134": 57, "tai1
 class Recorder(Greedy):
     """Greedy that keeps every snapshot it was shown."""
 
-    def start(self, instance, config, rng):
-        super().start(instance, config, rng)
+    def start(self, day, config, rng):
+        super().start(day, config, rng)
         self.snapshots = []
 
     def optimize(self, snapshot):
@@ -68,15 +68,20 @@ def test_snapshots_follow_the_rules():
     assert len(snaps) == 20
     assert [s.budget for s in snaps] == [cfg.slice_budget(k) for k in range(20)]
     assert sum(s.budget for s in snaps) == 1003
-    reveal_time = reveal_slices(inst, 20, 0.5) * inst.day_length / 20
+    reveal = reveal_slices(inst, 20, 0.5)
+    for s, snap in enumerate(snaps):
+        # the known day holds exactly the requests revealed by now, and nothing else
+        assert snap.day.n_requests == int(np.sum(reveal[1:] <= s))
+        assert np.all(snap.day.reveal_time <= snap.time)
     for prev, cur in zip(snaps, snaps[1:]):
         assert cur.time > prev.time
         # committed stops never change vehicle or position
         assert len(cur.vehicles) >= len(prev.vehicles)
         for a, b in zip(prev.vehicles, cur.vehicles):
             assert b.committed[: len(a.committed)] == a.committed
-        # nothing pending is unrevealed
-        assert np.all(reveal_time[cur.pending] <= cur.time + 1e-9)
+        # known indices never change: the earlier day is a prefix of the later one
+        k = prev.day.n_requests + 1
+        assert np.array_equal(cur.day.coords[:k], prev.day.coords[:k])
     assert validate(inst, result.schedule, cfg) == []
 
 

@@ -38,7 +38,7 @@ def test_missing_request(solved):
     inst, sched = solved
     r = sched.routes[0]
     broken = _with_route(sched, 0, replace(r, stops=r.stops[:-1]))
-    assert any("never served" in v for v in validate(inst, broken, CFG))
+    assert any("neither served nor rejected" in v for v in validate(inst, broken, CFG))
 
 
 def test_request_served_twice(solved):

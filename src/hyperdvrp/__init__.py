@@ -1,14 +1,19 @@
 """hyperdvrp: the Dynamic VRP with 2MPSO, MEMSO and the PSO hyper-heuristic."""
 
 from .instance import BENCHMARKS, Instance, InstanceFormatError, load_instance, read_instance
-from .simulation import Plan, Result, SimulationConfig, Snapshot, simulate
+from .interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
+from .simulation import DaySimulation, Request, Result, simulate
 from .solver import default_config, solve
 from .validate import InfeasibleScheduleError, check_schedule, validate
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "Algorithm",
     "BENCHMARKS",
+    "DaySimulation",
+    "KnownDay",
+    "Request",
     "Instance",
     "InstanceFormatError",
     "InfeasibleScheduleError",

@@ -11,9 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from .kernels import cheapest_insertion, insert_at, path_length, two_opt
-from .simulation import Snapshot
+from .interface import Snapshot
 
-__all__ = ["carry_over", "seed_routes", "routes_needed", "route_origin", "route_cost", "route_feasible", "insert_cheapest", "improve", "repair", "plan_cost"]
+__all__ = ["extend_plan", "carry_over", "seed_routes", "routes_needed", "route_origin", "route_cost", "route_feasible", "insert_cheapest", "improve", "repair", "plan_cost"]
 
 
 def route_origin(snapshot: Snapshot, i: int) -> tuple[int, float, float]:
@@ -34,7 +34,7 @@ def _tour(start: int, route: list[int], extra: int = 0) -> np.ndarray:
 def route_cost(snapshot: Snapshot, i: int, route: list[int]) -> float:
     """Length of the free part of route ``i``, from its start node back to the depot."""
     start, _, _ = route_origin(snapshot, i)
-    return float(path_length(snapshot.instance.distances, _tour(start, route), len(route) + 2))
+    return float(path_length(snapshot.day.distances, _tour(start, route), len(route) + 2))
 
 
 def plan_cost(snapshot: Snapshot, routes: list[list[int]]) -> float:
@@ -44,11 +44,11 @@ def plan_cost(snapshot: Snapshot, routes: list[list[int]]) -> float:
 
 def route_feasible(snapshot: Snapshot, i: int, route: list[int]) -> bool:
     """Whether route ``i`` keeps within the capacity and is back by the end of the day."""
-    inst = snapshot.instance
+    day = snapshot.day
     _, t, load = route_origin(snapshot, i)
-    load += float(inst.demand[route].sum())
-    back = t + route_cost(snapshot, i, route) + float(inst.service[route].sum())
-    return load <= inst.capacity + 1e-9 and back <= inst.day_length + 1e-9
+    load += float(day.demand[route].sum())
+    back = t + route_cost(snapshot, i, route) + float(day.service[route].sum())
+    return load <= day.capacity + 1e-9 and back <= day.day_length + 1e-9
 
 
 def insert_cheapest(snapshot: Snapshot, routes: list[list[int]], requests) -> list[list[int]]:
@@ -57,20 +57,20 @@ def insert_cheapest(snapshot: Snapshot, routes: list[list[int]], requests) -> li
     A request that fits in no route opens a new vehicle from the depot.
     Returns new route lists; ``routes`` is not modified.
     """
-    inst = snapshot.instance
-    D = inst.distances
-    T, Q = float(inst.day_length), float(inst.capacity)
+    day = snapshot.day
+    D = day.distances
+    T, Q = float(day.day_length), float(day.capacity)
     out = [list(r) for r in routes]
     tours, sizes, busy, loads = [], [], [], []
     for i, r in enumerate(out):
         start, t, load = route_origin(snapshot, i)
         tours.append(_tour(start, r, extra=len(requests)))
         sizes.append(len(r) + 2)
-        busy.append(t + route_cost(snapshot, i, r) + float(inst.service[r].sum()))
-        loads.append(load + float(inst.demand[r].sum()))
+        busy.append(t + route_cost(snapshot, i, r) + float(day.service[r].sum()))
+        loads.append(load + float(day.demand[r].sum()))
     for req in requests:
         req = int(req)
-        d, s = float(inst.demand[req]), float(inst.service[req])
+        d, s = float(day.demand[req]), float(day.service[req])
         best, bi, bpos = np.inf, -1, -1
         for i in range(len(out)):
             if loads[i] + d > Q + 1e-9:
@@ -95,7 +95,7 @@ def insert_cheapest(snapshot: Snapshot, routes: list[list[int]], requests) -> li
 
 def improve(snapshot: Snapshot, routes: list[list[int]]) -> list[list[int]]:
     """2-OPT every route's free part, its start node and the depot held fixed."""
-    D = snapshot.instance.distances
+    D = snapshot.day.distances
     out = []
     for i, r in enumerate(routes):
         if len(r) < 2:
@@ -149,9 +149,9 @@ def routes_needed(snapshot: Snapshot, routes: list[list[int]]) -> int:
     ``ceil(total load / capacity)`` over the committed loads of the existing
     vehicles and every pending request, minus the routes already there.
     """
-    inst = snapshot.instance
-    total = float(snapshot.start_loads().sum()) + float(inst.demand[snapshot.pending].sum())
-    return max(0, int(np.ceil(total / inst.capacity - 1e-9)) - len(routes))
+    day = snapshot.day
+    total = float(snapshot.start_loads().sum()) + float(day.demand[snapshot.pending].sum())
+    return max(0, int(np.ceil(total / day.capacity - 1e-9)) - len(routes))
 
 
 def seed_routes(snapshot: Snapshot, routes: list[list[int]], requests, k: int) -> tuple[list[list[int]], list[int]]:
@@ -163,14 +163,35 @@ def seed_routes(snapshot: Snapshot, routes: list[list[int]], requests, k: int) -
     routes with the seeds appended and the requests left to insert,
     farthest from the depot first.
     """
-    D = snapshot.instance.distances
+    day = snapshot.day
+    D = day.distances
     left = [int(r) for r in requests]
     out = [list(r) for r in routes]
     anchors = [0] + [r for route in out for r in route]
-    for _ in range(min(k, len(left))):
-        gap = D[np.ix_(anchors, left)].min(axis=0)
-        pick = left.pop(int(np.argmax(gap)))
+    # only a request a vehicle leaving the depot now can serve alone may seed a route
+    alone = snapshot.time + 2 * D[0] + day.service <= day.day_length + 1e-9
+    for _ in range(k):
+        seeds = [r for r in left if alone[r]]
+        if not seeds:
+            break
+        gap = D[np.ix_(anchors, seeds)].min(axis=0)
+        pick = seeds[int(np.argmax(gap))]
+        left.remove(pick)
         out.append([pick])
         anchors.append(pick)
     left.sort(key=lambda r: -D[0, r])
     return out, left
+
+
+def extend_plan(snapshot: Snapshot, previous: list[list[int]], previous_vehicles: int) -> list[list[int]]:
+    """The greedy continuation: carry the previous plan over, insert the new requests, 2-OPT.
+
+    ``previous`` is the plan of the previous slice, when there were
+    ``previous_vehicles`` vehicles.  It is the greedy baseline's whole slice,
+    and the other algorithms' budget-free plan and warm start.
+    """
+    routes = repair(snapshot, carry_over(snapshot, previous, previous_vehicles))
+    known = {r for route in routes for r in route}
+    new = sorted(set(snapshot.pending.tolist()) - known)
+    routes, new = seed_routes(snapshot, routes, new, routes_needed(snapshot, routes))
+    return improve(snapshot, insert_cheapest(snapshot, routes, new))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-__all__ = ["Stop", "Route", "Schedule"]
+__all__ = ["Stop", "Route", "Rejection", "Schedule"]
 
 
 @dataclass(frozen=True)
@@ -54,10 +54,27 @@ class Route:
 
 
 @dataclass(frozen=True)
+class Rejection:
+    """A request refused at its reveal ``time`` because no vehicle could serve it; ``reason`` says why."""
+
+    request: int
+    time: float
+    reason: str
+
+    def to_dict(self) -> dict:
+        return {"request": self.request, "time": self.time, "reason": self.reason}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Rejection":
+        return cls(int(d["request"]), float(d["time"]), str(d["reason"]))
+
+
+@dataclass(frozen=True)
 class Schedule:
-    """All routes of a day; the cost is the total distance travelled."""
+    """All routes of a day and the requests refused; the cost is the total distance travelled."""
 
     routes: tuple[Route, ...] = field(default_factory=tuple)
+    rejected: tuple[Rejection, ...] = field(default_factory=tuple)
 
     @property
     def total_distance(self) -> float:
@@ -71,5 +88,5 @@ class Schedule:
         return [r.to_dict() for r in self.routes]
 
     @classmethod
-    def from_list(cls, routes: list[dict]) -> "Schedule":
-        return cls(tuple(Route.from_dict(r) for r in routes))
+    def from_list(cls, routes: list[dict], rejected: list[dict] = ()) -> "Schedule":
+        return cls(tuple(Route.from_dict(r) for r in routes), tuple(Rejection.from_dict(r) for r in rejected))

@@ -1,13 +1,21 @@
-"""The dynamic simulation: time slices, cut-off, reveal, commitment, execution.
+"""The dynamic simulation: time slices, cut-off, reveal, admission, commitment, execution.
 
 The day ``[0, T]`` is cut into ``slices`` time slices of length ``T/slices``.
-At the start ``t_s`` of each slice the simulator reveals the requests that
-arrived since the previous boundary, freezes the world into a
-:class:`Snapshot` and asks the algorithm for a :class:`Plan`.  It then
-*commits* every planned stop that its vehicle must leave for before
-``t_{s+1} + advance*T``: a committed stop never changes vehicle or position
-again, and its departure and arrival times are fixed.  After the last slice
-every remaining planned stop is executed and each vehicle returns to the depot.
+Requests are submitted to a :class:`DaySimulation` between two slice
+boundaries and revealed at the next one: the simulator then hands the
+algorithm a :class:`~hyperdvrp.interface.Snapshot` of what is known and asks
+for a :class:`~hyperdvrp.interface.Plan`.  It *commits* every planned stop
+that its vehicle must leave for before ``t_{s+1} + advance*T``: a committed
+stop never changes vehicle or position again, and its departure and arrival
+times are fixed.  After the last slice every remaining planned stop is
+executed and each vehicle returns to the depot.
+
+A request is *admitted* when it is submitted, against the state the next
+slice will plan on: it is rejected, with its reason, when its demand exceeds
+the capacity, or when neither a vehicle leaving the depot at the reveal time
+nor any insertion into the plan of the last slice can serve it and be back by
+the end of the day.  The plan with its insertion is kept as a witness, so an
+accepted request always leaves a feasible plan for the algorithm to find.
 
 Dispatch policy (:attr:`SimulationConfig.dispatch`) decides when a vehicle
 that is still at the depot leaves: ``"early"`` leaves as soon as it has a
@@ -15,101 +23,144 @@ plan; ``"late"`` waits at the depot as long as its planned route still fits
 in the day.  Once on the road a vehicle drives on from stop to stop; a vehicle
 with nothing more to do waits at its last customer until it gets new stops or
 the day ends.
+
+:func:`simulate` plays a whole :class:`~hyperdvrp.instance.Instance` through
+a :class:`DaySimulation`; the dispatch service drives the same class from
+outside, so both give the same result for the same requests and seed.
 """
 
 from __future__ import annotations
 
 import math
+import numbers
 import time as _time
-from dataclasses import asdict, dataclass, field
-from typing import TYPE_CHECKING, Callable, Literal
+from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
 from .errors import HyperdvrpError
 from .instance import Instance
-from .schedule import Route, Schedule, Stop
-
-if TYPE_CHECKING:
-    from .algorithms.base import Algorithm
+from .interface import EPS, Algorithm, ConfigError, KnownDay, Plan, SimulationConfig, Snapshot, VehicleState
+from .schedule import Rejection, Route, Schedule, Stop
 
 __all__ = [
     "SimulationConfig",
     "ConfigError",
     "PlanError",
-    "VehicleState",
-    "Snapshot",
-    "Plan",
+    "DayClosedError",
+    "Request",
+    "Admission",
+    "CommittedStop",
+    "SliceReport",
     "Result",
+    "DaySimulation",
     "known_at_start",
     "reveal_slices",
     "simulate",
 ]
 
-#: slack for floating-point comparisons of times
-EPS = 1e-9
-
-Dispatch = Literal["early", "late"]
-
-
-class ConfigError(HyperdvrpError, ValueError):
-    """A simulation parameter out of its range."""
+#: reasons a request is refused at its reveal
+REASON_CAPACITY = "its demand {demand:g} exceeds the vehicle capacity {capacity:g}"
+REASON_LATE = "no vehicle can serve it and be back at the depot by the end of the day ({day:g})"
 
 
 class PlanError(RuntimeError):
     """An algorithm returned a plan that breaks the protocol: a bug in the algorithm."""
 
 
-@dataclass(frozen=True)
-class SimulationConfig:
-    """Parameters of the dynamic simulation.
+class DayClosedError(HyperdvrpError):
+    """An operation on a day whose last slice has been planned."""
 
-    Parameters
-    ----------
-    slices
-        Number of time slices ``n_ts``; the algorithm optimizes once per slice.
-    cutoff
-        Cut-off ratio ``T_co``: requests arriving after ``cutoff*T`` are known
-        at the start of the day (the benchmarks' convention).
-    advance
-        Advance-commitment ratio ``T_ac``: a stop is committed when its vehicle
-        must leave for it before the next slice plus ``advance*T``.
-    budget
-        Fitness evaluations for the whole day, split evenly over the slices.
-    dispatch
-        ``"late"`` (wait at the depot while the route still fits) or ``"early"``.
+
+@dataclass(frozen=True)
+class Request:
+    """A customer request as submitted: its id, location, demand and service time.
+
+    ``available`` is when it arrived (kept for the record; the simulator
+    reveals it at the next slice boundary).
     """
 
-    slices: int = 25
-    cutoff: float = 0.5
-    advance: float = 0.0
-    budget: int = 1_000_000
-    dispatch: Dispatch = "late"
+    id: int
+    x: float
+    y: float
+    demand: float
+    service: float
+    available: float = 0.0
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.slices, int) or self.slices < 1:
-            raise ConfigError(f"slices must be a positive integer, got {self.slices!r}")
-        if not 0.0 <= self.cutoff < 1.0:
-            raise ConfigError(f"cutoff must be in [0, 1), got {self.cutoff!r}")
-        if math.ceil(self.cutoff * self.slices) > self.slices - 1 and self.cutoff > 0:
-            raise ConfigError(
-                f"cutoff {self.cutoff} with {self.slices} slices reveals requests at the last slice "
-                "boundary or later, leaving no time to serve them; use more slices or an earlier cut-off"
-            )
-        if not 0.0 <= self.advance <= 1.0:
-            raise ConfigError(f"advance must be in [0, 1], got {self.advance!r}")
-        if not isinstance(self.budget, int) or self.budget < 0:
-            raise ConfigError(f"budget must be a non-negative integer, got {self.budget!r}")
-        if self.dispatch not in ("early", "late"):
-            raise ConfigError(f"dispatch must be 'early' or 'late', got {self.dispatch!r}")
 
-    def slice_budget(self, s: int) -> int:
-        """Evaluations for slice ``s``: an even share, the remainder to the first slices."""
-        q, r = divmod(self.budget, self.slices)
-        return q + (1 if s < r else 0)
+@dataclass(frozen=True)
+class Admission:
+    """The answer to a submitted request: accepted for ``slice``, or rejected with ``reason``."""
+
+    request: int
+    accepted: bool
+    slice: int
+    time: float
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class CommittedStop:
+    """A stop committed at a slice: vehicle ``vehicle`` leaves at ``depart`` and arrives at ``arrival``."""
+
+    vehicle: int
+    request: int
+    depart: float
+    arrival: float
+
+
+@dataclass(frozen=True)
+class SliceReport:
+    """What planning one slice did: the stops it committed and the evaluations it spent."""
+
+    slice: int
+    time: float
+    revealed: tuple[int, ...]
+    committed: tuple[CommittedStop, ...]
+    evaluations: int
+
+
+@dataclass
+class Result:
+    """The outcome of one simulated day."""
+
+    instance: str
+    algorithm: str
+    seed: int
+    config: SimulationConfig
+    schedule: Schedule
+    evaluations: int
+    wall_time_s: float
+    params: dict = field(default_factory=dict)
+
+    @property
+    def total_distance(self) -> float:
+        return self.schedule.total_distance
+
+    @property
+    def vehicles(self) -> int:
+        return self.schedule.vehicles
+
+    @property
+    def rejected(self) -> tuple[Rejection, ...]:
+        return self.schedule.rejected
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        """The JSON interface: ``instance, algorithm, seed, config, total_distance, ...``."""
+        return {
+            "instance": self.instance,
+            "algorithm": self.algorithm,
+            "seed": self.seed,
+            "config": self.config.to_dict(),
+            "params": self.params,
+            "total_distance": self.total_distance,
+            "vehicles": self.vehicles,
+            "evaluations": self.evaluations,
+            "wall_time_s": self.wall_time_s,
+            "routes": self.schedule.to_list(),
+            "rejected": [r.to_dict() for r in self.schedule.rejected],
+        }
 
 
 def known_at_start(instance: Instance, cutoff: float = 0.5) -> np.ndarray:
@@ -138,175 +189,431 @@ def reveal_slices(instance: Instance, slices: int, cutoff: float) -> np.ndarray:
     return s
 
 
-@dataclass(frozen=True)
-class VehicleState:
-    """A vehicle with committed stops, as the optimizer sees it.
-
-    ``position`` is the node of its last committed stop and ``free_at`` the
-    time it has served it; new stops can only be appended after that.
-    """
-
-    committed: tuple[int, ...]
-    position: int
-    free_at: float
-    load: float
-
-
-@dataclass(frozen=True)
-class Snapshot:
-    """The frozen world the optimizer plans on at the start of a time slice.
-
-    Attributes
-    ----------
-    instance
-        The problem data (all requests; only ``pending`` may be planned).
-    time
-        Current time ``t_s``.
-    slice_index, n_slices
-        Which slice this is, of how many.
-    vehicles
-        Vehicles that already have committed stops, in a fixed order.
-    pending
-        Revealed, not yet committed requests: every one must appear in the plan.
-    new
-        The requests revealed at this slice (a subset of ``pending``).
-    budget
-        Fitness evaluations this slice may spend.
-    config
-        The simulation parameters.
-    """
-
-    instance: Instance
-    time: float
-    slice_index: int
-    n_slices: int
-    vehicles: tuple[VehicleState, ...]
-    pending: np.ndarray
-    new: np.ndarray
-    budget: int
-    config: SimulationConfig
-
-    @property
-    def capacity(self) -> float:
-        return float(self.instance.capacity)
-
-    def start_nodes(self) -> np.ndarray:
-        """Where each existing vehicle's free part starts (int64)."""
-        return np.array([v.position for v in self.vehicles], dtype=np.int64)
-
-    def start_times(self) -> np.ndarray:
-        """Earliest time each existing vehicle can leave toward a new stop."""
-        return np.array([max(v.free_at, self.time) for v in self.vehicles], dtype=np.float64)
-
-    def start_loads(self) -> np.ndarray:
-        """Load already committed to each existing vehicle."""
-        return np.array([v.load for v in self.vehicles], dtype=np.float64)
-
-
-@dataclass(frozen=True)
-class Plan:
-    """An optimizer's answer: the free stops of every vehicle, in order.
-
-    ``routes[i]`` for ``i < len(snapshot.vehicles)`` is appended after the
-    committed stops of vehicle ``i``; further lists are new vehicles leaving
-    the depot.  ``evaluations`` is the number of fitness evaluations spent.
-    """
-
-    routes: list[list[int]]
-    evaluations: int = 0
-
-
-@dataclass
-class Result:
-    """The outcome of one simulated day."""
-
-    instance: str
-    algorithm: str
-    seed: int
-    config: SimulationConfig
-    schedule: Schedule
-    evaluations: int
-    wall_time_s: float
-    params: dict = field(default_factory=dict)
-
-    @property
-    def total_distance(self) -> float:
-        return self.schedule.total_distance
-
-    @property
-    def vehicles(self) -> int:
-        return self.schedule.vehicles
-
-    def to_dict(self) -> dict:
-        """The JSON interface: ``instance, algorithm, seed, config, total_distance, ...``."""
-        return {
-            "instance": self.instance,
-            "algorithm": self.algorithm,
-            "seed": self.seed,
-            "config": self.config.to_dict(),
-            "params": self.params,
-            "total_distance": self.total_distance,
-            "vehicles": self.vehicles,
-            "evaluations": self.evaluations,
-            "wall_time_s": self.wall_time_s,
-            "routes": self.schedule.to_list(),
-        }
-
-
 @dataclass
 class _Vehicle:
-    stops: list[tuple[int, float, float]] = field(default_factory=list)  # (request, arrival, start)
+    stops: list[tuple[int, float, float]] = field(default_factory=list)  # (known index, arrival, start)
     depart: float = 0.0
     load: float = 0.0
 
-    def state(self, instance: Instance) -> VehicleState:
-        r, _, start = self.stops[-1]
+
+def _route_end(origin: tuple[int, float, float], route: list[int], D: np.ndarray, service: np.ndarray) -> float:
+    """When a vehicle leaving ``origin = (node, time, load)`` and serving ``route`` is back at the depot."""
+    node, t, _ = origin
+    for r in route:
+        t += D[node, r] + service[r]
+        node = r
+    return t + D[node, 0]
+
+
+class DaySimulation:
+    """One working day in progress: requests come in, slices are planned, stops committed.
+
+    Call :meth:`submit` for the requests known before slice ``s``, then
+    :meth:`plan_slice` to reveal them and plan slice ``s``; after the last
+    slice, :meth:`result` gives the executed schedule.  The algorithm sees
+    only what has been revealed (see :mod:`hyperdvrp.interface`).
+
+    Parameters
+    ----------
+    depot
+        ``(x, y)`` of the depot.
+    capacity, day_length
+        Vehicle capacity ``Q`` and end of the day ``T``.
+    algorithm
+        The optimizer that plans every slice.
+    config
+        Simulation settings.
+    seed
+        Seed of the algorithm's random generator.
+    name
+        Name of the day, for the result.
+    """
+
+    def __init__(
+        self,
+        depot: tuple[float, float],
+        capacity: float,
+        day_length: float,
+        algorithm: Algorithm,
+        config: SimulationConfig | None = None,
+        seed: int = 0,
+        name: str = "",
+    ) -> None:
+        if not isinstance(algorithm, Algorithm):
+            raise TypeError(f"algorithm must be an Algorithm, got {type(algorithm).__name__}")
+        self.config = config or SimulationConfig()
+        self.algorithm = algorithm
+        self.capacity = float(capacity)
+        self.day_length = float(day_length)
+        self.seed = seed
+        self.name = name
+        self.next_slice = 0
+        self.evaluations = 0
+        self.wall_time_s = 0.0
+        self._ids: list[int] = [0]  # known index -> request id (0: the depot)
+        self._index: dict[int, int] = {}  # request id -> known index
+        self._coords: list[tuple[float, float]] = [(float(depot[0]), float(depot[1]))]
+        self._demand: list[float] = [0.0]
+        self._service: list[float] = [0.0]
+        self._reveal: list[float] = [0.0]
+        self._D = np.zeros((1, 1))
+        self._day: KnownDay | None = None
+        self._staged: list[Request] = []
+        self._pending: list[int] = []  # known indices, accepted and revealed, not committed
+        self._vehicles: list[_Vehicle] = []
+        self._witness: list[list[Request | int]] = []  # remaining plan: vehicle tails, then new routes
+        self._rejected: list[Rejection] = []
+        self._submitted: dict[int, Request] = {}
+        self._rng = np.random.default_rng(seed)
+
+    # -- time ----------------------------------------------------------------------------------
+
+    @property
+    def n_slices(self) -> int:
+        return self.config.slices
+
+    @property
+    def closed(self) -> bool:
+        """Whether the last slice has been planned (nothing can change any more)."""
+        return self.next_slice >= self.n_slices
+
+    def slice_time(self, s: int) -> float:
+        """Start ``t_s`` of slice ``s``."""
+        return self.config.slice_start(s, self.day_length)
+
+    # -- admission -------------------------------------------------------------------------------
+
+    def submit(self, request: Request) -> Admission:
+        """Admit ``request`` for the next slice, or reject it with its reason.
+
+        Raises
+        ------
+        DayClosedError
+            After the last slice.
+        ValueError
+            For an id already submitted.
+        """
+        if self.closed:
+            raise DayClosedError(f"day {self.name!r} is closed: its last slice has been planned")
+        if request.id in self._submitted:
+            raise ValueError(f"request {request.id} was already submitted")
+        self._submitted[request.id] = request
+        s, t = self.next_slice, self.slice_time(self.next_slice)
+        reason = self._refusal(request, t)
+        if reason:
+            self._rejected.append(Rejection(request.id, t, reason))
+            return Admission(request.id, False, s, t, reason)
+        self._staged.append(request)
+        return Admission(request.id, True, s, t)
+
+    def _refusal(self, req: Request, t: float) -> str:
+        """Why ``req`` cannot be served from the state at ``t`` ('' if it can); updates the witness."""
+        if req.demand > self.capacity + EPS:
+            return REASON_CAPACITY.format(demand=req.demand, capacity=self.capacity)
+        T = self.day_length
+        depot = self._coords[0]
+        alone = t + 2 * math.hypot(req.x - depot[0], req.y - depot[1]) + req.service
+        if alone <= T + EPS:
+            self._witness.append([req])
+            return ""
+        best: tuple[float, int, int] | None = None
+        for k, route in enumerate(self._witness):
+            node, ready, load = self._witness_origin(k, t)
+            if load + sum(self._stop_demand(r) for r in route) + req.demand > self.capacity + EPS:
+                continue
+            points = [self._point(node)] + [self._point(r) for r in route] + [depot]
+            busy = ready + sum(self._stop_service(r) for r in route)
+            legs = [math.dist(a, b) for a, b in zip(points[:-1], points[1:])]
+            length = sum(legs)
+            p = (req.x, req.y)
+            for pos in range(len(legs)):
+                delta = math.dist(points[pos], p) + math.dist(p, points[pos + 1]) - legs[pos]
+                if busy + length + delta + req.service <= T + EPS and (best is None or delta < best[0]):
+                    best = (delta, k, pos)
+        if best is None:
+            return REASON_LATE.format(day=T)
+        _, k, pos = best
+        self._witness[k].insert(pos, req)
+        return ""
+
+    def _witness_origin(self, k: int, t: float) -> tuple[int, float, float]:
+        if k < len(self._vehicles):
+            veh = self._vehicles[k]
+            last, _, start = veh.stops[-1]
+            return last, max(start + self._service[last], t), veh.load
+        return 0, t, 0.0
+
+    def _point(self, r: Request | int) -> tuple[float, float]:
+        return (r.x, r.y) if isinstance(r, Request) else self._coords[r]
+
+    def _stop_demand(self, r: Request | int) -> float:
+        return r.demand if isinstance(r, Request) else self._demand[r]
+
+    def _stop_service(self, r: Request | int) -> float:
+        return r.service if isinstance(r, Request) else self._service[r]
+
+    # -- planning --------------------------------------------------------------------------------
+
+    def _reveal_staged(self, t: float) -> list[int]:
+        """Give the staged requests known indices and grow the known day."""
+        new = []
+        for req in self._staged:
+            k = len(self._ids)
+            self._ids.append(req.id)
+            self._index[req.id] = k
+            self._coords.append((float(req.x), float(req.y)))
+            self._demand.append(float(req.demand))
+            self._service.append(float(req.service))
+            self._reveal.append(t)
+            new.append(k)
+        self._staged = []
+        self._witness = [[r if isinstance(r, int) else self._index[r.id] for r in route] for route in self._witness]
+        if new or self._day is None:
+            xy = np.array(self._coords, dtype=np.float64)
+            old = self._D.shape[0]
+            D = np.empty((len(xy), len(xy)))
+            D[:old, :old] = self._D
+            block = np.sqrt(((xy[old:, None, :] - xy[None, :, :]) ** 2).sum(axis=2))
+            D[old:, :] = block
+            D[:, old:] = block.T
+            self._D = D
+            self._day = KnownDay(
+                capacity=self.capacity,
+                day_length=self.day_length,
+                coords=xy,
+                demand=np.array(self._demand),
+                service=np.array(self._service),
+                reveal_time=np.array(self._reveal),
+                distances=D,
+            )
+        return new
+
+    def _state(self, veh: _Vehicle) -> VehicleState:
+        r, _, start = veh.stops[-1]
         return VehicleState(
-            committed=tuple(s[0] for s in self.stops),
-            position=r,
-            free_at=start + float(instance.service[r]),
-            load=self.load,
+            committed=tuple(s[0] for s in veh.stops), position=r, free_at=start + self._service[r], load=veh.load
         )
 
+    def plan_slice(self, deadline: float | None = None) -> SliceReport:
+        """Reveal the staged requests, let the algorithm plan the next slice, commit.
 
-def _check_plan(snapshot: Snapshot, plan: Plan, name: str) -> None:
-    inst = snapshot.instance
-    D = inst.distances
-    planned = [r for route in plan.routes for r in route]
-    if sorted(planned) != sorted(snapshot.pending.tolist()):
-        extra = sorted(set(planned) - set(snapshot.pending.tolist()))
-        missing = sorted(set(snapshot.pending.tolist()) - set(planned))
+        Parameters
+        ----------
+        deadline
+            A :func:`time.monotonic` time by which the algorithm should have
+            answered (the real clock's slice deadline); ``None``: budget only.
+        """
+        if self.closed:
+            raise DayClosedError(f"day {self.name!r} is closed: its last slice has been planned")
+        cfg = self.config
+        s = self.next_slice
+        now = self.slice_time(s)
+        t0 = _time.perf_counter()
+        new = self._reveal_staged(now)
+        self._pending.extend(new)
+        assert self._day is not None
+        if s == 0:
+            self.algorithm.start(self._day, cfg, self._rng)
+        snapshot = Snapshot(
+            day=self._day,
+            time=now,
+            slice_index=s,
+            n_slices=cfg.slices,
+            vehicles=tuple(self._state(v) for v in self._vehicles),
+            pending=np.array(sorted(self._pending), dtype=np.int64),
+            new=np.array(new, dtype=np.int64),
+            budget=cfg.slice_budget(s),
+            config=cfg,
+            deadline=deadline,
+        )
+        plan = self.algorithm.optimize(snapshot)
+        routes = _check_plan(snapshot, plan, self.algorithm.name)
+        self.evaluations += plan.evaluations
+        committed = self._commit(snapshot, routes)
+        self.next_slice += 1
+        self.wall_time_s += _time.perf_counter() - t0
+        return SliceReport(
+            slice=s,
+            time=now,
+            revealed=tuple(self._ids[k] for k in new),
+            committed=tuple(committed),
+            evaluations=plan.evaluations,
+        )
+
+    def _commit(self, snapshot: Snapshot, routes: list[list[int]]) -> list[CommittedStop]:
+        """Commit every planned stop its vehicle must leave for before the horizon; keep the rest as witness."""
+        cfg = self.config
+        s, now, T = snapshot.slice_index, snapshot.time, self.day_length
+        D, service, demand = self._D, self._service, self._demand
+        last = s == cfg.slices - 1
+        horizon = self.slice_time(s + 1) + cfg.advance * T
+        out: list[CommittedStop] = []
+        tails: list[list[int]] = [[] for _ in self._vehicles]
+        fresh: list[list[int]] = []
+        done: set[int] = set()
+        for i, route in enumerate(routes):
+            if not route:
+                continue
+            if i < len(snapshot.vehicles):
+                veh: _Vehicle | None = self._vehicles[i]
+                st = snapshot.vehicles[i]
+                node, ready = st.position, max(st.free_at, now)
+            else:
+                veh = None
+                node, ready = 0, now
+            if veh is None and cfg.dispatch == "late":
+                ready = max(ready, T - _route_end((0, 0.0, 0.0), route, D, service))
+            vi = i if veh is not None else -1
+            k = 0
+            for r in route:
+                if not last and ready >= horizon:
+                    break
+                if veh is None:
+                    veh = _Vehicle(depart=ready)
+                    vi = len(self._vehicles)
+                    self._vehicles.append(veh)
+                    tails.append([])
+                arrival = ready + D[node, r]
+                veh.stops.append((r, arrival, arrival))
+                veh.load += demand[r]
+                done.add(r)
+                out.append(CommittedStop(vi, self._ids[r], float(ready), float(arrival)))
+                node, ready = r, arrival + service[r]
+                k += 1
+            rest = list(route[k:])
+            if veh is None:
+                fresh.append(rest)
+            else:
+                tails[vi] = rest
+        self._pending = [r for r in self._pending if r not in done]
+        self._witness = [list(t) for t in tails] + fresh
+        if last and self._pending:
+            raise PlanError(f"{self.algorithm.name}: requests {self._pending[:5]} were never executed")
+        return out
+
+    # -- the result --------------------------------------------------------------------------------
+
+    def schedule(self) -> Schedule:
+        """The executed schedule (complete once the day is closed), in request ids."""
+        D, ids = self._D, self._ids
+        routes = []
+        for veh in self._vehicles:
+            last_node, _, start = veh.stops[-1]
+            nodes = [0] + [r for r, _, _ in veh.stops] + [0]
+            distance = float(sum(D[a, b] for a, b in zip(nodes[:-1], nodes[1:])))
+            back = start + self._service[last_node] + D[last_node, 0]
+            routes.append(
+                Route(
+                    depart=float(veh.depart),
+                    return_time=float(back),
+                    load=float(veh.load),
+                    distance=distance,
+                    stops=tuple(Stop(ids[r], float(a), float(b)) for r, a, b in veh.stops),
+                )
+            )
+        return Schedule(tuple(routes), tuple(self._rejected))
+
+    def result(self) -> Result:
+        """The outcome of the day; the day must be closed."""
+        if not self.closed:
+            raise HyperdvrpError(f"day {self.name!r} is not over: slice {self.next_slice} of {self.n_slices} is next")
+        return Result(
+            instance=self.name,
+            algorithm=self.algorithm.name,
+            seed=self.seed,
+            config=self.config,
+            schedule=self.schedule(),
+            evaluations=self.evaluations,
+            wall_time_s=self.wall_time_s,
+            params=self.algorithm.params(),
+        )
+
+    def request_id(self, k: int) -> int:
+        """The request id of known index ``k``."""
+        return self._ids[k]
+
+
+def _check_plan(snapshot: Snapshot, plan: object, name: str) -> list[list[int]]:
+    """The plan's routes as lists of ints, after checking the protocol; :class:`PlanError` otherwise."""
+    where = f"{name} at slice {snapshot.slice_index}"
+    if not isinstance(plan, Plan):
+        raise PlanError(f"{where}: optimize() returned {type(plan).__name__}, not a Plan")
+    ev = plan.evaluations
+    if isinstance(ev, bool) or not isinstance(ev, numbers.Integral) or ev < 0:
+        raise PlanError(f"{where}: evaluations must be a non-negative integer, got {ev!r}")
+    if ev > snapshot.budget:
+        raise PlanError(f"{name} spent {ev} evaluations, over the slice budget {snapshot.budget}")
+    try:
+        routes = [[_as_index(r) for r in route] for route in plan.routes]
+    except (TypeError, ValueError) as exc:
+        raise PlanError(f"{where}: plan routes must be lists of known indices ({exc})") from None
+    planned = [r for route in routes for r in route]
+    pending = snapshot.pending.tolist()
+    if sorted(planned) != sorted(pending):
+        extra = sorted(set(planned) - set(pending))
+        missing = sorted(set(pending) - set(planned))
         dup = len(planned) - len(set(planned))
         raise PlanError(
-            f"{name} at slice {snapshot.slice_index}: plan must hold each pending request once "
+            f"{where}: plan must hold each pending request once "
             f"(missing {missing[:5]}, not pending {extra[:5]}, duplicates {dup})"
         )
-    if plan.evaluations > snapshot.budget:
-        raise PlanError(f"{name} spent {plan.evaluations} evaluations, over the slice budget {snapshot.budget}")
+    day = snapshot.day
     nveh = len(snapshot.vehicles)
-    for i, route in enumerate(plan.routes):
+    for i, route in enumerate(routes):
         if not route:
             continue
         if i < nveh:
             v = snapshot.vehicles[i]
-            node, t, load = v.position, max(v.free_at, snapshot.time), v.load
+            origin = (v.position, max(v.free_at, snapshot.time), v.load)
         else:
-            node, t, load = 0, snapshot.time, 0.0
-        for r in route:
-            t += D[node, r] + inst.service[r]
-            load += inst.demand[r]
-            node = r
-        t += D[node, 0]
-        if load > inst.capacity + EPS or t > inst.day_length + EPS:
+            origin = (0, snapshot.time, 0.0)
+        back = _route_end(origin, route, day.distances, day.service)
+        load = origin[2] + float(day.demand[route].sum())
+        if load > day.capacity + EPS or back > day.day_length + EPS:
             raise PlanError(
-                f"{name} at slice {snapshot.slice_index}: route {i} is infeasible "
-                f"(load {load:g} of {inst.capacity:g}, back at {t:g} of {inst.day_length:g})"
+                f"{where}: route {i} is infeasible "
+                f"(load {load:g} of {day.capacity:g}, back at {back:g} of {day.day_length:g})"
             )
+    return routes
+
+
+def _as_index(r: object) -> int:
+    if isinstance(r, bool) or not isinstance(r, numbers.Integral):
+        raise TypeError(f"{r!r} is not an integer")
+    return int(r)
+
+
+def submission_order(instance: Instance, config: SimulationConfig) -> list[list[int]]:
+    """The request ids revealed at each slice, in the order they are submitted.
+
+    Requests known at the start come in id order; later ones by
+    availability time, then id -- the order an order system would post them.
+    """
+    reveal = reveal_slices(instance, config.slices, config.cutoff)
+    a = instance.available
+    out: list[list[int]] = [[] for _ in range(config.slices)]
+    key = sorted(range(1, instance.n_requests + 1), key=lambda r: (reveal[r], a[r] if reveal[r] else 0.0, r))
+    for r in key:
+        out[int(reveal[r])].append(r)
+    return out
+
+
+def instance_request(instance: Instance, r: int) -> Request:
+    """Request ``r`` of ``instance`` as it is submitted."""
+    x, y = instance.coords[r]
+    return Request(
+        id=r,
+        x=float(x),
+        y=float(y),
+        demand=float(instance.demand[r]),
+        service=float(instance.service[r]),
+        available=float(instance.available[r]),
+    )
 
 
 def simulate(
     instance: Instance,
-    algorithm: "Algorithm",
+    algorithm: Algorithm,
     config: SimulationConfig | None = None,
     seed: int = 0,
     progress: Callable[[int, int], None] | None = None,
@@ -325,93 +632,13 @@ def simulate(
         validated here: see :func:`hyperdvrp.validate.check_schedule`.
     """
     config = config or SimulationConfig()
-    inst = instance
-    D = inst.distances
-    T = float(inst.day_length)
-    n = config.slices
-    reveal = reveal_slices(inst, n, config.cutoff)
-    rng = np.random.default_rng(seed)
-    t0 = _time.perf_counter()
-    algorithm.start(inst, config, rng)
-
-    vehicles: list[_Vehicle] = []
-    pending: list[int] = []
-    evaluations = 0
-    for s in range(n):
-        now = s * T / n
-        new = [int(r) for r in np.flatnonzero(reveal == s) if r != 0]
-        pending.extend(new)
-        snapshot = Snapshot(
-            instance=inst,
-            time=now,
-            slice_index=s,
-            n_slices=n,
-            vehicles=tuple(v.state(inst) for v in vehicles),
-            pending=np.array(sorted(pending), dtype=np.int64),
-            new=np.array(new, dtype=np.int64),
-            budget=config.slice_budget(s),
-            config=config,
-        )
-        plan = algorithm.optimize(snapshot)
-        _check_plan(snapshot, plan, algorithm.name)
-        evaluations += plan.evaluations
-        last = s == n - 1
-        horizon = (s + 1) * T / n + config.advance * T
-        committed: set[int] = set()
-        for i, route in enumerate(plan.routes):
-            if not route:
-                continue
-            if i < len(snapshot.vehicles):
-                veh = vehicles[i]
-                st = snapshot.vehicles[i]
-                node, ready = st.position, max(st.free_at, now)
-            else:
-                veh = None
-                node, ready = 0, now
-            if (veh is None or not veh.stops) and config.dispatch == "late":
-                duration = sum(D[a, b] for a, b in zip([0, *route], [*route, 0])) + sum(
-                    inst.service[r] for r in route
-                )
-                ready = max(ready, T - duration)
-            for r in route:
-                if not last and ready >= horizon:
-                    break
-                if veh is None:
-                    veh = _Vehicle(depart=ready)
-                    vehicles.append(veh)
-                arrival = ready + D[node, r]
-                veh.stops.append((r, arrival, arrival))
-                veh.load += inst.demand[r]
-                committed.add(r)
-                node, ready = r, arrival + inst.service[r]
-        pending = [r for r in pending if r not in committed]
-        if progress is not None:
-            progress(s + 1, n)
-    if pending:
-        raise PlanError(f"{algorithm.name}: requests {pending[:5]} were never executed")
-
-    routes = []
-    for veh in vehicles:
-        last_node, _, start = veh.stops[-1]
-        nodes = [0] + [r for r, _, _ in veh.stops] + [0]
-        distance = float(sum(D[a, b] for a, b in zip(nodes[:-1], nodes[1:])))
-        back = start + inst.service[last_node] + D[last_node, 0]
-        routes.append(
-            Route(
-                depart=float(veh.depart),
-                return_time=float(back),
-                load=float(veh.load),
-                distance=distance,
-                stops=tuple(Stop(r, float(a), float(b)) for r, a, b in veh.stops),
-            )
-        )
-    return Result(
-        instance=inst.name,
-        algorithm=algorithm.name,
-        seed=seed,
-        config=config,
-        schedule=Schedule(tuple(routes)),
-        evaluations=evaluations,
-        wall_time_s=_time.perf_counter() - t0,
-        params=algorithm.params(),
+    day = DaySimulation(
+        tuple(instance.coords[0]), instance.capacity, instance.day_length, algorithm, config, seed, instance.name
     )
+    for s, ids in enumerate(submission_order(instance, config)):
+        for r in ids:
+            day.submit(instance_request(instance, r))
+        day.plan_slice()
+        if progress is not None:
+            progress(s + 1, config.slices)
+    return day.result()

@@ -90,11 +90,49 @@ def validate(instance: Instance, schedule: Schedule, config: "SimulationConfig")
             length = 0.0
         if abs(route.distance - length) > TOLERANCE * max(1.0, length):
             out.append(f"{tag} reports distance {route.distance:g}, recomputed {length:g}")
-    missing = sorted(set(range(1, instance.n_requests + 1)) - set(seen))
+    rejected = _check_rejections(instance, schedule, config, seen, out)
+    missing = sorted(set(range(1, instance.n_requests + 1)) - set(seen) - rejected)
     if missing:
         shown = ", ".join(map(str, missing[:10])) + (" ..." if len(missing) > 10 else "")
-        out.append(f"{len(missing)} requests are never served: {shown}")
+        out.append(f"{len(missing)} requests are neither served nor rejected: {shown}")
     return out
+
+
+def _check_rejections(
+    instance: Instance, schedule: Schedule, config: "SimulationConfig", served: dict[int, int], out: list[str]
+) -> set[int]:
+    """Check every rejection; returns the rejected requests.
+
+    A rejection is justified when the demand exceeds the capacity, or when a
+    vehicle leaving the depot at the reveal time could not serve the request
+    alone and be back by the end of the day.  (Whether a vehicle already on
+    the road could have taken it depends on the plans, which a schedule does
+    not record; the simulator checks that part against its plan.)
+    """
+    xy, day = instance.coords, instance.day_length
+    rejected: set[int] = set()
+    for rej in schedule.rejected:
+        r = rej.request
+        if not 1 <= r <= instance.n_requests:
+            out.append(f"rejection of unknown request {r}")
+            continue
+        if r in rejected:
+            out.append(f"request {r} is rejected twice")
+        rejected.add(r)
+        if r in served:
+            out.append(f"request {r} is both rejected and served (route {served[r]})")
+        reveal = _reveal_time(float(instance.available[r]), day, config.slices, config.cutoff)
+        if abs(rej.time - reveal) > TOLERANCE:
+            out.append(f"request {r} is rejected at {rej.time:g}, but it is revealed at {reveal:g}")
+        if float(instance.demand[r]) > instance.capacity + TOLERANCE:
+            continue
+        alone = reveal + 2 * math.hypot(xy[r][0] - xy[0][0], xy[r][1] - xy[0][1]) + float(instance.service[r])
+        if alone <= day - TOLERANCE:
+            out.append(
+                f"request {r} is rejected, but a vehicle leaving the depot at its reveal time {reveal:g} "
+                f"could serve it and be back at {alone:g}, before the day ends at {day:g}"
+            )
+    return rejected
 
 
 def check_schedule(instance: Instance, schedule: Schedule, config: "SimulationConfig") -> None:

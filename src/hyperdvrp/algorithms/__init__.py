@@ -5,7 +5,7 @@ from __future__ import annotations
 import importlib
 
 from ..errors import HyperdvrpError
-from .base import Algorithm
+from ..interface import Algorithm
 
 __all__ = ["Algorithm", "ALGORITHMS", "UnknownAlgorithmError", "algorithm_class", "make_algorithm"]
 

@@ -10,9 +10,8 @@ metaheuristic must beat and a quick way to a feasible plan.
 
 from __future__ import annotations
 
-from ..routing import carry_over, improve, insert_cheapest, repair, routes_needed, seed_routes
-from ..simulation import Plan, Snapshot
-from .base import Algorithm
+from ..interface import Algorithm, Plan, Snapshot
+from ..routing import extend_plan
 
 
 class Greedy(Algorithm):
@@ -20,8 +19,8 @@ class Greedy(Algorithm):
 
     name = "greedy"
 
-    def start(self, instance, config, rng) -> None:
-        super().start(instance, config, rng)
+    def start(self, day, config, rng) -> None:
+        super().start(day, config, rng)
         self._plan: list[list[int]] = []
         self._vehicles = 0
 
@@ -30,16 +29,3 @@ class Greedy(Algorithm):
         self._plan, self._vehicles = routes, len(snapshot.vehicles)
         return Plan(routes=routes, evaluations=0)
 
-
-def extend_plan(snapshot: Snapshot, previous: list[list[int]], previous_vehicles: int) -> list[list[int]]:
-    """One greedy slice: carry the previous plan over, insert the new requests, 2-OPT.
-
-    ``previous`` is the plan of the previous slice, when there were
-    ``previous_vehicles`` vehicles.  Other algorithms use this as a
-    budget-free plan or a warm start.
-    """
-    routes = repair(snapshot, carry_over(snapshot, previous, previous_vehicles))
-    known = {r for route in routes for r in route}
-    new = sorted(set(snapshot.pending.tolist()) - known)
-    routes, new = seed_routes(snapshot, routes, new, routes_needed(snapshot, routes))
-    return improve(snapshot, insert_cheapest(snapshot, routes, new))

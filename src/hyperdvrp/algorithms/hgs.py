@@ -22,12 +22,11 @@ iterations per slice.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
-from ..routing import repair, route_origin
-from ..simulation import Plan, Snapshot
-from .base import Algorithm
-from .greedy import extend_plan
+from ..interface import Algorithm, Plan, Snapshot
+from ..routing import extend_plan, repair, route_origin
 
 
 @dataclass(frozen=True)
@@ -57,8 +56,8 @@ class HGS(Algorithm):
     name = "hgs"
     parameters_class = HGSParameters
 
-    def start(self, instance, config, rng) -> None:
-        super().start(instance, config, rng)
+    def start(self, day, config, rng) -> None:
+        super().start(day, config, rng)
         self._plan: list[list[int]] = []
         self._vehicles = 0
 
@@ -66,17 +65,18 @@ class HGS(Algorithm):
         warm = extend_plan(snapshot, self._plan, self._vehicles)
         iterations = min(self.parameters.iterations, snapshot.budget)
         if iterations > 0 and snapshot.pending.size:
-            plan = self._hgs(snapshot, warm, iterations)
+            plan, iterations = self._hgs(snapshot, warm, iterations)
         else:
             plan, iterations = warm, 0
         self._plan, self._vehicles = plan, len(snapshot.vehicles)
         return Plan(routes=plan, evaluations=iterations)
 
-    def _hgs(self, snapshot: Snapshot, warm: list[list[int]], iterations: int) -> list[list[int]]:
+    def _hgs(self, snapshot: Snapshot, warm: list[list[int]], iterations: int) -> tuple[list[list[int]], int]:
+        """PyVRP's best plan from ``warm`` within ``iterations``, and the iterations it ran."""
         import pyvrp
-        from pyvrp.stop import MaxIterations
+        from pyvrp.stop import MaxIterations, MaxRuntime, MultipleCriteria
 
-        inst, S = snapshot.instance, self.parameters.scale
+        inst, S = snapshot.day, self.parameters.scale
         D = inst.distances
         pending = snapshot.pending.tolist()
         n_old = len(snapshot.vehicles)
@@ -120,9 +120,13 @@ class HGS(Algorithm):
             ],
         )
         seed = int(self.rng.integers(2**31 - 1))
-        best = model.solve(MaxIterations(iterations), seed=seed, display=False, initial_solution=initial).best
+        stop = MaxIterations(iterations)
+        if snapshot.deadline is not None:
+            stop = MultipleCriteria([stop, MaxRuntime(max(0.0, snapshot.deadline - time.monotonic()))])
+        res = model.solve(stop, seed=seed, display=False, initial_solution=initial)
+        best, ran = res.best, min(int(res.num_iterations), iterations)
         if not best.is_feasible():
-            return warm
+            return warm, ran
         by_client = {c: r for r, c in clients.items()}
         out: list[list[int]] = [[] for _ in range(n_old)]
         for route in best.routes():
@@ -132,4 +136,4 @@ class HGS(Algorithm):
                 out[vt] = visits
             elif visits:
                 out.append(visits)
-        return repair(snapshot, out)
+        return repair(snapshot, out), ran

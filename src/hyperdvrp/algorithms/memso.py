@@ -119,15 +119,10 @@ from numba import njit
 
 from ..kernels import cheapest_insertion, insert_at, path_length, two_opt
 from ..pso import PSOParameters, Swarm
-from ..routing import carry_over, improve, insert_cheapest, repair, route_feasible, routes_needed, seed_routes
-from ..instance import Instance
-from ..simulation import Plan, SimulationConfig, Snapshot
-from .base import Algorithm
+from ..interface import EPS, Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
+from ..routing import extend_plan, repair, route_feasible
 
 __all__ = ["MEMSO", "MEMSOParameters", "decode", "evaluate_swarm", "multi_swarm", "migrate"]
-
-#: slack for the capacity and day-length tests, as in the simulator
-EPS = 1e-9
 
 
 @dataclass(frozen=True)
@@ -379,13 +374,10 @@ class MEMSO(Algorithm):
     config_defaults = {"slices": 25, "cutoff": 0.5, "advance": 0.0, "dispatch": "late"}
     parameters_class = MEMSOParameters
 
-    def start(self, instance: Instance, config: SimulationConfig, rng: np.random.Generator) -> None:
-        super().start(instance, config, rng)
-        self._D = instance.distances
-        self._demand = np.asarray(instance.demand, dtype=np.float64)
-        self._service = np.asarray(instance.service, dtype=np.float64)
-        self._capacity = float(instance.capacity)
-        self._day = float(instance.day_length)
+    def start(self, day: KnownDay, config: SimulationConfig, rng: np.random.Generator) -> None:
+        super().start(day, config, rng)
+        self._capacity = float(day.capacity)
+        self._day = float(day.day_length)
         # knowledge carried to the next slice
         self._memory: np.ndarray | None = None  # personal bests, one row per particle
         self._memory_slots = 0  # m of the slice that wrote the memory
@@ -397,10 +389,13 @@ class MEMSO(Algorithm):
     def optimize(self, snapshot: Snapshot) -> Plan:
         """Adapt the population to ``snapshot``, run the swarms on its budget, return the best plan."""
         p = self.parameters
+        self._D = snapshot.day.distances
+        self._demand = snapshot.day.demand
+        self._service = snapshot.day.service
         req = snapshot.pending[np.argsort(-self._D[0, snapshot.pending], kind="stable")]
         budget = snapshot.budget
         if budget == 0 or req.size == 0:
-            routes = self._construct(snapshot)
+            routes = extend_plan(snapshot, self._routes, self._vehicles)
             self._remember(snapshot, None, 0, req, routes)
             return Plan(routes=routes, evaluations=0)
 
@@ -423,7 +418,7 @@ class MEMSO(Algorithm):
             near = self._nearest(req)
             swarm = multi_swarm(X, f, p.swarms, p.pso(), self.rng, m)
             iteration = 0
-            while used + size <= budget:
+            while used + size <= budget and not snapshot.out_of_time():
                 x = swarm.ask()
                 self._turbulence(x, near)
                 swarm.tell(evaluate_swarm(*args, x))
@@ -445,20 +440,12 @@ class MEMSO(Algorithm):
         need = float(self._demand[snapshot.pending].sum()) - room
         return int(np.ceil(max(0.0, need) / self._capacity - 1e-9)) + self.parameters.spare_slots
 
-    def _construct(self, snapshot: Snapshot) -> list[list[int]]:
-        """The budget-free construction: the last plan, new requests by cheapest insertion, 2-OPT."""
-        routes = repair(snapshot, carry_over(snapshot, self._routes, self._vehicles))
-        known = {r for route in routes for r in route}
-        new = sorted(set(snapshot.pending.tolist()) - known)
-        routes, new = seed_routes(snapshot, routes, new, routes_needed(snapshot, routes))
-        return improve(snapshot, insert_cheapest(snapshot, routes, new))
-
     def _initial(self, snapshot: Snapshot, req: np.ndarray, size: int) -> tuple[np.ndarray, int]:
         """A first population: copies of the greedy construction.
 
         Returns the positions and the number of depot slots.
         """
-        routes = self._construct(snapshot)
+        routes = extend_plan(snapshot, self._routes, self._vehicles)
         slot = {r: j for j, route in enumerate(routes) for r in route}
         n_new = max(len(routes) - len(snapshot.vehicles), self._new_slots(snapshot))
         m = len(snapshot.vehicles) + n_new

@@ -137,14 +137,10 @@ from numba import njit, types
 from numba.typed import Dict
 from scipy.optimize import linear_sum_assignment
 
-from ..instance import Instance
+from ..interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
 from ..kernels import cheapest_insertion, insert_at, path_length, two_opt
 from ..pso import PSOParameters, Swarm
-from ..routing import (
-    carry_over, improve, insert_cheapest, repair, route_cost, route_feasible, routes_needed, seed_routes,
-)
-from ..simulation import Plan, SimulationConfig, Snapshot
-from .base import Algorithm
+from ..routing import extend_plan, repair, route_cost, route_feasible, routes_needed
 
 __all__ = ["TwoMPSOParameters", "TwoMPSO", "capacitated_clustering"]
 
@@ -496,6 +492,29 @@ def _capacitated_clustering(xy, req, demand, order, centres, fixed, room, rounds
     return labels
 
 
+def _plan_length(snapshot: Snapshot, routes: list[list[int]], vehicles: list[int], fresh: list[list[int]]) -> float:
+    """Length of the greedy continuation (vehicle routes, then new ones): one fitness evaluation."""
+    nveh = len(snapshot.vehicles)
+    return sum(route_cost(snapshot, i, r) for i, r in zip(vehicles, routes)) + sum(
+        route_cost(snapshot, nveh, r) for r in fresh
+    )
+
+
+def _zobrist_keys(n: int) -> np.ndarray:
+    """``(n, 2)`` fixed hash keys; a known index's key does not depend on ``n``.
+
+    Drawn in blocks from fixed seeds (not from the run's generator, so they do
+    not shift its random stream).
+    """
+    blocks = [
+        np.random.default_rng((0x2D9505, b)).integers(
+            np.iinfo(np.int64).min, np.iinfo(np.int64).max, size=(256, 2), dtype=np.int64
+        )
+        for b in range(-(-n // 256))
+    ]
+    return np.concatenate(blocks)[:n]
+
+
 def _route_cache() -> Dict:
     """An empty memo of route lengths: Zobrist hash of (start, requests) -> length."""
     return Dict.empty(key_type=types.int64, value_type=types.float64)
@@ -506,7 +525,7 @@ def _route_cache() -> Dict:
 
 
 def capacitated_clustering(
-    instance: Instance, requests: np.ndarray, anchors: np.ndarray, room: np.ndarray, n_new: int, rounds: int = 6
+    day: KnownDay, requests: np.ndarray, anchors: np.ndarray, room: np.ndarray, n_new: int, rounds: int = 6
 ) -> np.ndarray:
     """Divide ``requests`` into ``len(anchors) + n_new`` clusters that respect the capacity.
 
@@ -520,8 +539,8 @@ def capacitated_clustering(
     day length is left to the swarm's penalty.  Returns the cluster of each
     request.
     """
-    xy = instance.coords
-    D = instance.distances
+    xy = day.coords
+    D = day.distances
     req = np.asarray(requests, dtype=np.int64)
     seeds: list[int] = []
     taken = [0, *anchors.tolist()]
@@ -533,10 +552,10 @@ def capacitated_clustering(
     nodes = np.array([*anchors.tolist(), *seeds], dtype=np.int64)
     centres = np.ascontiguousarray(xy[nodes], dtype=np.float64).reshape(-1, 2)
     fixed = np.concatenate([anchors, -np.ones(len(seeds), dtype=np.int64)]).astype(np.int64)
-    cap = np.concatenate([room, np.full(len(seeds), float(instance.capacity))]).astype(np.float64)
-    order = np.lexsort((-D[0, req], -instance.demand[req])).astype(np.int64)
+    cap = np.concatenate([room, np.full(len(seeds), float(day.capacity))]).astype(np.float64)
+    order = np.lexsort((-D[0, req], -day.demand[req])).astype(np.int64)
     return _capacitated_clustering(
-        np.ascontiguousarray(xy, dtype=np.float64), req, np.asarray(instance.demand, dtype=np.float64),
+        np.ascontiguousarray(xy, dtype=np.float64), req, np.asarray(day.demand, dtype=np.float64),
         order, centres, fixed, cap, rounds,
     )
 
@@ -577,23 +596,10 @@ class TwoMPSO(Algorithm):
     config_defaults = {"slices": 40, "advance": 0.04, "dispatch": "late"}
     parameters_class = TwoMPSOParameters
 
-    def start(self, instance: Instance, config: SimulationConfig, rng: np.random.Generator) -> None:
-        super().start(instance, config, rng)
-        inst = instance
-        self._D = inst.distances
-        self._xy = np.ascontiguousarray(inst.coords, dtype=np.float64)
-        self._demand = np.ascontiguousarray(inst.demand, dtype=np.float64)
-        self._service = np.ascontiguousarray(inst.service, dtype=np.float64)
-        self._lo = self._xy.min(axis=0)
-        self._hi = self._xy.max(axis=0)
-        self._extent = float((self._hi - self._lo).max())
-        trip = 2.0 * float(self._D[0, 1:].mean()) if inst.n_requests else 1.0
-        self._pen_q = self.parameters.capacity_penalty * trip / float(inst.capacity)
+    def start(self, day: KnownDay, config: SimulationConfig, rng: np.random.Generator) -> None:
+        super().start(day, config, rng)
         self._pen_t = self.parameters.time_penalty
-        # fixed keys (not drawn from rng, so they do not shift the run's random stream)
-        self._zobrist = np.random.default_rng(0x2D9505).integers(
-            np.iinfo(np.int64).min, np.iinfo(np.int64).max, size=(inst.n_requests + 1, 2), dtype=np.int64
-        )
+        self._zobrist = np.zeros((0, 2), dtype=np.int64)
         self._plan: list[list[int]] = []
         self._vehicles = 0
         self._centres: list[np.ndarray | None] = []
@@ -602,10 +608,31 @@ class TwoMPSO(Algorithm):
 
     # -- slices ----------------------------------------------------------------------------
 
+    def _know(self, day: KnownDay) -> None:
+        """Take this slice's arrays, and the scales of the search from what has been revealed.
+
+        The search box is the bounding box of the depot and the revealed
+        requests; the capacity penalty is scaled by their mean round trip.
+        """
+        self._day = day
+        self._D = day.distances
+        self._xy = np.ascontiguousarray(day.coords, dtype=np.float64)
+        self._demand = np.ascontiguousarray(day.demand, dtype=np.float64)
+        self._service = np.ascontiguousarray(day.service, dtype=np.float64)
+        self._lo = self._xy.min(axis=0)
+        self._hi = self._xy.max(axis=0)
+        self._extent = float((self._hi - self._lo).max())
+        trip = 2.0 * float(self._D[0, 1:].mean()) if day.n_requests else 1.0
+        self._pen_q = self.parameters.capacity_penalty * trip / float(day.capacity)
+        if self._zobrist.shape[0] < day.n_requests + 1:
+            self._zobrist = _zobrist_keys(day.n_requests + 1)
+
     def optimize(self, snapshot: Snapshot) -> Plan:
         """Plan one time slice: phase 1 over the division, phase 2 over each route's order."""
+        self._know(snapshot.day)
+        self._snapshot = snapshot
         nveh = len(snapshot.vehicles)
-        baseline = self._greedy(snapshot)
+        baseline = extend_plan(snapshot, self._plan, self._vehicles)
         if snapshot.pending.size == 0:
             return self._finish(snapshot, [[] for _ in range(nveh)], [None] * nveh, 0)
         if snapshot.budget < 2:
@@ -624,8 +651,8 @@ class TwoMPSO(Algorithm):
         load0 = np.array([v.load for v in vehicles] + [0.0] * n_new)
         req = snapshot.pending.astype(np.int64)
         args = (self._D, self._xy, req, np.argsort(-self._D[0, req], kind="stable").astype(np.int64),
-                start, ready, load0, self._demand, self._service, float(self.instance.capacity),
-                float(self.instance.day_length), p.clusters, self._pen_q, self._pen_t, p.capacity_aware, p.or_opt,
+                start, ready, load0, self._demand, self._service, float(self._day.capacity),
+                float(self._day.day_length), p.clusters, self._pen_q, self._pen_t, p.capacity_aware, p.or_opt,
                 self._zobrist, _route_cache())
 
         # the three seeds of the swarm, slot-aligned with the transferred centres
@@ -635,16 +662,14 @@ class TwoMPSO(Algorithm):
         carry = np.array([carried_v.get(i, self._route_centres(snapshot, i, baseline[i])) for i in open_v] + fresh)
         base, base_slots = self._encode(carry, [baseline[i] for i in open_v], base_fresh, ordered=True)
         nv = len(open_v)
-        labels = capacitated_clustering(self.instance, req, start[:nv], self.instance.capacity - load0[:nv], n_new)
+        labels = capacitated_clustering(self._day, req, start[:nv], self._day.capacity - load0[:nv], n_new)
         groups = [req[labels == j] for j in range(m)]
         cc, _ = self._encode(carry, groups[:nv], [g for g in groups[nv:] if g.size], ordered=False)
 
         budget1 = snapshot.budget - 1 - int(p.route_share * snapshot.budget)
         best_x, best_f, used = self._phase1(args, [carry, base, cc], budget1)
-        used += 1  # the greedy continuation's evaluation
-        base_cost = sum(route_cost(snapshot, i, baseline[i]) for i in open_v) + sum(
-            route_cost(snapshot, nveh, r) for r in base_fresh
-        )
+        base_cost = _plan_length(snapshot, [baseline[i] for i in open_v], open_v, base_fresh)
+        used += 1
         if best_f < base_cost - 1e-9:
             slot_routes = self._decode(best_x, args, m)
             centres = best_x.reshape(m, p.clusters, 2)
@@ -683,7 +708,7 @@ class TwoMPSO(Algorithm):
         d = X.shape[1]
         swarm = Swarm(X, f, p.pso(p.velocity_clamp), self.rng, np.tile(self._lo, d // 2), np.tile(self._hi, d // 2),
                       velocities=self.rng.normal(0.0, p.spread * self._extent, size=X.shape))
-        while used + S <= budget:
+        while used + S <= budget and not self._late():
             X = swarm.ask()
             f, ok = _evaluate_centres(X, *args)
             swarm.tell(f)
@@ -703,19 +728,15 @@ class TwoMPSO(Algorithm):
 
     # -- pieces ----------------------------------------------------------------------------
 
-    def _greedy(self, snapshot: Snapshot) -> list[list[int]]:
-        """The greedy continuation: previous plan, new requests inserted where cheapest, 2-OPT."""
-        routes = repair(snapshot, carry_over(snapshot, self._plan, self._vehicles))
-        known = {r for route in routes for r in route}
-        new = sorted(set(snapshot.pending.tolist()) - known)
-        routes, new = seed_routes(snapshot, routes, new, routes_needed(snapshot, routes))
-        return improve(snapshot, insert_cheapest(snapshot, routes, new))
+    def _late(self) -> bool:
+        """Whether the slice's deadline has passed (the real clock's limit on top of the budget)."""
+        return self._snapshot.out_of_time()
 
     def _open_vehicles(self, snapshot: Snapshot, baseline: list[list[int]]) -> list[int]:
         """Existing vehicles with planned stops or that could still serve a pending request alone."""
         D = self._D
         req = snapshot.pending
-        T, Q = float(self.instance.day_length), float(self.instance.capacity)
+        T, Q = float(self._day.day_length), float(self._day.capacity)
         out = []
         for i, v in enumerate(snapshot.vehicles):
             t = max(v.free_at, snapshot.time)
@@ -826,7 +847,7 @@ class TwoMPSO(Algorithm):
         cand = [j for j, r in enumerate(routes) if len(r) >= 3]
         left_n = sum(len(routes[j]) for j in cand)
         out = [list(r) for r in routes]
-        T = float(self.instance.day_length)
+        T = float(self._day.day_length)
         pso = p.pso(None)
         for j in cand:
             n = len(routes[j])
@@ -844,7 +865,7 @@ class TwoMPSO(Algorithm):
             spent = S
             swarm = Swarm(R0, f0, pso, self.rng, np.zeros(n), np.ones(n),
                           velocities=self.rng.normal(0.0, 1.0 / n, size=(S, n)))
-            while spent + S <= share:
+            while spent + S <= share and not self._late():
                 swarm.tell(_evaluate_ranks(swarm.ask(), *args))
                 spent += S
             used += spent

@@ -1,0 +1,178 @@
+"""The contract every registered algorithm keeps, checked from outside over the whole registry.
+
+- **No algorithm sees the future**: a day and its twin, in which every request
+  revealed after ``t`` is moved far away and resized, give the same decisions
+  up to ``t`` with the same seed.
+- **Budgets**: evaluations are counted outside the algorithm (instrumented
+  fitness functions, or PyVRP's own iteration count) and must equal what the
+  algorithm reports, slice by slice, and stay within each slice's budget.
+- **Seeds**: the same seed gives the same result.
+- **Validity**: the executed schedule passes the independent validator.
+
+An algorithm added to the registry without a probe below fails
+:func:`test_every_registered_algorithm_has_a_probe`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from hyperdvrp.algorithms import ALGORITHMS, make_algorithm
+from hyperdvrp.instance import Instance, load_instance
+from hyperdvrp.simulation import Result, simulate
+from hyperdvrp.solver import default_config
+from hyperdvrp.validate import validate
+
+#: evaluations a day of the contract may spend: enough for every swarm to run in the morning
+BUDGET = 12_000
+#: the twin changes every request revealed after this share of the day
+MORNING = 0.25
+
+
+class Counter:
+    """Evaluations counted by instruments outside the algorithm, since the last reset."""
+
+    def __init__(self) -> None:
+        self.count = 0
+
+
+def _wrap(monkeypatch, module, name: str, counter: Counter, rows: Callable) -> None:
+    inner = getattr(module, name)
+
+    def counted(*args, **kwargs):
+        out = inner(*args, **kwargs)
+        counter.count += rows(args, out)
+        return out
+
+    monkeypatch.setattr(module, name, counted)
+
+
+def _probe_none(monkeypatch, counter: Counter) -> None:
+    """greedy spends no evaluation: nothing to count."""
+
+
+def _probe_2mpso(monkeypatch, counter: Counter) -> None:
+    from hyperdvrp.algorithms import twompso
+
+    _wrap(monkeypatch, twompso, "_evaluate_centres", counter, lambda a, out: a[0].shape[0])
+    _wrap(monkeypatch, twompso, "_evaluate_ranks", counter, lambda a, out: a[0].shape[0])
+    _wrap(monkeypatch, twompso, "_plan_length", counter, lambda a, out: 1)
+
+
+def _probe_memso(monkeypatch, counter: Counter) -> None:
+    from hyperdvrp.algorithms import memso
+
+    _wrap(monkeypatch, memso, "evaluate_swarm", counter, lambda a, out: a[-1].shape[0])
+
+
+def _probe_hgs(monkeypatch, counter: Counter) -> None:
+    import pyvrp
+
+    _wrap(monkeypatch, pyvrp.Model, "solve", counter, lambda a, out: out.num_iterations)
+
+
+#: name -> installs counters on the functions whose calls are the algorithm's evaluations
+PROBES: dict[str, Callable] = {"greedy": _probe_none, "2mpso": _probe_2mpso, "memso": _probe_memso, "hgs": _probe_hgs}
+
+
+def twin(instance: Instance, t: float, seed: int = 7) -> Instance:
+    """``instance`` with every request arriving after ``t`` (and before the cut-off) moved and resized.
+
+    The new locations lie up to three times the day's extent away, so a scale
+    taken from the whole day's locations would change; the new demands are
+    drawn anew within the capacity.
+    """
+    rng = np.random.default_rng(seed)
+    late = (instance.available > t) & (instance.available <= 0.5 * instance.day_length)
+    late[0] = False
+    coords = instance.coords.copy()
+    lo, hi = coords.min(axis=0), coords.max(axis=0)
+    coords[late] = lo + rng.uniform(-1.0, 3.0, size=(late.sum(), 2)) * (hi - lo)
+    demand = instance.demand.copy()
+    demand[late] = rng.integers(1, int(instance.capacity) // 2, size=late.sum())
+    return replace(instance, coords=coords, demand=demand)
+
+
+def morning_plans(instance: Instance, name: str, t: float, seed: int = 3) -> list[tuple[float, list[list[int]], int]]:
+    """Every plan the algorithm returned at a slice starting at or before ``t``, with its evaluations.
+
+    Those plans were made on what was known at their slice, which is the same
+    in a day and its twin; so are the known indices they are written in.
+    """
+    algo = make_algorithm(name)
+    optimize = algo.optimize
+    plans = []
+
+    def watched(snapshot):
+        plan = optimize(snapshot)
+        if snapshot.time <= t:
+            plans.append((snapshot.time, [list(map(int, r)) for r in plan.routes], plan.evaluations))
+        return plan
+
+    algo.optimize = watched
+    simulate(instance, algo, default_config(name, budget=BUDGET), seed=seed)
+    return plans
+
+
+@contextmanager
+def audited(monkeypatch, name: str) -> Iterator[tuple[object, list[tuple[int, int, int]]]]:
+    """An algorithm whose every slice is recorded as ``(counted, reported, budget)``."""
+    counter = Counter()
+    PROBES[name](monkeypatch, counter)
+    algo = make_algorithm(name)
+    optimize = algo.optimize
+    slices: list[tuple[int, int, int]] = []
+
+    def watched(snapshot):
+        counter.count = 0
+        plan = optimize(snapshot)
+        slices.append((counter.count, plan.evaluations, snapshot.budget))
+        return plan
+
+    algo.optimize = watched
+    yield algo, slices
+
+
+def run(instance: Instance, name: str, seed: int = 3) -> Result:
+    return simulate(instance, make_algorithm(name), default_config(name, budget=BUDGET), seed=seed)
+
+
+def test_every_registered_algorithm_has_a_probe():
+    assert set(PROBES) == set(ALGORITHMS)
+
+
+@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+@pytest.mark.parametrize("instance", ["c100", "tai75a"])
+def test_no_decision_depends_on_a_later_request(name, instance):
+    day = load_instance(instance)
+    t = MORNING * day.day_length
+    a, b = morning_plans(day, name, t), morning_plans(twin(day, t), name, t)
+    assert len(a) >= 5 and sum(len(r) for _, routes, _ in a for r in routes) >= 20  # a morning with work in it
+    assert a == b
+
+
+@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+def test_evaluations_are_counted_and_within_each_slice_budget(monkeypatch, name):
+    inst = load_instance("c50")
+    cfg = default_config(name, budget=BUDGET)
+    with audited(monkeypatch, name) as (algo, slices):
+        result = simulate(inst, algo, cfg, seed=2)
+    assert [c for c, _, _ in slices] == [r for _, r, _ in slices]
+    assert all(r <= b for _, r, b in slices)
+    assert result.evaluations == sum(r for _, r, _ in slices)
+    if name != "greedy":
+        assert result.evaluations > 0.5 * BUDGET  # the counters saw real work
+
+
+@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+def test_same_seed_same_result_and_valid(name):
+    inst = load_instance("tai75a")
+    cfg = default_config(name, budget=BUDGET)
+    a, b = run(inst, name, seed=5), run(inst, name, seed=5)
+    assert a.to_dict() | {"wall_time_s": 0} == b.to_dict() | {"wall_time_s": 0}
+    assert validate(inst, a.schedule, cfg) == []
