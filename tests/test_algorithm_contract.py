@@ -176,3 +176,13 @@ def test_same_seed_same_result_and_valid(name):
     a, b = run(inst, name, seed=5), run(inst, name, seed=5)
     assert a.to_dict() | {"wall_time_s": 0} == b.to_dict() | {"wall_time_s": 0}
     assert validate(inst, a.schedule, cfg) == []
+
+
+@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+def test_a_late_cutoff_completes_with_a_valid_schedule(name):
+    """At cut-off 0.9 requests arrive too late for any vehicle: they are rejected, the day goes on."""
+    inst = load_instance("tai75a")
+    cfg = default_config(name, budget=BUDGET, cutoff=0.9)
+    result = simulate(inst, make_algorithm(name), cfg, seed=1)
+    assert result.rejected
+    assert validate(inst, result.schedule, cfg) == []

@@ -62,7 +62,7 @@ def test_round_trip_of_a_real_run(tmp_path):
         (light,) = store.runs()
         assert store.keys() == {RunKey("c50", "greedy", spec.config_hash, 7)}
     assert back == rec
-    assert light.routes is None and replace(light, routes=rec.routes) == rec
+    assert light.routes is None and replace(light, routes=rec.routes, rejected=rec.rejected) == rec
     assert Schedule.from_list(back.routes).total_distance == pytest.approx(rec.total_distance)
     assert back.budget == spec.config.budget
 

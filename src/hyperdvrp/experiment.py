@@ -257,6 +257,7 @@ def execute_run(spec: RunSpec) -> RunRecord:
         evaluations=result.evaluations,
         wall_time_s=result.wall_time_s,
         routes=result.schedule.to_list(),
+        rejected=[r.to_dict() for r in result.schedule.rejected],
         version=__version__,
         started_at=started,
         finished_at=finished,

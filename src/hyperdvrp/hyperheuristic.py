@@ -339,7 +339,7 @@ def _as_result(record: RunRecord, name: str) -> Result:
         algorithm=record.algorithm,
         seed=record.seed,
         config=SimulationConfig(**record.simulation),
-        schedule=Schedule.from_list(record.routes),  # execute_run's records always carry it
+        schedule=Schedule.from_list(record.routes, record.rejected or []),  # execute_run's records always carry it
         evaluations=record.evaluations,
         wall_time_s=record.wall_time_s,
         params=record.params,

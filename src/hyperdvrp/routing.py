@@ -13,7 +13,7 @@ import numpy as np
 from .kernels import cheapest_insertion, insert_at, path_length, two_opt
 from .interface import Snapshot
 
-__all__ = ["extend_plan", "carry_over", "seed_routes", "routes_needed", "route_origin", "route_cost", "route_feasible", "insert_cheapest", "improve", "repair", "plan_cost"]
+__all__ = ["extend_plan", "plan_feasible", "make_feasible", "carry_over", "seed_routes", "routes_needed", "route_origin", "route_cost", "route_feasible", "insert_cheapest", "improve", "repair", "plan_cost"]
 
 
 def route_origin(snapshot: Snapshot, i: int) -> tuple[int, float, float]:
@@ -195,3 +195,26 @@ def extend_plan(snapshot: Snapshot, previous: list[list[int]], previous_vehicles
     new = sorted(set(snapshot.pending.tolist()) - known)
     routes, new = seed_routes(snapshot, routes, new, routes_needed(snapshot, routes))
     return improve(snapshot, insert_cheapest(snapshot, routes, new))
+
+
+def plan_feasible(snapshot: Snapshot, routes: list[list[int]]) -> bool:
+    """Whether every route of the plan keeps within the capacity and the day."""
+    return all(route_feasible(snapshot, i, r) for i, r in enumerate(routes) if r)
+
+
+def make_feasible(
+    snapshot: Snapshot, routes: list[list[int]], previous: list[list[int]], previous_vehicles: int
+) -> tuple[list[list[int]], bool]:
+    """``routes`` if feasible; else repaired; else the greedy continuation of ``previous``.
+
+    Late in a dynamic day a request may fit only after the committed stops of
+    one vehicle on the road, which trimming and reinsertion can miss; the
+    greedy continuation inserts every new request where it fits.  Returns the
+    plan and whether it had to be fixed.
+    """
+    if plan_feasible(snapshot, routes):
+        return routes, False
+    fixed = repair(snapshot, routes)
+    if not plan_feasible(snapshot, fixed):
+        fixed = extend_plan(snapshot, previous, previous_vehicles)
+    return fixed, True

@@ -80,7 +80,7 @@ CREATE TABLE runs (
     vehicles       INTEGER NOT NULL,
     evaluations    INTEGER NOT NULL,
     wall_time_s    REAL    NOT NULL,
-    schedule       TEXT    NOT NULL,  -- JSON list of routes, Schedule.to_list()
+    schedule       TEXT    NOT NULL,  -- JSON list of routes, or {"routes": [...], "rejected": [...]}
     version        TEXT    NOT NULL,  -- hyperdvrp version that ran it
     started_at     TEXT    NOT NULL,  -- ISO 8601, UTC
     finished_at    TEXT    NOT NULL,
@@ -134,7 +134,8 @@ class RunRecord:
     """One finished run as the store holds it (a row of ``runs``).
 
     Built by the worker that ran it and sent to the one process that writes,
-    so it holds plain data only.  ``routes`` is ``Schedule.to_list()``; it is
+    so it holds plain data only.  ``routes`` is ``Schedule.to_list()`` and
+    ``rejected`` the refused requests (``Rejection.to_dict()`` each); both are
     ``None`` on records read with ``schedules=False``.
     """
 
@@ -153,6 +154,7 @@ class RunRecord:
     started_at: str
     finished_at: str
     host: str
+    rejected: list[dict[str, Any]] | None = None
 
     @property
     def key(self) -> RunKey:
@@ -306,7 +308,7 @@ class ResultsStore:
             record.vehicles,
             record.evaluations,
             record.wall_time_s,
-            json.dumps(record.routes),
+            json.dumps({"routes": record.routes, "rejected": record.rejected} if record.rejected else record.routes),
             record.version,
             record.started_at,
             record.finished_at,
@@ -365,6 +367,9 @@ class ResultsStore:
         for row in self._select(", ".join(cols), instance, algorithm, config_hash, budget):
             d = dict(zip(_COLUMNS, row))
             config = json.loads(d["config"])
+            schedule = json.loads(d["schedule"]) if schedules else None
+            if isinstance(schedule, list):  # a day with no rejection keeps the plain list of routes
+                schedule = {"routes": schedule, "rejected": []}
             out.append(
                 RunRecord(
                     instance=d["instance"],
@@ -377,7 +382,8 @@ class ResultsStore:
                     vehicles=d["vehicles"],
                     evaluations=d["evaluations"],
                     wall_time_s=d["wall_time_s"],
-                    routes=json.loads(d["schedule"]) if schedules else None,
+                    routes=schedule["routes"] if schedule else None,
+                    rejected=schedule["rejected"] if schedule else None,
                     version=d["version"],
                     started_at=d["started_at"],
                     finished_at=d["finished_at"],

@@ -26,7 +26,7 @@ import time
 from dataclasses import dataclass
 
 from ..interface import Algorithm, Plan, Snapshot
-from ..routing import extend_plan, repair, route_origin
+from ..routing import extend_plan, make_feasible, route_origin
 
 
 @dataclass(frozen=True)
@@ -136,4 +136,4 @@ class HGS(Algorithm):
                 out[vt] = visits
             elif visits:
                 out.append(visits)
-        return repair(snapshot, out), ran
+        return make_feasible(snapshot, out, self._plan, self._vehicles)[0], ran

@@ -120,7 +120,7 @@ from numba import njit
 from ..kernels import cheapest_insertion, insert_at, path_length, two_opt
 from ..pso import PSOParameters, Swarm
 from ..interface import EPS, Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
-from ..routing import extend_plan, repair, route_feasible
+from ..routing import extend_plan, make_feasible
 
 __all__ = ["MEMSO", "MEMSOParameters", "decode", "evaluate_swarm", "multi_swarm", "migrate"]
 
@@ -522,9 +522,8 @@ class MEMSO(Algorithm):
         routes = [tours[j, 1 : sizes[j] - 1].tolist() for j in range(m + n)]
         while len(routes) > m and not routes[-1]:
             routes.pop()
-        if not all(route_feasible(snapshot, i, r) for i, r in enumerate(routes) if r):
-            self.repairs += 1
-            routes = repair(snapshot, routes)
+        routes, fixed = make_feasible(snapshot, routes, self._routes, self._vehicles)
+        self.repairs += fixed
         return routes
 
     def _remember(self, snapshot: Snapshot, X: np.ndarray | None, m: int, req: np.ndarray, routes: list[list[int]]) -> None:

@@ -140,7 +140,7 @@ from scipy.optimize import linear_sum_assignment
 from ..interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
 from ..kernels import cheapest_insertion, insert_at, path_length, two_opt
 from ..pso import PSOParameters, Swarm
-from ..routing import extend_plan, repair, route_cost, route_feasible, routes_needed
+from ..routing import extend_plan, make_feasible, route_cost, routes_needed
 
 __all__ = ["TwoMPSOParameters", "TwoMPSO", "capacitated_clustering"]
 
@@ -718,10 +718,10 @@ class TwoMPSO(Algorithm):
 
     def _finish(self, snapshot: Snapshot, routes: list[list[int]], centres: list, used: int) -> Plan:
         """Repair if needed, remember the plan and centres for the next slice, return the plan."""
-        if not all(route_feasible(snapshot, i, r) for i, r in enumerate(routes) if r):
+        fixed, repaired = make_feasible(snapshot, routes, self._plan, self._vehicles)
+        if repaired:
             self.repairs += 1
-            fixed = repair(snapshot, routes)
-            centres = centres + [None] * (len(fixed) - len(centres))
+            centres = (centres + [None] * len(fixed))[: len(fixed)]
             routes = fixed
         self._plan, self._vehicles, self._centres = routes, len(snapshot.vehicles), centres
         return Plan(routes=[list(map(int, r)) for r in routes], evaluations=used)

@@ -1,0 +1,147 @@
+"""Requests that cannot be served are rejected at their reveal, with a reason, and the day goes on.
+
+The hand-built day (``day()``): depot at (0, 0), ``T = 100``, capacity 10, 10
+slices (``t_s = 10 s``), cut-off 0.5, advance 0, no service times.
+
+- request 1 at (10, 0), demand 5, ``a = 0``: known at the start.
+- request 2 at (5, 0), demand 11 > 10, ``a = 0``: rejected at 0 for its demand.
+- request 3 at (40, 0), demand 1, ``a = 25``: revealed at ``ceil(2.5) = 3``,
+  ``t = 30``.  A vehicle leaving the depot then is back at ``30 + 80 = 110 >
+  100``.  With early dispatch vehicle 1 left at 0, served request 1 at 10 and
+  waits there: from (10, 0) at 30 it is back at ``30 + 30 + 40 = 100 = T``, so
+  request 3 is accepted, exactly on the end of the day.  With late dispatch
+  vehicle 1 is still at the depot (it would leave at ``100 - 20 = 80``), so
+  no vehicle can take request 3: rejected at 30.
+- request 4 at (45, 0), demand 1, ``a = 25``: from (10, 0) at 30 back at
+  ``30 + 35 + 45 = 110``; from the depot ``30 + 90 = 120``: rejected at 30 in
+  both policies.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from hyperdvrp.algorithms.greedy import Greedy
+from hyperdvrp.instance import Instance
+from hyperdvrp.schedule import Rejection, Schedule
+from hyperdvrp.simulation import SimulationConfig, simulate
+from hyperdvrp.validate import validate
+
+
+def day() -> Instance:
+    return Instance(
+        name="rejections",
+        capacity=10.0,
+        day_length=100.0,
+        coords=np.array([[0.0, 0.0], [10.0, 0.0], [5.0, 0.0], [40.0, 0.0], [45.0, 0.0]]),
+        demand=np.array([0.0, 5.0, 11.0, 1.0, 1.0]),
+        service=np.zeros(5),
+        available=np.array([0.0, 0.0, 0.0, 25.0, 25.0]),
+    )
+
+
+def config(dispatch: str) -> SimulationConfig:
+    return SimulationConfig(slices=10, cutoff=0.5, advance=0.0, budget=0, dispatch=dispatch)
+
+
+def run(dispatch: str):
+    inst = day()
+    return inst, simulate(inst, Greedy(), config(dispatch), seed=1)
+
+
+def test_early_dispatch_serves_the_request_only_the_vehicle_on_the_road_can_reach():
+    inst, result = run("early")
+    assert [(r.request, r.time) for r in result.rejected] == [(2, 0.0), (4, 30.0)]
+    assert "capacity" in result.rejected[0].reason and "end of the day" in result.rejected[1].reason
+    (route,) = result.schedule.routes
+    assert route.requests == [1, 3]
+    assert route.stops[1].arrival == 60.0 and route.return_time == 100.0  # back exactly at T
+    assert result.total_distance == 80.0  # the served requests only
+    assert validate(inst, result.schedule, config("early")) == []
+
+
+def test_late_dispatch_rejects_what_no_vehicle_can_reach():
+    inst, result = run("late")
+    assert [(r.request, r.time) for r in result.rejected] == [(2, 0.0), (3, 30.0), (4, 30.0)]
+    (route,) = result.schedule.routes
+    assert route.requests == [1] and route.depart == 80.0
+    assert validate(inst, result.schedule, config("late")) == []
+
+
+def test_result_json_lists_the_rejections():
+    _, result = run("early")
+    d = result.to_dict()
+    assert d["rejected"] == [
+        {"request": 2, "time": 0.0, "reason": result.rejected[0].reason},
+        {"request": 4, "time": 30.0, "reason": result.rejected[1].reason},
+    ]
+
+
+@pytest.fixture
+def early():
+    inst, result = run("early")
+    return inst, result.schedule
+
+
+def _rejecting(schedule: Schedule, rejected: list[Rejection]) -> Schedule:
+    return replace(schedule, rejected=tuple(rejected))
+
+
+def test_validator_fails_a_request_neither_served_nor_rejected(early):
+    inst, sched = early
+    broken = _rejecting(sched, [r for r in sched.rejected if r.request != 4])
+    assert any("neither served nor rejected: 4" in v for v in validate(inst, broken, config("early")))
+
+
+def test_validator_fails_a_request_both_served_and_rejected(early):
+    inst, sched = early
+    broken = _rejecting(sched, [*sched.rejected, Rejection(1, 0.0, "why not")])
+    assert any("both rejected and served" in v for v in validate(inst, broken, config("early")))
+
+
+def test_validator_fails_a_rejection_at_the_wrong_time(early):
+    inst, sched = early
+    broken = _rejecting(sched, [sched.rejected[0], Rejection(4, 20.0, "late")])
+    assert any("rejected at 20, but it is revealed at 30" in v for v in validate(inst, broken, config("early")))
+
+
+def test_validator_fails_rejecting_a_request_a_new_vehicle_could_serve(early):
+    """Request 4 moved to (20, 0): from the depot at 30 a vehicle is back at 70 <= 100."""
+    inst, sched = early
+    coords = inst.coords.copy()
+    coords[4] = (20.0, 0.0)
+    near = replace(inst, coords=coords)
+    problems = validate(near, sched, config("early"))
+    assert any("request 4 is rejected, but a vehicle leaving the depot" in v for v in problems)
+
+
+def test_validator_accepts_a_rejection_just_outside_the_day(early):
+    """Request 4 at (35.1, 0): from the depot at 30 back at 100.2 > 100, so the rejection stands."""
+    inst, sched = early
+    coords = inst.coords.copy()
+    coords[4] = (35.1, 0.0)
+    problems = validate(replace(inst, coords=coords), sched, config("early"))
+    assert not any("request 4" in v for v in problems)
+
+
+def test_validator_fails_a_capacity_rejection_of_a_request_that_fits(early):
+    inst, sched = early
+    demand = inst.demand.copy()
+    demand[2] = 3.0
+    problems = validate(replace(inst, demand=demand), sched, config("early"))
+    assert any("request 2 is rejected, but a vehicle leaving the depot" in v for v in problems)
+
+
+@pytest.mark.parametrize("cutoff", [0.8, 0.95])
+def test_late_cutoffs_complete_with_rejections_and_a_valid_schedule(cutoff):
+    """c50 at high cut-offs once ended in a PlanError traceback; now the day completes."""
+    from hyperdvrp.solver import solve
+
+    result = solve("c50", "memso", seed=1, budget=4_000, cutoff=cutoff, slices=40)
+    assert result.rejected and all(r.time > 0 for r in result.rejected)
+    served = {s.request for route in result.schedule.routes for s in route.stops}
+    assert served.isdisjoint(r.request for r in result.rejected)
+    assert len(served) + len(result.rejected) == 50
