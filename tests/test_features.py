@@ -8,6 +8,8 @@ import warnings
 
 import numpy as np
 import pytest
+
+from hyperdvrp.errors import HyperdvrpError
 from scipy.stats import skew
 
 from hyperdvrp.features import (
@@ -28,7 +30,7 @@ TOL = 0.005 + 1e-9  # "equal to two decimals"
 @pytest.fixture(scope="module")
 def table():
     t0 = time.perf_counter()
-    tab = feature_table(BENCHMARKS, random_state=0)
+    tab = feature_table(BENCHMARKS, random_state=0, convention="paper")
     return tab, time.perf_counter() - t0
 
 
@@ -110,7 +112,7 @@ def test_scaling_uses_all_locations_and_only_known_requests():
         demand=[0, 5, 5, 7],
         available=[0, 60, 0, 10],  # request 3 arrives during the day (10 <= 0.5 T)
     )
-    f = compute_features(inst, cutoff=0.5, random_state=0)
+    f = compute_features(inst, cutoff=0.5, random_state=0, convention="paper")
     assert f["mu_x"] == pytest.approx(0.3)
     assert f["mu_y"] == pytest.approx(0.3)
     assert f["sd_x"] == pytest.approx(np.std([0.2, 0.4], ddof=1))
@@ -149,3 +151,34 @@ def test_gap_statistic_rejects_bad_input():
         gap_statistic(np.zeros((1, 2)), k_max=3, n_refs=5, random_state=0)
     with pytest.raises(ValueError):
         gap_statistic(np.zeros((5, 2)), k_max=3, n_refs=0, random_state=0)
+
+
+def test_morning_convention_scales_over_what_the_morning_knows():
+    """Depot (0, 0), known requests (2, 4) and (4, 2): the frame is [0, 4] on both axes.
+
+    The unknown request at (10, 10) is not part of the morning, so x scales to
+    0.5 and 1.0 (mean 0.75), where the paper's whole-day frame gives 0.3.
+    """
+    inst = _instance(
+        coords=[[0, 0], [2, 4], [4, 2], [10, 10]],
+        demand=[0, 5, 5, 7],
+        available=[0, 60, 0, 10],
+    )
+    f = compute_features(inst, cutoff=0.5, random_state=0)
+    assert f["mu_x"] == pytest.approx(0.75) and f["mu_y"] == pytest.approx(0.75)
+    moved = _instance(coords=[[0, 0], [2, 4], [4, 2], [-50, 80]], demand=[0, 5, 5, 1], available=[0, 60, 0, 10])
+    assert compute_features(moved, cutoff=0.5, random_state=0) == f  # the later request does not enter
+    assert compute_features(moved, cutoff=0.5, random_state=0, convention="paper") != compute_features(
+        inst, cutoff=0.5, random_state=0, convention="paper"
+    )
+
+
+def test_a_declared_area_is_the_frame():
+    """Area [0, 8] x [0, 8]: the known requests at x = 2 and 4 scale to 0.25 and 0.5."""
+    inst = _instance(coords=[[0, 0], [2, 4], [4, 2], [10, 10]], demand=[0, 5, 5, 7], available=[0, 60, 0, 10])
+    f = compute_features(inst, cutoff=0.5, random_state=0, area=(0, 0, 8, 8))
+    assert f["mu_x"] == pytest.approx(0.375) and f["mu_y"] == pytest.approx(0.375)
+    with pytest.raises(HyperdvrpError, match="area must be"):
+        compute_features(inst, area=(0, 0, 0, 8))
+    with pytest.raises(HyperdvrpError, match="morning convention only"):
+        compute_features(inst, convention="paper", area=(0, 0, 8, 8))

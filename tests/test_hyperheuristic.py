@@ -20,7 +20,8 @@ from hyperdvrp.hyperheuristic import (
     published_spec,
     training_data,
 )
-from hyperdvrp.instance import BENCHMARKS, instance_key, shipped_path
+from hyperdvrp.instance import BENCHMARKS, instance_key, load_instance, shipped_path
+from hyperdvrp.simulation import known_at_start
 from hyperdvrp.selection import fit_model, paper_features, paper_results
 from hyperdvrp.solver import solve
 from hyperdvrp.store import ResultsStore
@@ -167,14 +168,14 @@ def test_hh_solve_falls_back_to_the_paper_model_on_an_empty_store(capsys, tmp_pa
     rc, stdout, err = run_cli(capsys, ["hh", "solve", "c50", "--store", str(store), "--budget", str(BUDGET),
                                     "-o", str(out), "--plot", str(tmp_path / "hh.png")])
     assert rc == 0
-    assert "no results store" in err and "the paper's Tables 2 and 3" in err
+    assert "no results store" in err and "the paper's Table 3 results and the 21 benchmarks' morning features" in err
     assert not store.exists()  # nothing trained, nothing created
     data = json.loads(out.read_text())
     assert set(data) == _solve_json_keys(capsys, tmp_path) | {"hyper_heuristic"}
     hh = data["hyper_heuristic"]
     assert set(hh) == {"chosen", "prediction", "model_source", "selected", "features"}
     assert hh["model_source"] == "paper"
-    paper = fit_model(paper_features(), paper_results())
+    paper = fit_model({b: compute_features(b) for b in BENCHMARKS}, paper_results(), convention="morning")
     features = compute_features("c50")
     assert hh["prediction"] == pytest.approx(paper.predict(features))
     assert hh["selected"] == paper.selected
@@ -265,3 +266,38 @@ def test_hh_solve_train_refuses_a_foreign_store_before_running(capsys, tmp_path)
     rc, _, err = run_cli(capsys, ["hh", "solve", "c50", "--store", str(foreign), "--train", "--budget", str(BUDGET)])
     assert "not a results store" in one_line_error(rc, err)
     assert foreign.read_text() == "not a database\n" * 20
+
+
+def test_the_morning_choice_does_not_read_later_requests():
+    """c100 with every request after 0.25 T moved and resized: the morning's prediction is the same.
+
+    In the paper's convention the whole day's frame moves with them, so its
+    features change (the issue's c100 prediction flipped from 0.981 to 1.037).
+    """
+    from test_algorithm_contract import twin
+
+    day = load_instance("c100")
+    other = twin(day, 0.25 * day.day_length)
+    hh = HyperHeuristic().fit()
+    assert hh.choose(other).prediction == hh.choose(day).prediction
+    assert compute_features(other, convention="paper") != compute_features(day, convention="paper")
+
+
+def test_choose_day_equals_the_morning_choice_of_the_same_requests():
+    day = load_instance("tai75a")
+    known = known_at_start(day, 0.5)
+    hh = HyperHeuristic().fit()
+    by_day = hh.choose_day(tuple(day.coords[0]), day.capacity, day.coords[known], day.demand[known])
+    assert by_day.prediction == pytest.approx(hh.choose(day).prediction)
+
+
+def test_a_model_is_applied_only_in_its_convention():
+    hh = HyperHeuristic(convention="paper").fit()
+    day = load_instance("c50")
+    known = known_at_start(day, 0.5)
+    with pytest.raises(HyperdvrpError, match="fitted on features in the paper convention"):
+        hh.choose_day(tuple(day.coords[0]), day.capacity, day.coords[known], day.demand[known])
+    assert hh.model_.convention == "paper"
+    assert hh.choose("c50").prediction == pytest.approx(
+        fit_model(paper_features(), paper_results()).predict(compute_features("c50", convention="paper"))
+    )

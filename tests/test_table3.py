@@ -95,17 +95,23 @@ def test_table3_no_run_writes_every_file(capsys, tmp_path, store21):
     assert c50[1:6] == ["3/3", f"{min(paper_like_runs('c50', '2mpso')):.2f}", "583.09", "618.59", "618.59"]
     p = ttest_ind(paper_like_runs("c50", "memso"), paper_like_runs("c50", "2mpso"), equal_var=False).pvalue
     assert c50[10] == format(p, ".3g")
-    # the choices are hh loo's on the same store
-    rc, loo_json, _ = run_cli(capsys, ["hh", "loo", "--store", str(store21), "--json"])
+    # the choices are hh loo's on the same store, with the paper's features
+    rc, loo_json, _ = run_cli(capsys, ["hh", "loo", "--store", str(store21), "--json", "--convention", "paper"])
     loo = json.loads(loo_json)
     assert [t3[r["instance"]][15] for r in loo["rows"]] == [r["chosen"] for r in loo["rows"]]
     summary = (out / "hyperheuristic.md").read_text()
     right = sum(r["correct"] for r in loo["rows"])
     assert f"| accuracy | {loo['accuracy']:.0%} ({right} of 21) | 67% (14 of 21) |" in summary
     assert "| averages vs MEMSO |" in summary and "| 2.873 | 2.8 |" in summary
+    # and the same leave-one-out with the morning's features, as hh loo computes them by default
+    rc, morning_json, _ = run_cli(capsys, ["hh", "loo", "--store", str(store21), "--json"])
+    morning = json.loads(morning_json)
+    m_right = sum(r["correct"] for r in morning["rows"])
+    assert f"| morning: min-max over the depot and the requests known at t = 0 (what a dispatcher knows) | " \
+        f"{morning['accuracy']:.0%} ({m_right} of 21) |" in summary
     assert f"leave-one-out accuracy {loo['accuracy']:.0%} ({right} of 21)" in stdout
     # the full model, as hh model prints it, and Listing 1's variables in every fold of the paper's tables
-    rc, model_text, _ = run_cli(capsys, ["hh", "model", "--store", str(store21)])
+    rc, model_text, _ = run_cli(capsys, ["hh", "model", "--store", str(store21), "--convention", "paper"])
     assert rc == 0 and model_text.strip() in summary
     assert "selects sd_x, mu_y, sd_y, skew_y, mu_s, sd_s, skew_s" in summary
     assert "| sd_x |" in summary and "| 21 of 21 | yes |" in summary

@@ -8,10 +8,18 @@ This module turns that set into the paper's twelve numbers:
 ``mu_x, sd_x, skew_x, mu_y, sd_y, skew_y``
     Mean, sample standard deviation (``ddof=1``) and skewness (the biased
     ``g1`` estimator, :func:`scipy.stats.skew`'s default) of the request
-    coordinates after min-max scaling to ``[0, 1]`` over *all* the instance's
-    locations, depot included.  Scaling over all locations rather than only
-    the known ones keeps the frame of reference the same whatever the cut-off,
-    and makes benchmarks of different sizes comparable.
+    coordinates after min-max scaling to ``[0, 1]`` over a *frame*, which the
+    convention fixes (:data:`CONVENTIONS`):
+
+    ``"morning"``
+        the bounding box of the depot and the requests known at ``t = 0``,
+        or a service area the user declares for the day.  Only what is known
+        in the morning enters, so it is the convention for choosing an
+        algorithm for a day that is not over yet.
+    ``"paper"``
+        the bounding box of *all* the day's locations, depot included, later
+        requests too.  It reproduces the paper's Table 2, and is kept, under
+        this name, for reproducing the paper; it reads the future.
 ``mu_s, sd_s, skew_s``
     The same three moments of ``demand / capacity``, so that volume is
     measured in vehicle loads.
@@ -36,20 +44,23 @@ the paper for most, not all, instances; it is seedable through
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 from scipy.stats import skew
 
+from .errors import HyperdvrpError
 from .instance import BENCHMARKS, Instance, load_instance
 from .simulation import known_at_start
 
 __all__ = [
+    "CONVENTIONS",
     "FEATURES",
     "MOMENTS",
     "DEFAULT_K_MAX",
     "DEFAULT_N_REFS",
     "compute_features",
+    "day_features",
     "feature_table",
     "gap_statistic",
     "gap_curve",
@@ -62,6 +73,9 @@ FEATURES: tuple[str, ...] = (
     "mu_s", "sd_s", "skew_s",
     "m_v", "k_gap", "nc",
 )
+
+#: how coordinates are scaled: from the morning's information only, or the paper's whole-day frame
+CONVENTIONS: tuple[str, ...] = ("morning", "paper")
 
 #: the nine moments (the features that do not depend on the gap statistic)
 MOMENTS: tuple[str, ...] = FEATURES[:9]
@@ -225,12 +239,20 @@ def gap_statistic(
 # --------------------------------------------------------------------------- features
 
 
-def _scaled_coords(instance: Instance) -> np.ndarray:
-    """Coordinates min-max scaled to ``[0, 1]`` per axis over all locations, depot included."""
-    c = np.asarray(instance.coords, dtype=np.float64)
-    lo, hi = c.min(axis=0), c.max(axis=0)
+def _scaled(points: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """``points`` min-max scaled per axis to the frame ``[lo, hi]``."""
     span = np.where(hi > lo, hi - lo, 1.0)  # a degenerate axis maps to 0, not NaN
-    return (c - lo) / span
+    return (points - lo) / span
+
+
+def _frame(points: np.ndarray, area: Sequence[float] | None) -> tuple[np.ndarray, np.ndarray]:
+    """``(lo, hi)``: the declared area ``(xmin, ymin, xmax, ymax)``, else the bounding box of ``points``."""
+    if area is not None:
+        xmin, ymin, xmax, ymax = (float(v) for v in area)
+        if not all(math.isfinite(v) for v in (xmin, ymin, xmax, ymax)) or xmax <= xmin or ymax <= ymin:
+            raise HyperdvrpError(f"area must be XMIN,YMIN,XMAX,YMAX with XMIN < XMAX and YMIN < YMAX, got {tuple(area)}")
+        return np.array([xmin, ymin]), np.array([xmax, ymax])
+    return points.min(axis=0), points.max(axis=0)
 
 
 def _moments(v: np.ndarray) -> tuple[float, float, float]:
@@ -253,11 +275,56 @@ def _moments(v: np.ndarray) -> tuple[float, float, float]:
     return mean, sd, g1
 
 
+def day_features(
+    depot: Sequence[float],
+    capacity: float,
+    coords: np.ndarray,
+    demand: np.ndarray,
+    *,
+    area: Sequence[float] | None = None,
+    random_state=0,
+    k_max: int | None = DEFAULT_K_MAX,
+    n_refs: int = DEFAULT_N_REFS,
+) -> dict[str, float]:
+    """Table 2 for a morning: the depot and the requests known now, in the morning convention.
+
+    ``coords`` ``(n, 2)`` and ``demand`` ``(n,)`` are the known requests; the
+    frame is ``area`` if given, else their bounding box with the depot.  This
+    is what the dispatch service and ``hh solve`` compute: nothing about
+    requests not yet known enters.
+    """
+    xy = np.asarray(coords, dtype=np.float64).reshape(-1, 2)
+    lo, hi = _frame(np.vstack([np.asarray(depot, dtype=np.float64).reshape(1, 2), xy]), area)
+    return _table2(_scaled(xy, lo, hi), np.asarray(demand, dtype=np.float64), float(capacity), random_state, k_max, n_refs)
+
+
+def _table2(
+    xy: np.ndarray, demand: np.ndarray, capacity: float, random_state, k_max: int | None, n_refs: int
+) -> dict[str, float]:
+    """The twelve features of requests at scaled locations ``xy`` with ``demand``."""
+    load = demand / capacity
+    out: dict[str, float] = {}
+    for prefix, values in (("x", xy[:, 0]), ("y", xy[:, 1]), ("s", load)):
+        out[f"mu_{prefix}"], out[f"sd_{prefix}"], out[f"skew_{prefix}"] = _moments(values)
+    # a tolerance so that a total of exactly c loads is c vehicles, not c + 1
+    out["m_v"] = int(math.ceil(float(demand.sum()) / capacity - 1e-9))
+    if xy.shape[0] >= 2:
+        k_gap = gap_statistic(xy, k_max=k_max, n_refs=n_refs, random_state=random_state)
+        out["k_gap"] = int(k_gap)
+        out["nc"] = abs(1.0 - out["m_v"] / k_gap)
+    else:
+        out["k_gap"] = math.nan
+        out["nc"] = math.nan
+    return {name: out[name] for name in FEATURES}
+
+
 def compute_features(
     instance: Instance | str,
     cutoff: float = 0.5,
     random_state=0,
     *,
+    convention: str = "morning",
+    area: Sequence[float] | None = None,
     k_max: int | None = DEFAULT_K_MAX,
     n_refs: int = DEFAULT_N_REFS,
 ) -> dict[str, float]:
@@ -273,6 +340,11 @@ def compute_features(
         ``a_i > cutoff * T`` (or ``a_i == 0``) are the ones known in the morning.
     random_state
         Seed of the gap statistic (the only random feature).
+    convention
+        ``"morning"`` (the frame from the morning's information, or ``area``)
+        or ``"paper"`` (the whole day's locations, as the paper's Table 2).
+    area
+        ``(xmin, ymin, xmax, ymax)`` of the day's service area (morning convention only).
     k_max, n_refs
         Passed to :func:`gap_statistic`.
 
@@ -284,26 +356,21 @@ def compute_features(
         With fewer than two known requests the moments that need two values
         and the gap statistic are undefined: those entries are NaN.
     """
+    if convention not in CONVENTIONS:
+        raise HyperdvrpError(f"convention must be one of {', '.join(CONVENTIONS)}, got {convention!r}")
+    if convention == "paper" and area is not None:
+        raise HyperdvrpError("a service area applies to the morning convention only")
     inst = load_instance(instance) if not isinstance(instance, Instance) else instance
     mask = known_at_start(inst, cutoff)
-    xy = _scaled_coords(inst)[mask]
-    load = np.asarray(inst.demand, dtype=np.float64)[mask] / inst.capacity
-
-    out: dict[str, float] = {}
-    for prefix, values in (("x", xy[:, 0]), ("y", xy[:, 1]), ("s", load)):
-        out[f"mu_{prefix}"], out[f"sd_{prefix}"], out[f"skew_{prefix}"] = _moments(values)
-
-    total = float(np.asarray(inst.demand, dtype=np.float64)[mask].sum())
-    # a tolerance so that a total of exactly c loads is c vehicles, not c + 1
-    out["m_v"] = int(math.ceil(total / inst.capacity - 1e-9))
-    if xy.shape[0] >= 2:
-        k_gap = gap_statistic(xy, k_max=k_max, n_refs=n_refs, random_state=random_state)
-        out["k_gap"] = int(k_gap)
-        out["nc"] = abs(1.0 - out["m_v"] / k_gap)
-    else:
-        out["k_gap"] = math.nan
-        out["nc"] = math.nan
-    return {name: out[name] for name in FEATURES}
+    demand = np.asarray(inst.demand, dtype=np.float64)[mask]
+    if convention == "morning":
+        return day_features(
+            inst.coords[0], inst.capacity, inst.coords[mask], demand,
+            area=area, random_state=random_state, k_max=k_max, n_refs=n_refs,
+        )
+    coords = np.asarray(inst.coords, dtype=np.float64)
+    xy = _scaled(coords, coords.min(axis=0), coords.max(axis=0))[mask]
+    return _table2(xy, demand, float(inst.capacity), random_state, k_max, n_refs)
 
 
 def feature_table(
@@ -311,6 +378,7 @@ def feature_table(
     cutoff: float = 0.5,
     random_state=0,
     *,
+    convention: str = "morning",
     k_max: int | None = DEFAULT_K_MAX,
     n_refs: int = DEFAULT_N_REFS,
 ) -> dict[str, dict[str, float]]:
@@ -325,7 +393,7 @@ def feature_table(
     for item in instances:
         inst = load_instance(item) if not isinstance(item, Instance) else item
         table[inst.name] = compute_features(
-            inst, cutoff=cutoff, random_state=random_state, k_max=k_max, n_refs=n_refs
+            inst, cutoff=cutoff, random_state=random_state, convention=convention, k_max=k_max, n_refs=n_refs
         )
     return table
 

@@ -23,6 +23,14 @@ instance, the two per-run lists give the averages (the model's response) and
 Welch's t-test (the significance of the difference); instances with runs of
 only one algorithm are left out.
 
+Features are computed in one of two conventions
+(:data:`hyperdvrp.features.CONVENTIONS`): ``"morning"`` uses only what is
+known at ``t = 0`` (or a declared service area) and is the default, since a
+choice for a day that is not over must not read the rest of it;
+``"paper"`` scales by the whole day's locations, as the paper's Table 2, and
+is kept for reproducing the paper.  A model remembers the convention it was
+fitted in and is applied to features of that convention only.
+
 The store keys runs by instance *name*; the model needs the instance's
 features, so the name must lead back to the requests.  A shipped benchmark
 is stored under its name (``"c50"``); any other file under its absolute path
@@ -32,8 +40,10 @@ computed by the same function with the same settings, as they must be for
 the model to apply.
 
 When the store has fewer instances than the model needs (its ten candidate
-variables need twelve), :meth:`HyperHeuristic.fit` falls back to the model
-fitted on the paper's Tables 2 and 3 and says why in :attr:`notes_`.
+variables need twelve), :meth:`HyperHeuristic.fit` falls back to a model
+fitted on the paper's Table 3 results and says why in :attr:`notes_`: against
+the paper's own Table 2 in the paper convention, against the 21 benchmarks'
+morning features in the morning convention.
 """
 
 from __future__ import annotations
@@ -47,7 +57,7 @@ from pathlib import Path
 from .algorithms import make_algorithm
 from .errors import HyperdvrpError
 from .experiment import RunSpec, execute_run
-from .features import DEFAULT_N_REFS, compute_features
+from .features import CONVENTIONS, DEFAULT_N_REFS, compute_features, day_features
 from .instance import BENCHMARKS, Instance, instance_key, load_instance
 from .schedule import Schedule
 from .selection import (
@@ -243,19 +253,21 @@ def training_data(store: ResultsStore, budget: int = PAPER_BUDGET) -> TrainingDa
 
 
 @lru_cache(maxsize=256)
-def _shipped_features(name: str, random_state: int, n_refs: int) -> tuple[tuple[str, float], ...]:
+def _shipped_features(name: str, random_state: int, n_refs: int, convention: str) -> tuple[tuple[str, float], ...]:
     """Features of a shipped benchmark, computed once per process (the files never change)."""
-    return tuple(compute_features(name, random_state=random_state, n_refs=n_refs).items())
+    return tuple(compute_features(name, random_state=random_state, n_refs=n_refs, convention=convention).items())
 
 
-def _features_of(instance: Instance | str | Path, random_state: int, n_refs: int) -> dict[str, float]:
+def _features_of(
+    instance: Instance | str | Path, random_state: int, n_refs: int, convention: str = "morning"
+) -> dict[str, float]:
     if isinstance(instance, str) and instance in BENCHMARKS:
-        return dict(_shipped_features(instance, random_state, n_refs))
-    return compute_features(load_instance(instance), random_state=random_state, n_refs=n_refs)
+        return dict(_shipped_features(instance, random_state, n_refs, convention))
+    return compute_features(load_instance(instance), random_state=random_state, n_refs=n_refs, convention=convention)
 
 
 def computed_features(
-    keys: Iterable[str], *, random_state: int = 0, n_refs: int = DEFAULT_N_REFS
+    keys: Iterable[str], *, random_state: int = 0, n_refs: int = DEFAULT_N_REFS, convention: str = "morning"
 ) -> tuple[dict[str, dict[str, float]], dict[str, str]]:
     """Features of stored instances, keyed as the store keys them.
 
@@ -275,7 +287,7 @@ def computed_features(
     skipped: dict[str, str] = {}
     for key in keys:
         try:
-            row = _features_of(key, random_state, n_refs)
+            row = _features_of(key, random_state, n_refs, convention)
         except HyperdvrpError as exc:
             skipped[key] = str(exc)
             continue
@@ -364,6 +376,10 @@ class HyperHeuristic:
         of the training instances and of every instance chosen for alike.
     direction
         Step-AIC search, see :func:`hyperdvrp.selection.step_aic`.
+    convention
+        How the features are computed: ``"morning"`` (only what is known at
+        ``t = 0``; the default) or ``"paper"`` (the paper's whole-day frame,
+        for reproducing it).  The model is fitted and applied in it.
 
     Attributes
     ----------
@@ -382,6 +398,7 @@ class HyperHeuristic:
     random_state: int = 0
     n_refs: int = DEFAULT_N_REFS
     direction: str = "backward"
+    convention: str = "morning"
     model_: FittedModel | None = field(default=None, init=False, repr=False)
     model_source_: str | None = field(default=None, init=False)
     training_: TrainingData | None = field(default=None, init=False, repr=False)
@@ -389,6 +406,8 @@ class HyperHeuristic:
 
     def fit(self) -> "HyperHeuristic":
         """Fit the model on the store, or on the paper's tables when the store has too few instances."""
+        if self.convention not in CONVENTIONS:
+            raise HyperdvrpError(f"convention must be one of {', '.join(CONVENTIONS)}, got {self.convention!r}")
         self.notes_ = []
         self.training_ = None
         if self.store is not None:
@@ -401,18 +420,27 @@ class HyperHeuristic:
             why = self.training_.shortfall(MIN_FIT, "a fit")
             if why is None:
                 results = dict(self.training_.results)
-                features, skipped = computed_features(results, random_state=self.random_state, n_refs=self.n_refs)
+                features, skipped = computed_features(
+                    results, random_state=self.random_state, n_refs=self.n_refs, convention=self.convention
+                )
                 for key, reason in skipped.items():
                     self.notes_.append(f"left out {key}: {reason}")
                     del results[key]
                 if len(results) >= MIN_FIT:
-                    self.model_ = fit_model(features, results, direction=self.direction)
+                    self.model_ = fit_model(features, results, direction=self.direction, convention=self.convention)
                     self.model_source_ = "store"
                     return self
                 why = f"{len(results)} stored instances have computable features; a fit needs at least {MIN_FIT}"
             self.notes_.append(why)
-        self.notes_.append("using the model fitted on the paper's Tables 2 and 3 (21 benchmarks)")
-        self.model_ = fit_model(paper_features(), paper_results(), direction=self.direction)
+        if self.convention == "paper":
+            self.notes_.append("using the model fitted on the paper's Tables 2 and 3 (21 benchmarks)")
+            features = paper_features()
+        else:
+            self.notes_.append(
+                "using the model fitted on the paper's Table 3 results and the 21 benchmarks' morning features"
+            )
+            features = {b: _features_of(b, self.random_state, self.n_refs, "morning") for b in BENCHMARKS}
+        self.model_ = fit_model(features, paper_results(), direction=self.direction, convention=self.convention)
         self.model_source_ = "paper"
         return self
 
@@ -421,11 +449,19 @@ class HyperHeuristic:
             raise HyperdvrpError("the hyper-heuristic is not fitted: call fit() first")
         return self.model_
 
-    def features(self, instance: Instance | str | Path) -> dict[str, float]:
-        """The features of ``instance``'s morning requests, computed as for the training instances."""
-        return _features_of(instance, self.random_state, self.n_refs)
+    def features(self, instance: Instance | str | Path, area: tuple[float, ...] | None = None) -> dict[str, float]:
+        """The features of ``instance``'s morning requests, computed as for the training instances.
 
-    def choose(self, instance: Instance | str | Path) -> Choice:
+        ``area`` declares the day's service area (morning convention only).
+        """
+        if area is None:
+            return _features_of(instance, self.random_state, self.n_refs, self.convention)
+        inst = instance if isinstance(instance, Instance) else load_instance(instance)
+        return compute_features(
+            inst, random_state=self.random_state, n_refs=self.n_refs, convention=self.convention, area=area
+        )
+
+    def choose(self, instance: Instance | str | Path, area: tuple[float, ...] | None = None) -> Choice:
         """Predict the MEMSO/2MPSO ratio of ``instance`` and pick the algorithm.
 
         Raises
@@ -434,20 +470,49 @@ class HyperHeuristic:
             If a feature the model uses is undefined for ``instance`` (fewer
             than two requests known in the morning).
         """
-        model = self._fitted()
         inst = instance if isinstance(instance, Instance) else load_instance(instance)
-        row = self.features(instance if isinstance(instance, str) else inst)  # a name hits the cache
+        row = self.features(instance if isinstance(instance, str) else inst, area)  # a name hits the cache
+        return self._choice(inst.name, row, self.convention)
+
+    def choose_day(
+        self,
+        depot: tuple[float, float],
+        capacity: float,
+        coords,
+        demand,
+        *,
+        area: tuple[float, float, float, float] | None = None,
+        name: str = "",
+    ) -> Choice:
+        """Choose for a day that has just begun, from the depot and the requests known now.
+
+        The features are the morning convention's (:func:`hyperdvrp.features.day_features`),
+        in the frame of ``area`` if the day declares one; the model must have
+        been fitted in the morning convention.
+        """
+        row = day_features(depot, capacity, coords, demand, area=area, random_state=self.random_state, n_refs=self.n_refs)
+        return self._choice(name, row, "morning")
+
+    def _choice(self, name: str, row: dict[str, float], convention: str) -> Choice:
+        model = self._fitted()
+        if model.convention != convention:
+            raise HyperdvrpError(
+                f"the model was fitted on features in the {model.convention} convention; "
+                f"it cannot be applied to features in the {convention} convention"
+            )
         bad = [f for f in model.selected if not math.isfinite(row[f])]
         if bad:
             raise HyperdvrpError(
-                f"{inst.name}: the model uses {', '.join(bad)}, undefined for this instance "
+                f"{name}: the model uses {', '.join(bad)}, undefined for this day "
                 "(fewer than two requests known in the morning)"
             )
         prediction = float(model.predict(row))
         algorithm = "memso" if prediction < 1.0 else "2mpso"
-        return Choice(inst.name, algorithm, prediction, str(self.model_source_), tuple(model.selected), row)
+        return Choice(name, algorithm, prediction, str(self.model_source_), tuple(model.selected), row)
 
-    def solve(self, instance: str | Path, seed: int = 1, *, train: bool = False) -> Solution:
+    def solve(
+        self, instance: str | Path, seed: int = 1, *, train: bool = False, area: tuple[float, ...] | None = None
+    ) -> Solution:
         """Choose, run the chosen algorithm, and with ``train`` run the other too and store both.
 
         The runs are the experiment runner's (:func:`hyperdvrp.experiment.execute_run`
@@ -465,12 +530,14 @@ class HyperHeuristic:
         train
             Also run the other algorithm and store both runs (the store is
             created if missing).
+        area
+            The day's service area, for the morning features.
         """
         if train and self.store is None:
             raise HyperdvrpError("training needs a results store to write the runs to")
         if train:
             check_store(self.store)  # a foreign file is refused before the runs, not after
-        choice = self.choose(instance)
+        choice = self.choose(instance, area)
         key = instance_key(instance)
         chosen = execute_run(published_spec(key, choice.algorithm, seed, self.budget))
         result = _as_result(chosen, choice.instance)

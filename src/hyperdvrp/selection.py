@@ -347,6 +347,7 @@ class FittedModel:
     trace: list[StepRecord] = field(default_factory=list, repr=False)
     aic: float = math.nan
     response: str = "ratio"
+    convention: str = "paper"
 
     def predict(self, features_row: Mapping[str, float] | Sequence[float]) -> float:
         """Predicted ``avg(MEMSO) / avg(2MPSO)`` for one instance.
@@ -479,6 +480,7 @@ def fit_model(
     *,
     direction: str = "backward",
     instances: Iterable[str] | None = None,
+    convention: str = "paper",
 ) -> FittedModel:
     """Select variables by step-AIC and fit the OLS ratio model.
 
@@ -498,6 +500,10 @@ def fit_model(
         See :func:`step_aic`.
     instances
         Train on these instances only (in this order); default all with results.
+    convention
+        The convention ``features_table`` was computed in
+        (:data:`hyperdvrp.features.CONVENTIONS`); the model is applied only
+        to features of the same convention.
 
     Returns
     -------
@@ -528,6 +534,7 @@ def fit_model(
         result=res,
         trace=trace,
         aic=aic,
+        convention=convention,
     )
 
 

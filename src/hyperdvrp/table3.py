@@ -52,7 +52,7 @@ from typing import Any
 
 from .errors import HyperdvrpError
 from .experiment import ExperimentReport, plan_grid, run_experiment
-from .features import DEFAULT_N_REFS
+from .features import CONVENTIONS, DEFAULT_N_REFS
 from .hyperheuristic import (
     LABELS,
     MIN_FIT,
@@ -255,6 +255,10 @@ class Table3:
         counterpart of the paper's Listing 1); ``None`` with too few.
     random_state, alpha
         The features' gap-statistic seed and the t-test's level, for the summary.
+    conventions
+        ``{convention: (leave-one-out, improvements)}`` with the features
+        computed in each convention (:data:`hyperdvrp.features.CONVENTIONS`);
+        the tables above use the paper's, which reproduces its Table 2.
     notes
         What was left out and why.
     """
@@ -267,6 +271,7 @@ class Table3:
     model: FittedModel | None
     random_state: int
     alpha: float
+    conventions: dict[str, tuple[LooResult, Improvements]] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
 
 
@@ -328,7 +333,10 @@ def build(
     if missing:
         notes.append(f"no runs of both algorithms at budget {budget} for {', '.join(missing)}: left out")
     keys = [n for n in wanted if n in training.results]
-    features, skipped = computed_features(keys, random_state=random_state, n_refs=n_refs)
+    by_convention = {
+        c: computed_features(keys, random_state=random_state, n_refs=n_refs, convention=c) for c in CONVENTIONS
+    }
+    features, skipped = by_convention["paper"]
     notes.extend(f"left out {key}: {why}" for key, why in skipped.items())
     keys = [k for k in keys if k in features]
     if not keys:
@@ -373,6 +381,13 @@ def build(
         if lr is not None:
             row.update(prediction=lr.prediction, chosen=lr.chosen, correct=lr.correct, gain=lr.gain)
         rows.append(row)
+    conventions: dict[str, tuple[LooResult, Improvements]] = {}
+    for c, (feats, _) in by_convention.items():
+        if loo is None or any(k not in feats for k in keys):
+            continue
+        c_loo = leave_one_out({k: feats[k] for k in keys}, results, alpha=alpha)
+        chosen = {r.instance: r.chosen for r in c_loo.rows}
+        conventions[c] = (c_loo, improvements([{**row, "chosen": chosen[row["instance"]]} for row in rows]))
     return Table3(
         training=training,
         features=features,
@@ -382,6 +397,7 @@ def build(
         model=fit_model(features, results) if len(keys) >= MIN_FIT else None,
         random_state=random_state,
         alpha=alpha,
+        conventions=conventions,
         notes=notes,
     )
 
@@ -521,6 +537,8 @@ def _summary(t3: Table3, figures: list[str]) -> str:
         "",
     ]
     lines += [render_table(_improvement_rows(t3), IMPROVEMENT_COLUMNS, "md", missing="n/a")]
+    if t3.conventions:
+        lines += _convention_section(t3)
     if t3.model is not None:
         lines += _model_section(t3)
     if t3.notes:
@@ -529,6 +547,45 @@ def _summary(t3: Table3, figures: list[str]) -> str:
               "- Accuracy and improvements: `hyperheuristic.tex`"]
     lines += [f"- Figure: `{f}`" for f in figures]
     return "\n".join(lines) + "\n"
+
+
+CONVENTION_COLUMNS = (
+    Column("convention", "features"),
+    Column("accuracy", "accuracy", "", "r"),
+    Column("significant", "accuracy on significant cases", "", "r"),
+    Column("vs_twompso_avg", "gain vs 2MPSO (averages) [%]", ".2f", "r"),
+    Column("vs_memso_avg", "gain vs MEMSO (averages) [%]", ".2f", "r"),
+)
+
+_CONVENTION_TEXT = {
+    "paper": "paper: min-max over all of the day's locations (reproduces Table 2; reads the future)",
+    "morning": "morning: min-max over the depot and the requests known at t = 0 (what a dispatcher knows)",
+}
+
+
+def _convention_section(t3: Table3) -> list[str]:
+    """Leave-one-out accuracy and gains with the features of each convention."""
+    rows = []
+    for c, (loo, imp) in t3.conventions.items():
+        sig = [r for r in loo.rows if r.significant]
+        rows.append({
+            "convention": _CONVENTION_TEXT[c],
+            "accuracy": _percent(sum(r.correct for r in loo.rows), len(loo.rows)),
+            "significant": _percent(sum(r.correct for r in sig), len(sig)) if sig else None,
+            "vs_twompso_avg": imp.vs_twompso_avg,
+            "vs_memso_avg": imp.vs_memso_avg,
+        })
+    return [
+        "",
+        "## Features from the morning, or from the whole day",
+        "",
+        "The tables above scale the coordinates as the paper does, over every location of the day, "
+        "which reproduces its Table 2 but uses requests not known in the morning. `hh solve` and the "
+        "dispatch service choose with the morning convention, which scales over the depot and the "
+        "requests known at t = 0 only (or a declared service area). The same leave-one-out in both:",
+        "",
+        render_table(rows, CONVENTION_COLUMNS, "md", missing="n/a"),
+    ]
 
 
 def _model_section(t3: Table3) -> list[str]:

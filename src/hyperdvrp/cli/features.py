@@ -8,7 +8,7 @@ import io
 import math
 
 from ..errors import HyperdvrpError
-from ..features import DEFAULT_K_MAX, DEFAULT_N_REFS, FEATURES, feature_table
+from ..features import CONVENTIONS, DEFAULT_K_MAX, DEFAULT_N_REFS, FEATURES, feature_table
 from ..instance import BENCHMARKS, load_instance
 
 #: features printed as integers
@@ -22,8 +22,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         description=(
             "Compute, for each instance, the features of the requests known at the start of the "
             "day (a_i > cutoff*T or a_i = 0) that the hyper-heuristic's model uses: mean, sample "
-            "standard deviation and skewness of x and y (scaled to [0,1] over all locations, "
-            "depot included) and of demand/capacity; m_v = ceil(known demand / capacity); k_gap, "
+            "standard deviation and skewness of x and y (scaled to [0,1] over a frame that "
+            "--convention fixes) and of demand/capacity; m_v = ceil(known demand / capacity); k_gap, "
             "the gap statistic's number of clusters; nc = |1 - m_v/k_gap|. One row per instance, "
             "columns instance," + ",".join(FEATURES) + ". k_gap (hence nc) is random: it depends "
             "on --seed."
@@ -59,6 +59,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="R",
         help="cut-off ratio: the requests known in the morning are those with a_i > R*T or "
         "a_i = 0 (default 0.5, the benchmarks' convention)",
+    )
+    p.add_argument(
+        "--convention",
+        choices=CONVENTIONS,
+        default="morning",
+        help="the frame the coordinates are scaled to: 'morning' (default) the bounding box of the "
+        "depot and the requests known at t = 0, so that nothing later enters; 'paper' the bounding "
+        "box of all the day's locations, depot included, which reproduces the paper's Table 2 "
+        "(and reads requests the morning does not know)",
     )
     p.add_argument(
         "--refs",
@@ -122,7 +131,8 @@ def run(args: argparse.Namespace) -> int:
     # load every instance first, so a bad name fails before any computation
     instances = [load_instance(name) for name in parse_instances(args.instances)]
     table = feature_table(
-        instances, cutoff=args.cutoff, random_state=args.seed, k_max=args.k_max, n_refs=args.refs
+        instances, cutoff=args.cutoff, random_state=args.seed, convention=args.convention,
+        k_max=args.k_max, n_refs=args.refs,
     )
     print(render(table, args.format))
     return 0

@@ -18,11 +18,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import HyperdvrpError
+from ..features import CONVENTIONS
 from ..hyperheuristic import (
     LABELS,
     MIN_FIT,
@@ -120,13 +122,13 @@ def load_results(args: argparse.Namespace, needed: int, purpose: str) -> Table:
     return Table(rows, spec, lines, True)
 
 
-def load_features(spec: str, instances: list[str], seed: int) -> Table:
+def load_features(spec: str, instances: list[str], seed: int, convention: str = "morning") -> Table:
     """Features from ``paper``, ``computed`` (for ``instances``: names or file paths) or a CSV file."""
     if spec == "paper":
         return Table(paper_features(), "the paper's Table 2", {}, False)
     if spec == "computed":
-        rows, skipped = computed_features(instances, random_state=seed)
-        return Table(rows, "the computed features", {}, False, skipped)
+        rows, skipped = computed_features(instances, random_state=seed, convention=convention)
+        return Table(rows, f"the computed features ({convention} convention)", {}, False, skipped)
     rows, lines = read_features_csv(spec)
     return Table(rows, spec, lines, True)
 
@@ -134,7 +136,7 @@ def load_features(spec: str, instances: list[str], seed: int) -> Table:
 def load_tables(args: argparse.Namespace, needed: int, purpose: str) -> tuple[dict, dict]:
     """The features and results of the same instances, or a one-line error saying which differ."""
     results = load_results(args, needed, purpose)
-    features = load_features(args.features, list(results.rows), args.seed)
+    features = load_features(args.features, list(results.rows), args.seed, args.convention)
     if features.skipped and results.is_file:
         key, why = next(iter(features.skipped.items()))
         raise TableFormatError(
@@ -172,6 +174,18 @@ def load_tables(args: argparse.Namespace, needed: int, purpose: str) -> tuple[di
     return feats, {n: results.rows[n] for n in names}
 
 
+def parse_area(text: str) -> tuple[float, float, float, float]:
+    """``XMIN,YMIN,XMAX,YMAX`` as four finite numbers with XMIN < XMAX and YMIN < YMAX."""
+    parts = text.split(",")
+    try:
+        values = tuple(float(v) for v in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 4 or not all(math.isfinite(v) for v in values) or values[2] <= values[0] or values[3] <= values[1]:
+        raise argparse.ArgumentTypeError(f"expected XMIN,YMIN,XMAX,YMAX with XMIN < XMAX and YMIN < YMAX, got {text!r}")
+    return values  # type: ignore[return-value]
+
+
 def _store_options(p: argparse.ArgumentParser, store_help: str, budget_help: str) -> None:
     p.add_argument("--store", default=DEFAULT_STORE, metavar="PATH", help=store_help)
     p.add_argument("--budget", type=int, default=PAPER_BUDGET, metavar="N", help=budget_help)
@@ -195,6 +209,12 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--seed", type=int, default=0, metavar="N",
         help="seed of the gap statistic for --features computed (default 0)",
+    )
+    p.add_argument(
+        "--convention", choices=CONVENTIONS, default="morning",
+        help="how --features computed scales the coordinates: 'morning' (default; the bounding box of "
+        "the depot and the requests known at t = 0, so nothing later enters) or 'paper' (the bounding "
+        "box of all the day's locations, which reproduces the paper's Table 2 but reads the future)",
     )
     p.add_argument(
         "--round-features", type=int, default=None, metavar="D",
@@ -276,6 +296,17 @@ def register(sub: argparse._SubParsersAction) -> None:
         f"(default: {PAPER_BUDGET})",
     )
     so.add_argument("--seed", type=int, default=1, metavar="N", help="seed of the run(s) (default 1)")
+    so.add_argument(
+        "--area", type=parse_area, metavar="XMIN,YMIN,XMAX,YMAX",
+        help="the day's service area: the morning features scale the coordinates to it instead of to "
+        "the bounding box of the depot and the requests known at t = 0",
+    )
+    so.add_argument(
+        "--convention", choices=CONVENTIONS, default="morning",
+        help="features of the model and of the day: 'morning' (default; only what is known at t = 0) or "
+        "'paper' (the whole day's locations, as the paper's Table 2: for reproducing the paper only, "
+        "since it reads requests the morning does not know)",
+    )
     so.add_argument("--train", action="store_true",
                     help="also run the other algorithm and store both runs in --store")
     so.add_argument("--output", "-o", metavar="FILE.json",
@@ -315,13 +346,15 @@ def run_solve(args: argparse.Namespace) -> int:
     instance_key(args.instance)  # bad input fails here, before the fit's notes
     for algorithm in LABELS:
         default_config(algorithm, budget=args.budget)
-    hh = HyperHeuristic(args.store, budget=args.budget).fit()
+    if args.area is not None and args.convention != "morning":
+        raise HyperdvrpError("--area applies to the morning convention only")
+    hh = HyperHeuristic(args.store, budget=args.budget, convention=args.convention).fit()
     if hh.training_ is not None and hh.model_source_ == "store":
         note(hh.training_.describe())
     for text in hh.notes_:
         note(text)
     try:
-        solution = hh.solve(args.instance, args.seed, train=args.train)
+        solution = hh.solve(args.instance, args.seed, train=args.train, area=args.area)
     except InfeasibleScheduleError as exc:
         print(f"hyperdvrp: the chosen algorithm produced an infeasible schedule for {args.instance}:",
               file=sys.stderr)
@@ -364,8 +397,11 @@ def _model_line(hh: HyperHeuristic) -> str:
     model = hh.model_
     formula = "ratio ~ " + (" + ".join(model.selected) or "1")
     if hh.model_source_ == "store":
-        return f"fitted on the store ({len(model.instances)} instances, budget {hh.budget}): {formula}"
-    return f"the paper's (fitted on Tables 2 and 3): {formula}"
+        return (f"fitted on the store ({len(model.instances)} instances, budget {hh.budget}, "
+                f"{model.convention} features): {formula}")
+    if model.convention == "paper":
+        return f"the paper's (fitted on Tables 2 and 3): {formula}"
+    return f"fitted on the paper's Table 3 and the benchmarks' morning features: {formula}"
 
 
 def _plot(instance: str, result: Result, path: Path, choice: Choice) -> None:
