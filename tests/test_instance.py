@@ -90,7 +90,7 @@ def _cases(text: str):
     out.append(("row count", broken, k - 1, "DEMAND_SECTION has 49 rows, expected 50"))
     # non-numeric field
     broken, k = _replace_line(text, r"  7 -19", "  7 -1x9")
-    out.append(("non-numeric", broken, k, "'-1x9' is not a number"))
+    out.append(("non-numeric", broken, k, "demand of visit 7 is not a number"))
     # unknown visit id in TIME_AVAIL_SECTION
     lines = text.splitlines()
     start = _line_of(text, "TIME_AVAIL_SECTION")
@@ -149,5 +149,185 @@ def test_cli_rejects_a_bad_file_in_one_line(tmp_path, c50_text, capsys):
 def test_not_a_text_file(tmp_path):
     p = tmp_path / "x.vrp"
     p.write_bytes(b"\xff\xfe\x00garbage")
-    with pytest.raises(InstanceFormatError, match="not a text file"):
+    with pytest.raises(InstanceFormatError, match="not a UTF-8 text file"):
         read_instance(p)
+
+
+# ------------------------------------------------------------------ data checks, names, other formats
+
+from hyperdvrp.instance import (  # noqa: E402
+    AmbiguousInstanceError,
+    Instance,
+    InstanceDataError,
+    instance_key,
+    load_key,
+)
+
+
+def _toy(**changes):
+    data = dict(
+        name="toy", capacity=10.0, day_length=100.0,
+        coords=np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]),
+        demand=np.array([0.0, 1.0, 2.0]), service=np.zeros(3), available=np.array([0.0, 0.0, 10.0]),
+    )
+    data.update(changes)
+    return Instance(**data)
+
+
+@pytest.mark.parametrize(
+    "changes,error,match",
+    [
+        ({"coords": np.array([[0.0, 0.0], [np.nan, 1.0], [2.0, 2.0]])}, InstanceDataError, "coords of node 1 is not a finite"),
+        ({"coords": np.array([[0.0, 0.0], [np.inf, 1.0], [2.0, 2.0]])}, InstanceDataError, "not a finite"),
+        ({"demand": np.array([0.0, -1.0, 2.0])}, InstanceDataError, "demand of node 1 is negative"),
+        ({"service": np.array([0.0, 0.0, -3.0])}, InstanceDataError, "service of node 2 is negative"),
+        ({"available": np.array([0.0, 0.0, 101.0])}, InstanceDataError, "after the end of the day"),
+        ({"available": np.array([0.0, np.nan, 1.0])}, InstanceDataError, "available of node 1"),
+        ({"demand": np.array([0.0, 1.0])}, InstanceDataError, r"demand has shape \(2,\), expected \(3,\)"),
+        ({"capacity": float("nan")}, InstanceDataError, "capacity must be a positive finite number"),
+        ({"capacity": True}, TypeError, "capacity must be a number"),
+        ({"day_length": -1}, InstanceDataError, "day_length must be a positive"),
+        ({"coords": "abc"}, TypeError, "coords must be an array of numbers"),
+        ({"coords": np.zeros((1, 2)), "demand": np.zeros(1), "service": np.zeros(1), "available": np.zeros(1)},
+         InstanceDataError, "at least one request"),
+        ({"name": 5}, TypeError, "name must be a string"),
+    ],
+)
+def test_an_instance_checks_its_own_data(changes, error, match):
+    with pytest.raises(error, match=match):
+        _toy(**changes)
+
+
+def test_an_instance_copies_its_arrays_read_only():
+    coords = [[0, 0], [1, 1], [2, 2]]
+    inst = _toy(coords=coords, demand=[0, 1, 2])
+    assert inst.coords.dtype == np.float64 and not inst.coords.flags.writeable
+    mine = np.array([0.0, 1.0, 2.0])
+    _toy(demand=mine)
+    assert mine.flags.writeable  # the caller's array is left alone
+
+
+def test_solve_refuses_a_nan_instance_before_running():
+    import hyperdvrp
+
+    with pytest.raises(ValueError, match="not a finite number"):
+        hyperdvrp.solve(_toy(coords=[[0, 0], [np.nan, 1], [2, 2]]))
+
+
+def test_too_many_visits_are_refused_before_any_matrix(tmp_path, c50_text, monkeypatch):
+    text = c50_text.replace("NUM_VISITS: 50", "NUM_VISITS: 50000")
+    p = tmp_path / "big.vrp"
+    p.write_text(text)
+    with pytest.raises(InstanceFormatError) as err:
+        read_instance(p)
+    assert err.value.line == _line_of(text, "NUM_VISITS: 50000")
+    assert "50000 visits are more than the 10000 supported" in str(err.value)
+    assert "18.6 GiB" in str(err.value) and "HYPERDVRP_MAX_VISITS" in str(err.value)
+    monkeypatch.setenv("HYPERDVRP_MAX_VISITS", "20")
+    with pytest.raises(InstanceFormatError, match="50 visits are more than the 20 supported"):
+        load_instance("c50")
+    with pytest.raises(InstanceDataError, match="more than the 20 supported"):
+        _toy(coords=np.zeros((30, 2)), demand=np.zeros(30), service=np.zeros(30), available=np.zeros(30))
+
+
+def _set_section(text: str, section: str, value: str) -> str:
+    """Every row of ``section`` gets ``value`` as its last field."""
+    out, inside = [], False
+    for line in text.splitlines():
+        if line.strip() == section:
+            inside = True
+        elif inside and line.strip() and not line.strip()[0].isdigit():
+            inside = False
+        elif inside and line.strip():
+            line = line.rsplit(maxsplit=1)[0] + " " + value
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
+def test_a_meaningless_day_is_one_file_error(tmp_path, c50_text):
+    p = tmp_path / "long.vrp"
+    p.write_text(_set_section(c50_text, "DURATION_SECTION", "351"))
+    with pytest.raises(InstanceFormatError, match="every service time is at least the length of the day"):
+        read_instance(p)
+    p.write_text(_set_section(c50_text, "DURATION_SECTION", "347"))
+    with pytest.raises(InstanceFormatError, match=r"no request can be served within the day \[0, 351\]"):
+        read_instance(p)
+
+
+CVRPLIB = """NAME : A-n32-k5
+COMMENT : (Augerat et al, No of trucks: 5, Optimal value: 784)
+TYPE : CVRP
+DIMENSION : 32
+EDGE_WEIGHT_TYPE : EUC_2D
+CAPACITY : 100
+NODE_COORD_SECTION
+ 1 82 76
+ 2 96 44
+DEMAND_SECTION
+1 0
+2 19
+DEPOT_SECTION
+ 1
+ -1
+EOF
+"""
+
+
+def test_a_cvrplib_file_is_told_which_format_is_expected(tmp_path):
+    p = tmp_path / "A-n32-k5.vrp"
+    p.write_text(CVRPLIB)
+    with pytest.raises(InstanceFormatError) as err:
+        read_instance(p)
+    msg = str(err.value)
+    assert "TSPLIB/CVRPLIB" in msg and "Kilby/VRPTEST" in msg and "docs/format.md" in msg
+    assert err.value.line == 3
+
+
+def test_errors_never_quote_the_file(tmp_path, c50_text):
+    secret = "root:$6$S3CR3T:19000:0:99999:7:::"
+    p = tmp_path / "shadow"
+    p.write_text(secret + "\n")
+    with pytest.raises(InstanceFormatError) as err:
+        load_instance(str(p))
+    assert "S3CR3T" not in str(err.value) and "root:" not in str(err.value)
+    p.write_text(c50_text.replace("  7 -19", "  7 -S3CR3T"))
+    with pytest.raises(InstanceFormatError) as err:
+        load_instance(str(p))
+    assert "S3CR3T" not in str(err.value) and "demand of visit 7" in str(err.value)
+
+
+def test_a_bom_and_control_characters_in_the_name(tmp_path, c50_text):
+    p = tmp_path / "bom.vrp"
+    p.write_bytes(b"\xef\xbb\xbf" + c50_text.replace("NAME: c50", "NAME: \x1b[31mred\x1b[0m").encode())
+    inst = read_instance(p)
+    assert inst.name == "\\x1b[31mred\\x1b[0m" and "\x1b" not in inst.name
+
+
+def _shipped_text(name: str) -> str:
+    from hyperdvrp.instance import shipped_path
+
+    return shipped_path(name).read_text()
+
+
+def test_a_bare_benchmark_name_that_is_also_a_local_file(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "c50").write_text(_shipped_text("c75"))
+    with pytest.raises(AmbiguousInstanceError, match=r"write ./c50 for the file or benchmark:c50"):
+        load_instance("c50")
+    with pytest.raises(AmbiguousInstanceError):
+        instance_key("c50")
+    assert load_instance("./c50").n_requests == 75
+    assert load_instance("benchmark:c50").n_requests == 50
+    assert instance_key("benchmark:c50") == "c50"
+    assert instance_key("./c50") == str(tmp_path / "c50")
+    assert load_key("c50").n_requests == 50  # a stored key is never ambiguous
+
+
+def test_names_the_system_cannot_look_up_are_one_line(capsys):
+    from hyperdvrp.errors import HyperdvrpError
+
+    with pytest.raises(HyperdvrpError, match="File name too long"):
+        load_instance("x" * 5000 + ".vrp")
+    rc = main(["solve", "y" * 5000])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and "characters)" in err[0] and len(err[0]) < 300

@@ -47,7 +47,7 @@ from typing import TYPE_CHECKING, Any
 from . import __version__
 from .algorithms import make_algorithm
 from .errors import HyperdvrpError
-from .instance import BENCHMARKS, Instance, instance_key, load_instance
+from .instance import BENCHMARKS, Instance, instance_key, load_key
 from .simulation import SimulationConfig
 from .solver import default_config, solve
 from .store import ResultsStore, RunKey, RunRecord, check_store, config_hash
@@ -220,8 +220,12 @@ def plan_grid(
 
 @cache
 def _instance(name: str) -> Instance:
-    """Instances are read once per worker process: a worker runs many runs of few instances."""
-    return load_instance(name)
+    """Instances are read once per worker process: a worker runs many runs of few instances.
+
+    ``name`` is a run key (a benchmark name or an absolute path), read as such
+    whatever files the worker's working directory holds.
+    """
+    return load_key(name)
 
 
 def _now() -> str:

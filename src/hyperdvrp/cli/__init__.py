@@ -11,7 +11,7 @@ import argparse
 import importlib
 import sys
 
-from ..errors import HyperdvrpError
+from ..errors import HyperdvrpError, printable
 
 #: sub-command modules, in the order ``--help`` lists them
 COMMANDS = ("instances", "algorithms", "solve", "features", "hh", "experiment")
@@ -44,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except HyperdvrpError as exc:
-        print(f"hyperdvrp: error: {exc}", file=sys.stderr)
+        print(f"hyperdvrp: error: {printable(exc)}", file=sys.stderr)  # one line, no escapes reach the terminal
         return 2
     except KeyboardInterrupt:
         print("hyperdvrp: interrupted", file=sys.stderr)
