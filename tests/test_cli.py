@@ -38,7 +38,10 @@ def test_solve_json_to_stdout_and_options(capsys):
     "argv,needle",
     [
         (["solve", "nope"], "unknown instance 'nope'"),
-        (["solve", "c50", "--slices", "0"], "slices must be a positive integer"),
+        (["solve", "c50", "--slices", "0"], "slices must be at least 1"),
+        (["solve", "c50", "--seed", "-1"], "seed must be at least 0, got -1"),
+        (["solve", "c50", "--slices", "100000000"], "slices 100000000 is more than the 10000 supported"),
+        (["solve", "c50", "--budget", "2.5"], "budget must be an integer, got 2.5"),
         (["solve", "c50", "--cutoff", "1.5"], "cutoff must be in [0, 1)"),
         (["solve", "c50", "--output", "/nonexistent-dir/x.json"], "does not exist"),
     ],
@@ -49,10 +52,11 @@ def test_user_errors_are_one_line(argv, needle, capsys):
     assert len(err) == 1 and needle in err[0]
 
 
-def test_unknown_algorithm_is_rejected_by_argparse(capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(["solve", "c50", "--algorithm", "ant-colony"])
-    assert exc.value.code == 2
+def test_unknown_algorithm_is_rejected_in_one_line(capsys):
+    rc = main(["solve", "c50", "--algorithm", "ant-colony"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1
+    assert err[0].startswith("hyperdvrp: error: solve: argument --algorithm") and "--help" in err[0]
 
 
 def test_instances_json(capsys):

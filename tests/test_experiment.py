@@ -118,7 +118,9 @@ def test_dask_cluster_with_two_workers(tmp_path):
     from distributed import LocalCluster
 
     specs = plan_grid(["c50", "c75", "c100"], ["greedy"], 2)
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+    # TCP, not inproc: the command line (which refuses inproc://) drives the same cluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None,
+                      protocol="tcp://", host="127.0.0.1") as cluster:
         assert len(cluster.workers) == 2
         report = run_experiment(specs, tmp_path / "r.sqlite", scheduler=cluster.scheduler_address, progress=False)
         # the command line drives the same cluster; everything is stored already

@@ -28,6 +28,7 @@ Design choices
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import socket
@@ -46,11 +47,21 @@ from typing import TYPE_CHECKING, Any
 
 from . import __version__
 from .algorithms import make_algorithm
-from .errors import HyperdvrpError
+from .errors import HyperdvrpError, path_is_dir, printable, shorten
 from .instance import BENCHMARKS, Instance, instance_key, load_key
 from .simulation import SimulationConfig
+from .limits import MAX_CONNECT_TIMEOUT, MAX_GRID_RUNS, MAX_RUNS_PER_CELL, check_budget, check_seed, check_slices
 from .solver import default_config, solve
-from .store import ResultsStore, RunKey, RunRecord, check_store, config_hash
+from .store import (
+    ResultsStore,
+    RunKey,
+    RunRecord,
+    StoreError,
+    StoreWriteError,
+    append_side_file,
+    check_store,
+    config_hash,
+)
 
 if TYPE_CHECKING:
     from rich.progress import Progress
@@ -62,10 +73,12 @@ __all__ = [
     "SchedulerError",
     "RunSpec",
     "ExperimentReport",
+    "ExperimentInterrupted",
     "plan_grid",
     "execute_run",
     "run_experiment",
     "default_workers",
+    "probe_scheduler",
 ]
 
 #: runs per benchmark in the paper's Table 3
@@ -121,12 +134,50 @@ class ExperimentReport:
     failures
         Runs that raised, with a one-line description; they are not stored,
         so running the experiment again retries them.
+    duplicates
+        Runs computed here but stored meanwhile by another process writing
+        to the same store (kept once: theirs).
+    imported
+        Runs of an earlier experiment's side file moved into the store first.
+    unsaved
+        Runs finished here that the store could not take (after a retry):
+        they are kept in :attr:`side_file`, which the next run imports.
+    side_file
+        Where those runs are, or ``None``.
+
+    ``stored + skipped + duplicates + len(failures) + unsaved == planned``
+    once the experiment has run to the end.
     """
 
     planned: int
     skipped: int
     stored: int = 0
     failures: list[tuple[RunSpec, str]] = field(default_factory=list)
+    duplicates: int = 0
+    imported: int = 0
+    unsaved: int = 0
+    side_file: Path | None = None
+
+    def summary(self, store: str | Path) -> str:
+        """The one line the command prints: every count, adding up to the planned runs."""
+        parts = [f"{self.stored} runs stored", f"{self.skipped} already in the store"]
+        if self.duplicates:
+            parts.append(f"computed here but already stored by another process: {self.duplicates}")
+        if self.unsaved:
+            parts.append(f"{self.unsaved} kept in {self.side_file} (the store could not be written)")
+        parts.append(f"{len(self.failures)} failed")
+        line = ", ".join(parts) + f", of {self.planned} planned ({store})"
+        if self.imported:
+            line += f"; {self.imported} runs of an earlier side file imported first"
+        return line
+
+
+class ExperimentInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`run_experiment`; ``report`` says what was stored before it."""
+
+    def __init__(self, report: ExperimentReport):
+        super().__init__("interrupted")
+        self.report = report
 
 
 def _runs_for(algorithm: str, runs: int | Mapping[str, int] | None) -> int:
@@ -140,6 +191,11 @@ def _runs_for(algorithm: str, runs: int | Mapping[str, int] | None) -> int:
         n = runs
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise ExperimentError(f"the number of runs must be a positive integer, got {n!r} for {algorithm}")
+    if n > MAX_RUNS_PER_CELL:
+        raise ExperimentError(
+            f"{n} runs of {algorithm} per instance are more than the {MAX_RUNS_PER_CELL} one experiment "
+            "plans; run several experiments into the same store, each with its own --seed-start"
+        )
     return n
 
 
@@ -192,6 +248,11 @@ def plan_grid(
     """
     if isinstance(instances, str) or isinstance(algorithms, str):
         raise TypeError("instances and algorithms are collections of names, not one string")
+    seed_start = check_seed(seed_start, "seed_start")
+    if overrides.get("slices") is not None:
+        overrides["slices"] = check_slices(overrides["slices"])
+    if overrides.get("budget") is not None:
+        overrides["budget"] = check_budget(overrides["budget"])
     insts = list(dict.fromkeys(instance_key(name) for name in instances))
     algs = list(dict.fromkeys(a.lower() for a in algorithms))
     if not insts or not algs:
@@ -209,6 +270,12 @@ def plan_grid(
         config = default_config(alg, **overrides)
         cells.append((alg, config, full, config_hash(config.to_dict(), full), _runs_for(alg, runs)))
     rounds = max(cell[-1] for cell in cells)
+    total = len(insts) * sum(cell[-1] for cell in cells)
+    if total > MAX_GRID_RUNS:
+        raise ExperimentError(
+            f"the grid has {total} runs, more than the {MAX_GRID_RUNS} one experiment plans; split it "
+            "into several experiments (fewer instances or runs each, --seed-start for later seeds)"
+        )
     return [
         RunSpec(inst, alg, seed_start + k, config, full, digest)
         for k in range(rounds)
@@ -340,15 +407,114 @@ class _LocalPool:
             process.terminate()
 
 
-def _check_address(address: str) -> None:
+def _check_address(address: str, *, inproc: bool = True) -> tuple[str, int] | None:
+    """``(host, port)`` of a ``tcp://HOST:PORT`` scheduler address; any other address is a one-line error.
+
+    ``inproc://`` addresses (a scheduler in this very process, as a
+    ``LocalCluster(processes=False)`` makes) give ``None`` when ``inproc``
+    is true; from the command line they can never work.
+    """
     from distributed.comm.addressing import get_address_host_port, parse_address
 
+    shown = shorten(address)
+    if not isinstance(address, str):
+        raise SchedulerError(f"the scheduler address must be a string like tcp://HOST:PORT, got {type(address).__name__}")
     try:
         scheme, _ = parse_address(address, strict=True)
-        if scheme in ("tcp", "tls"):
-            get_address_host_port(address)
-    except ValueError as exc:
-        raise SchedulerError(f"bad scheduler address {address!r} (expected tcp://HOST:PORT): {exc}") from None
+    except ValueError:
+        raise SchedulerError(f"bad scheduler address {shown!r}: expected tcp://HOST:PORT") from None
+    if scheme == "inproc" and inproc:
+        return None
+    if scheme != "tcp":
+        why = {
+            "inproc": "an in-process address names a scheduler inside another Python process",
+            "tls": "TLS needs client certificates, which hyperdvrp does not pass",
+            "ucx": "UCX needs the ucx-py transport",
+            "ws": "websocket transports are not supported",
+            "wss": "websocket transports are not supported",
+        }.get(scheme, "only TCP is supported")
+        raise SchedulerError(f"scheduler address {shown!r}: {scheme}:// is not supported ({why}); use tcp://HOST:PORT")
+    try:
+        host, port = get_address_host_port(address)
+    except (ValueError, TypeError):
+        raise SchedulerError(f"bad scheduler address {shown!r}: expected tcp://HOST:PORT") from None
+    if not host or port is None or not 0 < int(port) < 65536:
+        raise SchedulerError(f"bad scheduler address {shown!r}: expected tcp://HOST:PORT with a port in 1..65535")
+    return host, int(port)
+
+
+def _check_timeout(timeout: object) -> float:
+    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)):
+        raise SchedulerError(f"the connect timeout must be a number of seconds, got {type(timeout).__name__}")
+    t = float(timeout)
+    if not math.isfinite(t) or t <= 0 or t > MAX_CONNECT_TIMEOUT:
+        raise SchedulerError(f"the connect timeout must be a number of seconds in (0, {MAX_CONNECT_TIMEOUT:g}], "
+                             f"got {t!r}")
+    return t
+
+
+def _recv_exactly(sock: socket.socket, n: int, deadline: float) -> bytes | None:
+    """``n`` bytes from ``sock`` before ``deadline`` (monotonic), or ``None`` if they do not come."""
+    data = b""
+    while len(data) < n:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return None
+        sock.settimeout(left)
+        try:
+            chunk = sock.recv(n - len(data))
+        except (TimeoutError, OSError):
+            return None
+        if not chunk:
+            return None
+        data += chunk
+    return data
+
+
+#: a Dask comm's first message is its handshake: 8 bytes of length, then frames holding these keys
+_HANDSHAKE_MARKS = (b"pickle-protocol", b"compression")
+
+
+def probe_scheduler(address: str, timeout: float) -> None:
+    """Check within ``timeout`` seconds that a Dask scheduler answers at ``address``.
+
+    A Dask TCP server speaks first: it sends its handshake (a length-prefixed
+    msgpack message naming its compression and pickle protocol) as soon as
+    a connection is accepted.  Anything else -- no listener, an HTTP server
+    such as the dashboard, a listener that stays silent, other bytes -- is
+    told apart here, without handing the socket to Dask (which waits for
+    ever on a silent peer, and on other bytes may try to allocate whatever
+    length they spell).
+
+    Raises
+    ------
+    SchedulerError
+        With one line saying what answered, if not a scheduler.
+    """
+    where = _check_address(address, inproc=False)
+    assert where is not None
+    host, port = where
+    timeout = _check_timeout(timeout)
+    shown = shorten(address)
+    deadline = time.monotonic() + timeout
+    try:
+        sock = socket.create_connection((host, port), timeout=timeout)
+    except TimeoutError:
+        raise SchedulerError(f"no answer from {shown} within {timeout:g} s (--connect-timeout)") from None
+    except OSError as exc:
+        raise SchedulerError(f"cannot reach the Dask scheduler at {shown}: {exc.strerror or exc}") from None
+    with sock:
+        header = _recv_exactly(sock, 8, deadline)
+        if header is None:
+            raise SchedulerError(
+                f"{shown} accepted the connection but sent no Dask handshake within {timeout:g} s: it is not a "
+                "Dask scheduler (an HTTP server such as the dashboard, or another service?); a scheduler "
+                "listens on tcp://HOST:8786 by default"
+            )
+        length = int.from_bytes(header, "little")
+        body = _recv_exactly(sock, length, deadline) if 16 <= length <= 1 << 16 else None
+        if body is None or not any(mark in body for mark in _HANDSHAKE_MARKS):
+            raise SchedulerError(f"{shown} answered, but not as a Dask scheduler (another protocol?)")
 
 
 class _DaskCluster:
@@ -356,18 +522,23 @@ class _DaskCluster:
 
     def __init__(self, address: str, connect_timeout: float):
         _check_address(address)
+        self.connect_timeout = _check_timeout(connect_timeout)
         self.address = address
-        self.connect_timeout = connect_timeout
         self._futures: list = []
 
     def __enter__(self) -> "_DaskCluster":
         from distributed import Client
 
+        started = time.monotonic()
+        if _check_address(self.address) is not None:  # an inproc scheduler is in this process: no socket
+            probe_scheduler(self.address, self.connect_timeout)
+        left = max(1.0, self.connect_timeout - (time.monotonic() - started))
         try:
-            self._client = Client(self.address, timeout=self.connect_timeout, set_as_default=False)
-        except OSError as exc:
+            self._client = Client(self.address, timeout=left, set_as_default=False)
+        except Exception as exc:  # noqa: BLE001 -- whatever Dask raises, the user gets one line
             raise SchedulerError(
-                f"cannot reach the Dask scheduler at {self.address} within {self.connect_timeout:g} s: {exc}"
+                f"cannot connect to the Dask scheduler at {shorten(self.address)} within "
+                f"{self.connect_timeout:g} s: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
             ) from None
         return self
 
@@ -454,8 +625,10 @@ def run_experiment(
     Returns
     -------
     ExperimentReport
-        Counts and failures.  Interrupting (``KeyboardInterrupt``) stops the
-        workers and re-raises; every run finished before is in the store.
+        Counts and failures.  A run the store cannot take (read-only, locked,
+        full) is retried once, then kept in the store's side file
+        (:func:`hyperdvrp.store.side_file_path`), which the next call
+        imports first; the report says where it is.
 
     Raises
     ------
@@ -466,30 +639,94 @@ def run_experiment(
         If the scheduler cannot be reached; the store is not created then.
     ExperimentError
         For a bad ``workers`` or if a local worker process dies.
+    hyperdvrp.store.StoreError
+        If the store's folder does not exist, or the store is damaged.
+    ExperimentInterrupted
+        On Ctrl-C (a ``KeyboardInterrupt``): the workers are stopped, every
+        run finished before is in the store, and ``report`` counts them.
     """
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ExperimentError(f"workers must be a positive integer, got {workers!r}")
     if workers is not None and scheduler is not None:
         raise ExperimentError("workers cannot be set with a scheduler: the Dask cluster has its own workers")
     unique = list({s.key: s for s in specs}.values())
-    check_store(store)
+    if not check_store(store):
+        parent = Path(store).parent
+        if not path_is_dir(parent if str(parent) else Path(".")):
+            raise StoreError(f"{shorten(store)}: directory {shorten(parent)} does not exist")
     backend = _DaskCluster(scheduler, connect_timeout) if scheduler else _LocalPool(workers or default_workers())
     with backend, ResultsStore(store) as db:
+        imported = _import_side_file(db)
         done = db.keys()
         todo = [s for s in unique if s.key not in done]
-        report = ExperimentReport(planned=len(unique), skipped=len(unique) - len(todo))
+        report = ExperimentReport(planned=len(unique), skipped=len(unique) - len(todo), imported=imported)
         if not todo:
             return report
-        with _progress(progress) as bar:
-            task = bar.add_task("runs", total=report.planned, completed=report.skipped)
-            for spec, outcome in backend.outcomes(todo):
-                if isinstance(outcome, RunRecord):
-                    if db.add(outcome):  # False: another process stored it meanwhile
-                        report.stored += 1
-                    bar.advance(task)
-                else:
-                    line = f"{type(outcome).__name__}: {outcome}".splitlines()[0]
-                    report.failures.append((spec, line))
-                    if progress:
-                        bar.console.print(f"failed: {spec}: {line}", markup=False, highlight=False)
+        try:
+            with _progress(progress) as bar:
+                task = bar.add_task("runs", total=report.planned, completed=report.skipped)
+                for spec, outcome in backend.outcomes(todo):
+                    if isinstance(outcome, RunRecord):
+                        _keep(db, outcome, report, bar if progress else None)
+                        bar.advance(task)
+                    else:
+                        line = f"{type(outcome).__name__}: {outcome}".splitlines()[0]
+                        report.failures.append((spec, line))
+                        if progress:
+                            bar.console.print(f"failed: {spec}: {printable(line)}", markup=False, highlight=False)
+        except KeyboardInterrupt:
+            raise ExperimentInterrupted(report) from None
+        if report.unsaved:
+            _retry_side_file(db, report)
     return report
+
+
+def _import_side_file(db: ResultsStore) -> int:
+    """Runs an earlier experiment could not store, moved into the store now (0 if it still cannot)."""
+    try:
+        stored, _ = db.import_side_file()
+    except StoreWriteError:
+        return 0
+    return stored
+
+
+#: seconds between the two tries of writing a run
+_RETRY_PAUSE = 1.0
+
+
+def _keep(db: ResultsStore, record: RunRecord, report: ExperimentReport, bar: "Progress | None") -> None:
+    """Store ``record``, retrying once; if the store still refuses it, keep it in the side file.
+
+    Once the store has refused a run, later runs go to the side file straight
+    away (each try may wait :attr:`ResultsStore.BUSY_TIMEOUT` for a lock);
+    the side file is offered to the store again at the end.
+    """
+    if report.side_file is None:
+        for attempt in range(2):
+            try:
+                if db.add(record):
+                    report.stored += 1
+                else:  # another process stored this key meanwhile
+                    report.duplicates += 1
+                return
+            except StoreWriteError as exc:
+                error = exc
+                if attempt == 0:
+                    time.sleep(_RETRY_PAUSE)
+        if bar is not None:
+            bar.console.print(f"hyperdvrp: {printable(error)}; keeping finished runs in a side file",
+                              markup=False, highlight=False)
+    report.side_file = append_side_file(db.path, record)
+    report.unsaved += 1
+
+
+def _retry_side_file(db: ResultsStore, report: ExperimentReport) -> None:
+    """At the end, offer the side file to the store once more; whatever it takes is counted as stored."""
+    try:
+        stored, present = db.import_side_file()
+    except StoreWriteError:
+        return
+    report.stored += stored
+    report.duplicates += present
+    report.unsaved = 0
+    report.side_file = None

@@ -24,6 +24,19 @@ Every :meth:`ResultsStore.add` is its own transaction with
 killed (``SIGKILL``) and, on a sane file system, a power cut.  Rows are never
 updated; a key already present is left as it is (``INSERT OR IGNORE``).
 
+Damage and contention
+---------------------
+Every SQLite error becomes a one-line :class:`StoreError` naming the file,
+and a damaged file is never repaired or rewritten.  A row whose values
+cannot be read (JSON that does not parse, a text ``total_distance``) is
+skipped by :meth:`ResultsStore.runs` and :meth:`ResultsStore.totals` and
+listed, with its run id, in :attr:`ResultsStore.bad_rows`.  A run that
+cannot be written (the file is read-only, another process holds the lock
+for longer than the busy timeout, the disk is full) is kept by the caller
+in a *side file* next to the store (:func:`side_file_path`, JSON lines,
+:func:`append_side_file`), which :meth:`ResultsStore.import_side_file`
+moves into the store the next time it can be written.
+
 The configuration hash covers what a run was asked to do (simulation
 settings and algorithm parameters), not the code that did it: the package
 version is recorded per row, but a new version does not re-run stored keys.
@@ -32,17 +45,20 @@ Use a new store to compare versions.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
+import math
 import os
 import secrets
 import sqlite3
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 from typing import Any, Iterable, NamedTuple
 
-from .errors import HyperdvrpError
+from .errors import HyperdvrpError, path_exists, path_is_dir, shorten
 
 __all__ = [
     "DEFAULT_STORE",
@@ -56,6 +72,10 @@ __all__ = [
     "ResultsStore",
     "check_store",
     "config_hash",
+    "side_file_path",
+    "append_side_file",
+    "read_side_file",
+    "StoreWriteError",
 ]
 
 #: where the command line keeps its results unless told otherwise (relative: the working directory)
@@ -107,6 +127,20 @@ class NotAResultsStoreError(StoreError):
 
 class StoreNotFoundError(StoreError):
     """A store that should exist (to be read) does not."""
+
+
+class StoreWriteError(StoreError):
+    """A run could not be written to the store (read-only, locked, full, damaged)."""
+
+
+def _sqlite_error(path: Path, exc: sqlite3.Error, doing: str) -> StoreError:
+    """One line for an SQLite error: what failed, on which file, and that the file is left as it is."""
+    text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    if isinstance(exc, sqlite3.OperationalError) and ("locked" in text or "readonly" in text or "full" in text
+                                                     or "unable to open" in text or "disk I/O" in text):
+        return StoreWriteError(f"{shorten(path)}: cannot {doing} ({text})")
+    return StoreError(f"{shorten(path)}: cannot {doing}: the file is damaged or not a results store ({text}); "
+                      "it is left untouched")
 
 
 class RunKey(NamedTuple):
@@ -182,11 +216,14 @@ def check_store(path: str | Path) -> bool:
         code's.
     """
     p = Path(path)
-    if not p.exists():
+    if not path_exists(p):
         return False
-    if p.is_dir():
-        raise NotAResultsStoreError(f"{p} is a directory, not a results store")
-    header = _read_header(p)
+    if path_is_dir(p):
+        raise NotAResultsStoreError(f"{shorten(p)} is a directory, not a results store")
+    try:
+        header = _read_header(p)
+    except OSError as exc:
+        raise StoreError(f"{shorten(p)}: cannot read ({exc.strerror or exc})") from None
     if len(header) < 100 or not header.startswith(_SQLITE_MAGIC):
         raise NotAResultsStoreError(f"{p} is not a results store (not an SQLite database)")
     app_id = int.from_bytes(header[68:72], "big")
@@ -206,16 +243,24 @@ def _create(path: Path) -> None:
     reads it) before the file is visible under its name.  Linking rather
     than renaming keeps a store another process created meanwhile.
     """
-    path.parent.mkdir(parents=True, exist_ok=True)
+    parent = path.parent if str(path.parent) else Path(".")
+    if not path_is_dir(parent):
+        raise StoreError(f"{shorten(path)}: directory {shorten(parent)} does not exist (a new store is "
+                         "created in an existing folder)")
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.new")
     try:
-        conn = sqlite3.connect(tmp)
+        try:
+            conn = sqlite3.connect(tmp)
+        except sqlite3.Error as exc:
+            raise StoreWriteError(f"{shorten(path)}: cannot create the store ({exc})") from None
         try:
             conn.executescript(
                 f"PRAGMA application_id = {APPLICATION_ID};\n"
                 f"PRAGMA user_version = {SCHEMA_VERSION};\n"
                 f"BEGIN;\n{_SCHEMA}\nCOMMIT;\n"
             )
+        except sqlite3.Error as exc:
+            raise StoreWriteError(f"{shorten(path)}: cannot create the store ({exc})") from None
         finally:
             conn.close()
         try:
@@ -256,23 +301,41 @@ class ResultsStore:
     [577.6, 580.1, ...]
     """
 
+    #: seconds an SQLite call waits for another process's lock before it fails
+    BUSY_TIMEOUT = 30.0
+
     def __init__(self, path: str | Path, *, create: bool = True):
         self.path = Path(path)
+        #: ``(run id, reason)`` of every row the last :meth:`runs` or :meth:`totals` skipped
+        self.bad_rows: list[tuple[int, str]] = []
         if not check_store(self.path):
             if not create:
-                raise StoreNotFoundError(f"no results store at {self.path}")
+                raise StoreNotFoundError(f"no results store at {shorten(self.path)}")
             _create(self.path)
             check_store(self.path)
-        self._conn = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
+        try:
+            self._conn = sqlite3.connect(self.path, timeout=self.BUSY_TIMEOUT, isolation_level=None)
+        except sqlite3.Error as exc:
+            raise _sqlite_error(self.path, exc, "open the results store") from None
         try:
             version = self._conn.execute("PRAGMA user_version").fetchone()[0]
             if version != SCHEMA_VERSION:
                 raise NotAResultsStoreError(
-                    f"{self.path} is a results store of schema version {version}; "
+                    f"{shorten(self.path)} is a results store of schema version {version}; "
                     f"this hyperdvrp reads version {SCHEMA_VERSION}"
                 )
-            self._conn.execute("PRAGMA journal_mode = WAL")
+            # a damaged file is found here, before anything is written to it
+            check = self._conn.execute("PRAGMA quick_check(1)").fetchone()[0]
+            if check != "ok":
+                raise StoreError(f"{shorten(self.path)}: the results store is damaged (SQLite's check: "
+                                 f"{str(check).splitlines()[0][:120]}); it is left untouched")
+            mode = self._conn.execute("PRAGMA journal_mode").fetchone()[0]
+            if str(mode).lower() != "wal":
+                self._conn.execute("PRAGMA journal_mode = WAL")
             self._conn.execute("PRAGMA synchronous = FULL")
+        except sqlite3.Error as exc:
+            self._conn.close()
+            raise _sqlite_error(self.path, exc, "open the results store") from None
         except BaseException:
             self._conn.close()
             raise
@@ -288,39 +351,65 @@ class ResultsStore:
     ) -> None:
         self.close()
 
+    def _execute(self, sql: str, args: Iterable[Any] = (), doing: str = "read the results store") -> sqlite3.Cursor:
+        try:
+            return self._conn.execute(sql, tuple(args))
+        except sqlite3.Error as exc:
+            raise _sqlite_error(self.path, exc, doing) from None
+
+    def _rows(self, cursor: sqlite3.Cursor, doing: str = "read the results store") -> list[tuple]:
+        try:
+            return cursor.fetchall()
+        except sqlite3.Error as exc:
+            raise _sqlite_error(self.path, exc, doing) from None
+
     def __len__(self) -> int:
-        return self._conn.execute("SELECT count(*) FROM runs").fetchone()[0]
+        return self._rows(self._execute("SELECT count(*) FROM runs"))[0][0]
 
     def add(self, record: RunRecord) -> bool:
-        """Store one finished run and commit it; ``False`` if its key was already stored."""
+        """Store one finished run and commit it; ``False`` if its key was already stored.
+
+        Raises
+        ------
+        StoreWriteError
+            If the run cannot be written (read-only file, lock held longer
+            than :attr:`BUSY_TIMEOUT`, disk full); the caller keeps the record
+            (:func:`append_side_file`).
+        """
         if record.routes is None:
             raise ValueError("a record without its schedule cannot be stored")
-        values = (
-            record.instance,
-            record.algorithm,
-            record.config_hash,
-            record.seed,
-            json.dumps({"simulation": record.simulation, "params": record.params}, sort_keys=True),
-            record.budget,
-            record.total_distance,
-            record.vehicles,
-            record.evaluations,
-            record.wall_time_s,
-            json.dumps(record.routes),
-            record.version,
-            record.started_at,
-            record.finished_at,
-            record.host,
-        )
-        cur = self._conn.execute(
-            f"INSERT OR IGNORE INTO runs ({', '.join(_COLUMNS)}) VALUES ({', '.join('?' * len(_COLUMNS))})",
-            values,
-        )
+        values = _values(record)
+        try:
+            cur = self._conn.execute(
+                f"INSERT OR IGNORE INTO runs ({', '.join(_COLUMNS)}) VALUES ({', '.join('?' * len(_COLUMNS))})",
+                values,
+            )
+        except sqlite3.Error as exc:
+            err = _sqlite_error(self.path, exc, f"store the run {record.instance} {record.algorithm} "
+                                                f"seed {record.seed}")
+            raise (err if isinstance(err, StoreWriteError) else StoreWriteError(str(err))) from None
         return cur.rowcount == 1
+
+    def import_side_file(self) -> tuple[int, int]:
+        """Move the runs kept in this store's side files into the store: ``(stored, already there)``.
+
+        A side file is removed once every run in it is stored; if the store
+        cannot be written, :class:`StoreWriteError` is raised and the side
+        file is left as it is.
+        """
+        stored = present = 0
+        for side in (side_file_path(self.path), _fallback_side_file(self.path)):
+            if not path_exists(side):
+                continue
+            records = read_side_file(side)
+            added = sum(self.add(r) for r in records)
+            stored, present = stored + added, present + len(records) - added
+            os.unlink(side)
+        return stored, present
 
     def keys(self) -> set[RunKey]:
         """The keys of every stored run: what a resumed experiment skips."""
-        rows = self._conn.execute("SELECT instance, algorithm, config_hash, seed FROM runs")
+        rows = self._rows(self._execute("SELECT instance, algorithm, config_hash, seed FROM runs"))
         return {RunKey(*row) for row in rows}
 
     def _select(
@@ -330,7 +419,7 @@ class ResultsStore:
         algorithm: str | None,
         config_hash: str | None,
         budget: int | None,
-    ) -> Iterable[tuple]:
+    ) -> list[tuple]:
         where, args = [], []
         for column, value in (
             ("instance", instance),
@@ -344,7 +433,7 @@ class ResultsStore:
         sql = f"SELECT {columns} FROM runs"
         if where:
             sql += " WHERE " + " AND ".join(where)
-        return self._conn.execute(sql + " ORDER BY instance, algorithm, config_hash, seed", args)
+        return self._rows(self._execute(sql + " ORDER BY instance, algorithm, config_hash, seed", args))
 
     def runs(
         self,
@@ -358,32 +447,18 @@ class ResultsStore:
         """Stored runs matching every filter given, ordered by key.
 
         Schedules are left out (``routes=None``) unless ``schedules`` is true:
-        they are most of a row's bytes and statistics never need them.
+        they are most of a row's bytes and statistics never need them.  A
+        row that cannot be read is skipped and listed in :attr:`bad_rows`.
         """
-        cols = [c if c != "schedule" or schedules else "NULL" for c in _COLUMNS]
+        cols = ["id"] + [c if c != "schedule" or schedules else "NULL" for c in _COLUMNS]
         out = []
+        self.bad_rows = []
         for row in self._select(", ".join(cols), instance, algorithm, config_hash, budget):
-            d = dict(zip(_COLUMNS, row))
-            config = json.loads(d["config"])
-            out.append(
-                RunRecord(
-                    instance=d["instance"],
-                    algorithm=d["algorithm"],
-                    config_hash=d["config_hash"],
-                    seed=d["seed"],
-                    simulation=config["simulation"],
-                    params=config["params"],
-                    total_distance=d["total_distance"],
-                    vehicles=d["vehicles"],
-                    evaluations=d["evaluations"],
-                    wall_time_s=d["wall_time_s"],
-                    routes=json.loads(d["schedule"]) if schedules else None,
-                    version=d["version"],
-                    started_at=d["started_at"],
-                    finished_at=d["finished_at"],
-                    host=d["host"],
-                )
-            )
+            run_id, d = row[0], dict(zip(_COLUMNS, row[1:]))
+            try:
+                out.append(_record(d, schedules))
+            except _BadRow as exc:
+                self.bad_rows.append((run_id, str(exc)))
         return out
 
     def totals(
@@ -395,7 +470,8 @@ class ResultsStore:
     ) -> dict[tuple[str, str], list[float]]:
         """Total distances of the stored runs, by ``(instance, algorithm)``.
 
-        Each list is ordered by configuration hash, then seed.
+        Each list is ordered by configuration hash, then seed.  A row whose
+        total is not a finite number is skipped and listed in :attr:`bad_rows`.
 
         This is what the hyper-heuristic trains on.  Without ``config_hash``
         (or ``budget``) runs of different configurations of one algorithm
@@ -403,13 +479,153 @@ class ResultsStore:
         (:meth:`configs` lists what the store holds).
         """
         out: dict[tuple[str, str], list[float]] = {}
-        for inst, alg, total in self._select(
-            "instance, algorithm, total_distance", instance, algorithm, config_hash, budget
+        self.bad_rows = []
+        for run_id, inst, alg, total in self._select(
+            "id, instance, algorithm, total_distance", instance, algorithm, config_hash, budget
         ):
-            out.setdefault((inst, alg), []).append(total)
+            if not _is_finite_number(total):
+                self.bad_rows.append((run_id, "total_distance is not a finite number"))
+                continue
+            out.setdefault((inst, alg), []).append(float(total))
         return out
 
     def configs(self) -> dict[str, dict[str, Any]]:
-        """Every configuration in the store: hash -> ``{"simulation": ..., "params": ...}``."""
-        rows = self._conn.execute("SELECT DISTINCT config_hash, config FROM runs ORDER BY config_hash")
-        return {h: json.loads(c) for h, c in rows}
+        """Every configuration in the store: hash -> ``{"simulation": ..., "params": ...}``.
+
+        Configurations whose JSON cannot be read are left out.
+        """
+        rows = self._rows(self._execute("SELECT DISTINCT config_hash, config FROM runs ORDER BY config_hash"))
+        out = {}
+        for h, c in rows:
+            try:
+                value = json.loads(c)
+            except (TypeError, ValueError):
+                continue
+            if isinstance(value, dict):
+                out[h] = value
+        return out
+
+
+class _BadRow(Exception):
+    """A row of the runs table whose values cannot make a record."""
+
+
+def _is_finite_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _record(d: dict[str, Any], schedules: bool) -> RunRecord:
+    """A :class:`RunRecord` from a row (a mapping of ``_COLUMNS``); :class:`_BadRow` if it cannot be one."""
+    try:
+        config = json.loads(d["config"])
+    except (TypeError, ValueError):
+        raise _BadRow("config is not JSON") from None
+    if not isinstance(config, dict) or not isinstance(config.get("simulation"), dict) \
+            or not isinstance(config.get("params"), dict) or "budget" not in config["simulation"]:
+        raise _BadRow("config is not {simulation, params}")
+    for column in ("total_distance", "wall_time_s"):
+        if not _is_finite_number(d[column]):
+            raise _BadRow(f"{column} is not a finite number")
+    for column in ("seed", "vehicles", "evaluations"):
+        if not isinstance(d[column], int) or isinstance(d[column], bool):
+            raise _BadRow(f"{column} is not an integer")
+    routes = None
+    if schedules:
+        try:
+            routes = json.loads(d["schedule"])
+        except (TypeError, ValueError):
+            raise _BadRow("schedule is not JSON") from None
+        if not isinstance(routes, list):
+            raise _BadRow("schedule is not a list of routes")
+    return RunRecord(
+        instance=d["instance"],
+        algorithm=d["algorithm"],
+        config_hash=d["config_hash"],
+        seed=d["seed"],
+        simulation=config["simulation"],
+        params=config["params"],
+        total_distance=float(d["total_distance"]),
+        vehicles=d["vehicles"],
+        evaluations=d["evaluations"],
+        wall_time_s=float(d["wall_time_s"]),
+        routes=routes,
+        version=d["version"],
+        started_at=d["started_at"],
+        finished_at=d["finished_at"],
+        host=d["host"],
+    )
+
+
+def _values(record: RunRecord) -> tuple:
+    return (
+        record.instance,
+        record.algorithm,
+        record.config_hash,
+        record.seed,
+        json.dumps({"simulation": record.simulation, "params": record.params}, sort_keys=True),
+        record.budget,
+        record.total_distance,
+        record.vehicles,
+        record.evaluations,
+        record.wall_time_s,
+        json.dumps(record.routes),
+        record.version,
+        record.started_at,
+        record.finished_at,
+        record.host,
+    )
+
+
+# --------------------------------------------------------------------------- side file
+
+def side_file_path(store: str | Path) -> Path:
+    """Where the runs that could not be written to ``store`` are kept: ``STORE.unsaved.jsonl`` beside it."""
+    p = Path(store)
+    return p.with_name(p.name + ".unsaved.jsonl")
+
+
+def _fallback_side_file(store: str | Path) -> Path:
+    """The side file's place when the store's folder cannot be written: the temporary folder."""
+    digest = hashlib.sha256(str(Path(store).resolve()).encode()).hexdigest()[:12]
+    return Path(tempfile.gettempdir()) / f"hyperdvrp-{digest}-{side_file_path(store).name}"
+
+
+def append_side_file(store: str | Path, record: RunRecord) -> Path:
+    """Keep ``record`` (one JSON line, flushed and synced) in the side file of ``store``; its path.
+
+    If the store's folder cannot be written either, the side file goes to
+    the system's temporary folder, named after the store's absolute path;
+    the caller tells the user where.
+
+    Raises
+    ------
+    StoreWriteError
+        If neither place can be written (the run is then lost; it is reported).
+    """
+    line = json.dumps(dataclasses.asdict(record), sort_keys=True) + "\n"
+    errors = []
+    for target in (side_file_path(store), _fallback_side_file(store)):
+        try:
+            with target.open("a", encoding="utf-8") as fh:
+                fh.write(line)
+                fh.flush()
+                os.fsync(fh.fileno())
+            return target
+        except OSError as exc:
+            errors.append(f"{target}: {exc.strerror or exc}")
+    raise StoreWriteError("cannot keep the run anywhere: " + "; ".join(errors))
+
+
+def read_side_file(path: str | Path) -> list[RunRecord]:
+    """The records of a side file; a line cut short by a crash (the last one) is skipped."""
+    out = []
+    names = {f.name for f in dataclasses.fields(RunRecord)}
+    with Path(path).open(encoding="utf-8") as fh:
+        for line in fh:
+            try:
+                data = json.loads(line)
+            except ValueError:
+                continue
+            if isinstance(data, dict) and set(data) == names:
+                out.append(RunRecord(**data))
+    return out

@@ -20,7 +20,9 @@ COMMANDS = ("instances", "algorithms", "solve", "validate", "features", "hh", "e
 def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
 
-    parser = argparse.ArgumentParser(
+    from .common import Parser
+
+    parser = Parser(
         prog="hyperdvrp",
         description=(
             "Solve the Dynamic Vehicle Routing Problem (VRP with dynamic requests) with "
@@ -37,11 +39,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return 0
     try:
+        args = parser.parse_args(argv)
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return 0
         return int(args.func(args) or 0)
     except HyperdvrpError as exc:
         print(f"hyperdvrp: error: {printable(exc)}", file=sys.stderr)  # one line, no escapes reach the terminal

@@ -16,10 +16,12 @@ import sys
 from pathlib import Path
 
 from ..algorithms.parameters import ParameterError, parse_params, split_assignment
-from ..errors import HyperdvrpError
+from ..errors import HyperdvrpError, printable
+from ..limits import MAX_SLICES
 from ..hyperheuristic import MIN_LOO, PAPER_BUDGET
 from ..instance import BENCHMARKS, UnknownInstanceError, instance_key
 from ..store import DEFAULT_STORE, ResultsStore, StoreError, check_store
+from .common import Outputs, budget_arg, positive_int_arg, seed_arg, slices_arg, timeout_arg
 
 __all__ = ["register", "run", "summary", "table3", "parse_runs", "grid_params"]
 
@@ -95,21 +97,26 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "(repeatable; the algorithm may be left out when the grid has one; 'hyperdvrp "
                         "algorithms' lists the parameters). Runs with other parameters are another "
                         "configuration in the store, summarized apart")
-    p.add_argument("--seed-start", type=int, default=1, metavar="N", help="seed of run 0 (default: 1)")
-    p.add_argument("--budget", type=int, metavar="N", help="fitness evaluations per run (default: the algorithm's)")
-    p.add_argument("--slices", type=int, metavar="N", help="number of time slices (default: the algorithm's)")
+    p.add_argument("--seed-start", type=seed_arg, default=1, metavar="N",
+                   help="seed of run 0, a non-negative integer (default: 1)")
+    p.add_argument("--budget", type=budget_arg, metavar="N",
+                   help="fitness evaluations per run; 1e6 is 1000000 (default: the algorithm's)")
+    p.add_argument("--slices", type=slices_arg, metavar="N",
+                   help=f"number of time slices, at most {MAX_SLICES} (default: the algorithm's)")
     p.add_argument("--cutoff", type=float, metavar="X", help="cut-off ratio (default: the algorithm's)")
     p.add_argument("--advance", type=float, metavar="X", help="advance-commitment ratio (default: the algorithm's)")
     p.add_argument("--dispatch", choices=("early", "late"), help="dispatch policy (default: the algorithm's)")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, metavar="N",
+    where.add_argument("--workers", type=positive_int_arg, metavar="N",
                        help="local worker processes (default: one per core)")
     where.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                        help="run on the Dask cluster of this scheduler instead of locally")
-    p.add_argument("--connect-timeout", type=float, default=10.0, metavar="S",
-                   help="seconds to wait for the scheduler (default: 10)")
+    p.add_argument("--connect-timeout", type=timeout_arg, default=10.0, metavar="S",
+                   help="seconds to wait for the scheduler; whatever answers (or not) at the address is "
+                        "reported within them (default: 10)")
     p.add_argument("--store", default=DEFAULT_STORE, metavar="PATH",
-                   help=f"results store, created if missing (default: {DEFAULT_STORE})")
+                   help=f"results store, created if missing in an existing folder (default: {DEFAULT_STORE}); "
+                        "runs it cannot take are kept in PATH.unsaved.jsonl, imported by the next run")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -128,7 +135,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="only these instances (default: every stored one)")
     s.add_argument("--algorithms", default="all", metavar="all|NAME,...",
                    help="only these algorithms (default: every stored one)")
-    s.add_argument("--budget", type=int, metavar="N", help="only the runs of this budget (default: every budget)")
+    s.add_argument("--budget", type=budget_arg, metavar="N", help="only the runs of this budget (default: every budget)")
     s.add_argument("--format", choices=("md", "csv", "latex"), default="md", help="table format (default: md)")
     s.add_argument("--plot", metavar="FILE.png",
                    help="also draw the gaps to the static best-known value, per instance and algorithm")
@@ -155,17 +162,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="benchmarks of the grid and the tables (default: all 21)")
     t.add_argument("--runs", type=parse_runs, default=None, metavar="N|ALG=N,...",
                    help="runs per instance (default: the paper's, memso=30,2mpso=20)")
-    t.add_argument("--budget", type=int, default=PAPER_BUDGET, metavar="N",
+    t.add_argument("--budget", type=budget_arg, default=PAPER_BUDGET, metavar="N",
                    help=f"fitness evaluations per run; the tables use the runs of this budget (default: {PAPER_BUDGET})")
     where = t.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: one per core)")
+    where.add_argument("--workers", type=positive_int_arg, metavar="N", help="local worker processes (default: one per core)")
     where.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                        help="run on the Dask cluster of this scheduler instead of locally")
-    t.add_argument("--connect-timeout", type=float, default=10.0, metavar="S",
+    t.add_argument("--connect-timeout", type=timeout_arg, default=10.0, metavar="S",
                    help="seconds to wait for the scheduler (default: 10)")
     t.add_argument("--out", default="docs", metavar="DIR", help="where to write the files (default: docs)")
     t.add_argument("--no-run", action="store_true", help="run nothing: write from what is stored")
-    t.add_argument("--seed", type=int, default=0, metavar="N",
+    t.add_argument("--seed", type=seed_arg, default=0, metavar="N",
                    help="seed of the gap statistic for the features (default: 0)")
     t.add_argument("--no-progress", action="store_true", help="no progress bar")
     t.set_defaults(func=table3)
@@ -173,8 +180,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan the grid (checking every name), then run what the store lacks."""
-    from ..experiment import plan_grid, run_experiment
+    from ..experiment import ExperimentInterrupted, plan_grid, run_experiment
 
+    if args.scheduler is not None:
+        check_scheduler_address(args.scheduler)
     instances = BENCHMARKS if args.instances.strip().lower() == "all" else _names(args.instances)
     algorithms = [name.lower() for name in _names(args.algorithms)]
     specs = plan_grid(
@@ -189,33 +198,31 @@ def run(args: argparse.Namespace) -> int:
         advance=args.advance,
         dispatch=args.dispatch,
     )
-    report = run_experiment(
-        specs,
-        args.store,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        connect_timeout=args.connect_timeout,
-        progress=not args.no_progress,
-    )
-    print(
-        f"{report.stored} runs stored, {report.skipped} already in the store, "
-        f"{len(report.failures)} failed, of {report.planned} planned ({args.store})"
-    )
+    try:
+        report = run_experiment(
+            specs,
+            args.store,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            connect_timeout=args.connect_timeout,
+            progress=not args.no_progress,
+        )
+    except ExperimentInterrupted as stop:
+        done = stop.report
+        print(f"hyperdvrp: interrupted: {done.stored} runs stored by this command, "
+              f"{done.stored + done.skipped + done.duplicates} of {done.planned} planned now in "
+              f"{printable(args.store)}" + (f" ({done.unsaved} kept in {printable(done.side_file)})" if done.unsaved else "")
+              + "; run the same command again to resume", file=sys.stderr)
+        return 130
+    print(printable(report.summary(args.store)))
+    if report.unsaved:
+        print(f"hyperdvrp: note: {report.unsaved} finished runs could not be written to {printable(args.store)}; "
+              f"they are kept in {printable(report.side_file)}, which the next 'experiment run' on this store "
+              "imports", file=sys.stderr)
     if report.failures and args.no_progress:
         for spec, why in report.failures:
-            print(f"failed: {spec}: {why}", file=sys.stderr)
-    return 1 if report.failures else 0
-
-
-def _check_plot_path(path: str) -> None:
-    from matplotlib.figure import Figure
-
-    suffix = Path(path).suffix.lstrip(".").lower()
-    formats = Figure().canvas.get_supported_filetypes()
-    if suffix not in formats:
-        raise HyperdvrpError(f"--plot {path}: the file name must end in one of .{', .'.join(sorted(formats))}")
-    if not Path(path).resolve().parent.is_dir():
-        raise HyperdvrpError(f"--plot {path}: no such directory")
+            print(f"failed: {printable(spec)}: {printable(why)}", file=sys.stderr)
+    return 1 if report.failures or report.unsaved else 0
 
 
 def _only(runs: list, field: str, text: str, store: str) -> list:
@@ -230,7 +237,7 @@ def _only(runs: list, field: str, text: str, store: str) -> list:
     if field == "algorithm":
         wanted = [n.lower() for n in names]
     else:
-        wanted = [instance_key(n) if Path(n).is_file() else n for n in names]
+        wanted = [_stored_name(n) for n in names]
     stored = list(dict.fromkeys(getattr(r, field) for r in runs))
     absent = [n for n in wanted if n not in stored]
     if absent:
@@ -239,26 +246,48 @@ def _only(runs: list, field: str, text: str, store: str) -> list:
     return [r for r in runs if getattr(r, field) in wanted]
 
 
+def check_scheduler_address(address: str) -> None:
+    """Refuse, before any work, an address the command line can never reach (only tcp:// can)."""
+    from ..experiment import _check_address
+
+    if _check_address(address, inproc=True) is None:
+        raise HyperdvrpError(f"--scheduler {printable(address)}: an inproc:// address names a scheduler inside "
+                             "another Python process; use the scheduler's tcp://HOST:PORT")
+
+
+def _stored_name(name: str) -> str:
+    """The key a run of ``name`` is stored under; a file that is gone is named by its absolute path."""
+    try:
+        return instance_key(name)
+    except UnknownInstanceError:
+        return str(Path(name).absolute()) if "/" in name else name
+
+
 def summary(args: argparse.Namespace) -> int:
     """Print the summary table; with ``--plot``, draw the figure too."""
     from ..report import SUMMARY_COLUMNS, plot_gaps, render_table, summary_rows
 
-    if args.plot:
-        _check_plot_path(args.plot)
+    plot = Outputs([args.store]).figure("--plot", args.plot)
     with ResultsStore(args.store, create=False) as store:
         runs = store.runs(budget=args.budget)
+        bad = store.bad_rows
+    if bad:
+        shown = ", ".join(f"{run_id} ({why})" for run_id, why in bad[:10]) + (" ..." if len(bad) > 10 else "")
+        print(f"hyperdvrp: note: {len(bad)} damaged rows of {printable(args.store)} are left out of the summary; "
+              f"run ids: {shown}", file=sys.stderr)
     if not runs:
         raise StoreError(f"the store {args.store} holds no runs yet"
                          + (f" at budget {args.budget}" if args.budget is not None else ""))
     runs = _only(runs, "instance", args.instances, args.store)
     runs = _only(runs, "algorithm", args.algorithms, args.store)
     sys.stdout.write(render_table(summary_rows(runs), SUMMARY_COLUMNS, args.format))
-    if args.plot:
+    if plot:
         try:
-            plot_gaps(runs, args.plot)
+            plot_gaps(runs, plot.path)
         except OSError as exc:
-            raise HyperdvrpError(f"cannot write {args.plot}: {exc.strerror or exc}") from None
-        print(f"wrote {args.plot}", file=sys.stderr)
+            raise HyperdvrpError(f"cannot write {plot}: {exc.strerror or exc}") from None
+        note = " (replaced the previous one)" if plot.replaces else ""
+        print(f"wrote {plot}{note}", file=sys.stderr)
     return 0
 
 
@@ -266,6 +295,8 @@ def table3(args: argparse.Namespace) -> int:
     """Run the missing runs (unless ``--no-run``), then write the tables, the summary and the figures."""
     from .. import table3 as t3
 
+    if args.scheduler is not None:
+        check_scheduler_address(args.scheduler)
     instances = list(BENCHMARKS) if args.instances.strip().lower() == "all" else _names(args.instances)
     unknown = [n for n in instances if n not in BENCHMARKS]
     if unknown:
@@ -277,13 +308,21 @@ def table3(args: argparse.Namespace) -> int:
     if args.no_run:
         check_store(args.store)  # a foreign file is refused by name, a missing one below
     else:
-        report = t3.run_missing(
-            args.store, instances, args.runs, args.budget, workers=args.workers, scheduler=args.scheduler,
-            connect_timeout=args.connect_timeout, progress=not args.no_progress,
-        )
-        failures = len(report.failures)
-        print(f"{report.stored} runs stored, {report.skipped} already in the store, {failures} failed, "
-              f"of {report.planned} planned ({args.store})")
+        from ..experiment import ExperimentInterrupted
+
+        try:
+            report = t3.run_missing(
+                args.store, instances, args.runs, args.budget, workers=args.workers, scheduler=args.scheduler,
+                connect_timeout=args.connect_timeout, progress=not args.no_progress,
+            )
+        except ExperimentInterrupted as stop:
+            done = stop.report
+            print(f"hyperdvrp: interrupted: {done.stored} runs stored by this command, "
+                  f"{done.stored + done.skipped + done.duplicates} of {done.planned} planned now in "
+                  f"{printable(args.store)}; run the same command again to resume", file=sys.stderr)
+            return 130
+        failures = len(report.failures) + report.unsaved
+        print(printable(report.summary(args.store)))
         if report.failures and args.no_progress:
             for spec, why in report.failures:
                 print(f"failed: {spec}: {why}", file=sys.stderr)

@@ -19,10 +19,11 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
-from pathlib import Path
 
-from ..errors import HyperdvrpError
+from ..errors import HyperdvrpError, printable
 from ..hyperheuristic import (
     LABELS,
     MIN_FIT,
@@ -34,7 +35,7 @@ from ..hyperheuristic import (
     computed_features,
     training_data,
 )
-from ..instance import instance_key
+from ..instance import resolve_instance
 from ..selection import (
     PAPER_MODEL_FEATURES,
     TableFormatError,
@@ -51,7 +52,7 @@ from ..simulation import Result
 from ..solver import default_config
 from ..store import DEFAULT_STORE, ResultsStore, StoreNotFoundError
 from ..validate import InfeasibleScheduleError
-from .common import writable, write_json
+from .common import Output, Outputs, budget_arg, save_figure, seed_arg, write_json
 
 _RESULTS_HELP = (
     "where the MEMSO and 2MPSO results come from: 'store' (default: the runs in --store at "
@@ -174,7 +175,7 @@ def load_tables(args: argparse.Namespace, needed: int, purpose: str) -> tuple[di
 
 def _store_options(p: argparse.ArgumentParser, store_help: str, budget_help: str) -> None:
     p.add_argument("--store", default=DEFAULT_STORE, metavar="PATH", help=store_help)
-    p.add_argument("--budget", type=int, default=PAPER_BUDGET, metavar="N", help=budget_help)
+    p.add_argument("--budget", type=budget_arg, default=PAPER_BUDGET, metavar="N", help=budget_help)
 
 
 def _common(p: argparse.ArgumentParser) -> None:
@@ -193,7 +194,7 @@ def _common(p: argparse.ArgumentParser) -> None:
         "direction is given) or 'both' (step(direction='both'): dropped terms may come back)",
     )
     p.add_argument(
-        "--seed", type=int, default=0, metavar="N",
+        "--seed", type=seed_arg, default=0, metavar="N",
         help="seed of the gap statistic for --features computed (default 0)",
     )
     p.add_argument(
@@ -275,7 +276,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         f"fitness evaluations per run; the model is fitted on the stored runs of this budget "
         f"(default: {PAPER_BUDGET})",
     )
-    so.add_argument("--seed", type=int, default=1, metavar="N", help="seed of the run(s) (default 1)")
+    so.add_argument("--seed", type=seed_arg, default=1, metavar="N", help="seed of the run(s) (default 1)")
     so.add_argument("--train", action="store_true",
                     help="also run the other algorithm and store both runs in --store")
     so.add_argument("--output", "-o", metavar="FILE.json",
@@ -311,8 +312,10 @@ def run_loo(args: argparse.Namespace) -> int:
 
 def run_solve(args: argparse.Namespace) -> int:
     """Fit (saying on stderr where the model comes from), choose, run, print; 3 for an infeasible plan."""
-    output, plot = writable(args.output), writable(args.plot)
-    instance_key(args.instance)  # bad input fails here, before the fit's notes
+    _, source = resolve_instance(args.instance)  # bad input fails here, before the fit's notes
+    outputs = Outputs([source, args.store])
+    output = outputs.result("--output", args.output)
+    plot = outputs.figure("--plot", args.plot)
     for algorithm in LABELS:
         default_config(algorithm, budget=args.budget)
     hh = HyperHeuristic(args.store, budget=args.budget).fit()
@@ -321,12 +324,13 @@ def run_solve(args: argparse.Namespace) -> int:
     for text in hh.notes_:
         note(text)
     try:
-        solution = hh.solve(args.instance, args.seed, train=args.train)
+        with _working(hh, args):
+            solution = hh.solve(args.instance, args.seed, train=args.train)
     except InfeasibleScheduleError as exc:
-        print(f"hyperdvrp: the chosen algorithm produced an infeasible schedule for {args.instance}:",
+        print(f"hyperdvrp: the chosen algorithm produced an infeasible schedule for {printable(args.instance)}:",
               file=sys.stderr)
         for v in exc.violations:
-            print(f"  - {v}", file=sys.stderr)
+            print(f"  - {printable(v)}", file=sys.stderr)
         return 3
     choice, result = solution.choice, solution.result
     data = {**result.to_dict(), "hyper_heuristic": choice.to_dict()}
@@ -338,7 +342,7 @@ def run_solve(args: argparse.Namespace) -> int:
         print(json.dumps(data, indent=2))
         return 0
     cfg = result.config
-    print(f"instance        {choice.instance}")
+    print(f"instance        {printable(choice.instance)}")
     print(f"model           {_model_line(hh)}")
     print(f"prediction      {choice.prediction:.4f} (avg MEMSO / avg 2MPSO; MEMSO below 1)")
     print(f"chosen          {choice.algorithm} (seed {result.seed})")
@@ -352,11 +356,29 @@ def run_solve(args: argparse.Namespace) -> int:
     if args.train:
         other = solution.other
         print(f"trained         {other.algorithm} too: {other.total_distance:.2f}; "
-              f"{len(solution.stored)} new run(s) stored in {args.store}")
-    for path, what in ((output, "result"), (plot, "routes")):
-        if path:
-            print(f"{what:<15} {path}")
+              f"{len(solution.stored)} new run(s) stored in {printable(args.store)}")
+    for out, what in ((output, "result"), (plot, "routes")):
+        if out:
+            print(out.line(what))
     return 0
+
+
+@contextmanager
+def _working(hh: HyperHeuristic, args: argparse.Namespace) -> Iterator[None]:
+    """Say what runs before the runs start, with a spinner on a terminal: a --train solve is two runs."""
+    choice = hh.choose(args.instance)
+    other = "2mpso" if choice.algorithm == "memso" else "memso"
+    what = f"running {choice.algorithm} (the choice, predicted ratio {choice.prediction:.3f}) at budget {args.budget}"
+    if args.train:
+        what += f", then {other} (--train); both runs are stored"
+    if args.json or not sys.stderr.isatty():
+        note(what)
+        yield
+        return
+    from rich.console import Console
+
+    with Console(stderr=True).status(what):
+        yield
 
 
 def _model_line(hh: HyperHeuristic) -> str:
@@ -368,7 +390,7 @@ def _model_line(hh: HyperHeuristic) -> str:
     return f"the paper's (fitted on Tables 2 and 3): {formula}"
 
 
-def _plot(instance: str, result: Result, path: Path, choice: Choice) -> None:
+def _plot(instance: str, result: Result, path: Output, choice: Choice) -> None:
     """Draw the plan's routes, titled with the choice."""
     import matplotlib
 
@@ -382,4 +404,4 @@ def _plot(instance: str, result: Result, path: Path, choice: Choice) -> None:
               f"(predicted ratio {choice.prediction:.3f}) · seed {result.seed}: "
               f"{result.total_distance:.2f}, {result.vehicles} vehicles",
     )
-    ax.figure.savefig(path, dpi=130, bbox_inches="tight")
+    save_figure(ax.figure, path, dpi=130, bbox_inches="tight")

@@ -4,14 +4,17 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 
 from ..algorithms import ALGORITHMS
 from ..algorithms.parameters import parse_params
-from ..instance import load_instance
+from ..errors import printable
+from ..instance import Instance, load_instance, resolve_instance
+from ..simulation import Result, SimulationConfig
 from ..solver import default_config, solve
 from ..validate import InfeasibleScheduleError
-from .common import add_simulation_options, progress_bar, simulation_overrides, writable, write_json
+from .common import Outputs, add_simulation_options, progress_bar, save_figure, simulation_overrides, write_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -20,37 +23,50 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="solve one instance and print, save and draw the plan",
         description="Simulate one working day of INSTANCE: requests are revealed slice by slice, the "
         "algorithm re-plans at every time slice, planned stops are committed as vehicles must leave "
-        "for them. Prints total distance, vehicles used, evaluations and wall time. The executed "
-        "schedule is checked by an independent validator; an infeasible one is reported, never returned.",
+        "for them. Prints total distance, vehicles used, evaluations and wall time (with --routes, "
+        "every vehicle's stops). The executed schedule is checked by an independent validator; an "
+        "infeasible one is reported, never returned.",
     )
-    p.add_argument("instance", help="a shipped benchmark name (c50, tai75a, ...; see 'hyperdvrp instances') or a .vrp file")
+    p.add_argument("instance", help="a shipped benchmark name (c50, tai75a, ...; see 'hyperdvrp instances'; "
+                                    "benchmark:c50 if a file of that name is in the folder) or a .vrp file "
+                                    "(docs/format.md)")
     p.add_argument("--algorithm", "-a", default="greedy", choices=sorted(ALGORITHMS), type=str.lower,
                    help="optimizer used at every time slice (default greedy)")
     p.add_argument("--param", "-p", action="append", default=[], metavar="NAME=VALUE",
                    help="set a parameter of the algorithm, e.g. --param particles=40 (repeatable; "
                         "'hyperdvrp algorithms' lists them with their defaults)")
     add_simulation_options(p)
-    p.add_argument("--output", "-o", metavar="FILE.json", help="write the result and schedule as JSON")
-    p.add_argument("--plot", metavar="FILE.png", help="draw the routes (customers coloured by reveal time)")
+    p.add_argument("--output", "-o", metavar="FILE.json",
+                   help="write the result and schedule as JSON (replaces only an earlier result, never an input)")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="draw the routes (customers coloured by reveal time); the suffix names the format "
+                        "(.png, .pdf, .svg, ...)")
+    p.add_argument("--routes", action="store_true",
+                   help="also print every vehicle's stops: when it leaves for each, arrives, starts serving, "
+                        "and its load")
     p.add_argument("--json", action="store_true", help="print the JSON result on standard output instead of the summary")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar over the time slices")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    output, plot = writable(args.output), writable(args.plot)
+    kind, source = resolve_instance(args.instance)
+    outputs = Outputs([source])
+    output = outputs.result("--output", args.output)
+    plot = outputs.figure("--plot", args.plot)
     instance = load_instance(args.instance)
     config = default_config(args.algorithm, **simulation_overrides(args))
     params = parse_params(args.algorithm, args.param)
     show = not (args.no_progress or args.json) and sys.stderr.isatty()
     try:
-        with progress_bar(f"{instance.name} · {args.algorithm}", show) as update:
+        with progress_bar(f"{instance.name} · {args.algorithm}", config.slices, show) as update:
             result = solve(instance, args.algorithm, seed=args.seed, config=config, params=params,
                            progress=update)
     except InfeasibleScheduleError as exc:
-        print(f"hyperdvrp: {args.algorithm} produced an infeasible schedule for {instance.name}:", file=sys.stderr)
+        print(f"hyperdvrp: {args.algorithm} produced an infeasible schedule for {printable(instance.name)}:",
+              file=sys.stderr)
         for v in exc.violations:
-            print(f"  - {v}", file=sys.stderr)
+            print(f"  - {printable(v)}", file=sys.stderr)
         return 3
     data = result.to_dict()
     if output:
@@ -64,22 +80,81 @@ def run(args: argparse.Namespace) -> int:
         ax = plot_routes(instance, result.schedule, config,
                          title=f"{instance.name} · {args.algorithm} · seed {args.seed}: "
                                f"{result.total_distance:.2f}, {result.vehicles} vehicles")
-        ax.figure.savefig(plot, dpi=130, bbox_inches="tight")
+        save_figure(ax.figure, plot, dpi=130, bbox_inches="tight")
     if args.json:
         print(json.dumps(data, indent=2))
         return 0
-    print(f"instance        {instance.name} (n={instance.n_requests})")
-    print(f"algorithm       {args.algorithm} (seed {args.seed})")
-    print(f"config          slices={config.slices} cutoff={config.cutoff} advance={config.advance} "
-          f"budget={config.budget} dispatch={config.dispatch}")
-    if params:
-        print(f"params          {' '.join(f'{k}={v}' for k, v in params.items())}")
-    print(f"total distance  {result.total_distance:.2f}")
-    print(f"vehicles        {result.vehicles}")
-    print(f"evaluations     {result.evaluations}")
-    print(f"wall time       {result.wall_time_s:.2f} s")
-    print("schedule        valid (checked by the independent validator)")
-    for path, what in ((output, "result"), (plot, "routes")):
-        if path:
-            print(f"{what:<15} {path}")
+    for line in summary_lines(instance, args.algorithm, args.seed, config, params, result):
+        print(line)
+    for out, what in ((output, "result"), (plot, "routes")):
+        if out:
+            print(out.line(what))
+    if args.routes:
+        print_routes(instance, result)
     return 0
+
+
+def summary_lines(
+    instance: Instance, algorithm: str, seed: int, config: SimulationConfig, params: dict, result: Result
+) -> list[str]:
+    """The summary ``solve`` prints, one ``label  value`` line each (control characters escaped)."""
+    lines = [
+        f"instance        {printable(instance.name)} (n={instance.n_requests})",
+        f"algorithm       {algorithm} (seed {seed})",
+        f"config          slices={config.slices} cutoff={config.cutoff} advance={config.advance} "
+        f"budget={config.budget} dispatch={config.dispatch}",
+    ]
+    if params:
+        lines.append(f"params          {' '.join(f'{k}={v}' for k, v in params.items())}")
+    lines += [
+        f"total distance  {result.total_distance:.2f}",
+        f"vehicles        {result.vehicles}",
+        f"evaluations     {result.evaluations}",
+        f"wall time       {result.wall_time_s:.2f} s",
+        "schedule        valid (checked by the independent validator)",
+    ]
+    return lines
+
+
+def route_rows(instance: Instance, result: Result) -> list[list[str]]:
+    """One row per depot departure, stop and depot return of every used vehicle.
+
+    Columns: vehicle, stop, request, leaves (its previous place), arrives,
+    starts service, cargo of the stop, load (cargo served so far on the route).
+    """
+    xy = instance.coords
+    rows: list[list[str]] = []
+    vehicle = 0
+    for route in result.schedule.routes:
+        if not route.stops:
+            continue
+        vehicle += 1
+        rows.append([str(vehicle), "", "depot", f"{route.depart:.2f}", "", "", "", "0"])
+        prev, load = 0, 0.0
+        for k, stop in enumerate(route.stops, start=1):
+            r = stop.request
+            leg = math.hypot(xy[r][0] - xy[prev][0], xy[r][1] - xy[prev][1])
+            load += float(instance.demand[r])
+            rows.append(["", str(k), str(r), f"{stop.arrival - leg:.2f}", f"{stop.arrival:.2f}",
+                         f"{stop.start:.2f}", f"{instance.demand[r]:g}", f"{load:g}"])
+            prev = r
+        leg = math.hypot(xy[0][0] - xy[prev][0], xy[0][1] - xy[prev][1])
+        rows.append(["", "", "depot", f"{route.return_time - leg:.2f}", f"{route.return_time:.2f}", "", "",
+                     f"{load:g}"])
+    return rows
+
+
+def print_routes(instance: Instance, result: Result) -> None:
+    """Every vehicle's stops as a table on standard output."""
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"Routes of {printable(instance.name)} (times in the file's units; capacity "
+                        f"{instance.capacity:g})", title_justify="left")
+    for header, justify in (("vehicle", "right"), ("stop", "right"), ("request", "right"),
+                            ("leaves", "right"), ("arrives", "right"), ("starts", "right"),
+                            ("cargo", "right"), ("load", "right")):
+        table.add_column(header, justify=justify)
+    for row in route_rows(instance, result):
+        table.add_row(*row)
+    Console(width=max(100, Console().width), highlight=False).print(table)
