@@ -453,20 +453,22 @@ def _check_timeout(timeout: object) -> float:
     return t
 
 
-def _recv_exactly(sock: socket.socket, n: int, deadline: float) -> bytes | None:
-    """``n`` bytes from ``sock`` before ``deadline`` (monotonic), or ``None`` if they do not come."""
+def _recv_exactly(sock: socket.socket, n: int, deadline: float) -> bytes | str:
+    """``n`` bytes from ``sock`` before ``deadline`` (monotonic), or why not: ``"timeout"`` or ``"closed"``."""
     data = b""
     while len(data) < n:
         left = deadline - time.monotonic()
         if left <= 0:
-            return None
+            return "timeout"
         sock.settimeout(left)
         try:
             chunk = sock.recv(n - len(data))
-        except (TimeoutError, OSError):
-            return None
+        except TimeoutError:
+            return "timeout"
+        except OSError:
+            return "closed"
         if not chunk:
-            return None
+            return "closed"
         data += chunk
     return data
 
@@ -505,15 +507,18 @@ def probe_scheduler(address: str, timeout: float) -> None:
         raise SchedulerError(f"cannot reach the Dask scheduler at {shown}: {exc.strerror or exc}") from None
     with sock:
         header = _recv_exactly(sock, 8, deadline)
-        if header is None:
+        if header == "closed":
+            raise SchedulerError(f"{shown} closed the connection without a Dask handshake: it is not a Dask "
+                                 "scheduler")
+        if isinstance(header, str):
             raise SchedulerError(
                 f"{shown} accepted the connection but sent no Dask handshake within {timeout:g} s: it is not a "
                 "Dask scheduler (an HTTP server such as the dashboard, or another service?); a scheduler "
                 "listens on tcp://HOST:8786 by default"
             )
         length = int.from_bytes(header, "little")
-        body = _recv_exactly(sock, length, deadline) if 16 <= length <= 1 << 16 else None
-        if body is None or not any(mark in body for mark in _HANDSHAKE_MARKS):
+        body = _recv_exactly(sock, length, deadline) if 16 <= length <= 1 << 16 else "not Dask"
+        if isinstance(body, str) or not any(mark in body for mark in _HANDSHAKE_MARKS):
             raise SchedulerError(f"{shown} answered, but not as a Dask scheduler (another protocol?)")
 
 
