@@ -42,7 +42,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         choices=("md", "csv"),
         default="md",
         help="md (default): a Markdown table, moments and nc rounded to two decimals as in the "
-        "paper; csv: full precision, readable back by 'hyperdvrp hh --features FILE'",
+        "paper; csv: full precision, readable back by 'hyperdvrp hh model --features FILE' (and 'hh loo')",
     )
     p.add_argument(
         "--seed",
