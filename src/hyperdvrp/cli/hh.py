@@ -22,8 +22,9 @@ import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 
-from ..errors import HyperdvrpError, printable
+from ..errors import HyperdvrpError, path_is_dir, printable
 from ..hyperheuristic import (
     LABELS,
     MIN_FIT,
@@ -50,7 +51,7 @@ from ..selection import (
 )
 from ..simulation import Result
 from ..solver import default_config
-from ..store import DEFAULT_STORE, ResultsStore, StoreNotFoundError
+from ..store import DEFAULT_STORE, ResultsStore, StoreNotFoundError, check_store
 from ..validate import InfeasibleScheduleError
 from .common import Output, Outputs, budget_arg, save_figure, seed_arg, write_json
 
@@ -316,6 +317,10 @@ def run_solve(args: argparse.Namespace) -> int:
     outputs = Outputs([source, args.store])
     output = outputs.result("--output", args.output)
     plot = outputs.figure("--plot", args.plot)
+    if args.train and not check_store(args.store):  # where the runs will go: refused before they run
+        parent = Path(args.store).parent
+        if not path_is_dir(parent if str(parent) else Path(".")):
+            raise HyperdvrpError(f"--store {printable(args.store)}: directory {printable(parent)} does not exist")
     for algorithm in LABELS:
         default_config(algorithm, budget=args.budget)
     hh = HyperHeuristic(args.store, budget=args.budget).fit()
