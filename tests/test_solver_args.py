@@ -64,3 +64,23 @@ def test_a_nan_instance_never_gives_a_nan_result():
     with pytest.raises(ValueError, match="coords of node 3 is not a finite number"):
         hyperdvrp.Instance(inst.name, inst.capacity, inst.day_length, coords, inst.demand, inst.service,
                            inst.available)
+
+
+def test_experiment_api_refuses_bad_values_with_a_sentence(tmp_path):
+    from hyperdvrp.experiment import ExperimentError, plan_grid, run_experiment
+    from hyperdvrp.store import ResultsStore
+
+    with pytest.raises(TypeError, match="collections of names"):
+        plan_grid(None, ["greedy"])
+    with pytest.raises(TypeError, match="runs must be an integer"):
+        plan_grid(["c50"], ["greedy"], runs="3")
+    with pytest.raises(ExperimentError, match="more than the 100000 one experiment plans"):
+        plan_grid(["c50"], ["greedy"], runs=300_000_000)
+    with pytest.raises(ValueError, match="seed_start must be at least 0"):
+        plan_grid(["c50"], ["greedy"], 1, seed_start=-1)
+    with pytest.raises(TypeError, match="store must be a path"):
+        run_experiment(plan_grid(["c50"], ["greedy"], 1), None)
+    with pytest.raises(TypeError, match="sequence of RunSpec"):
+        run_experiment(["c50"], tmp_path / "s.sqlite")
+    with pytest.raises(TypeError, match="must be a str or a Path"):
+        ResultsStore(3)

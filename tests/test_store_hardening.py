@@ -204,3 +204,10 @@ def test_a_foreign_json_file_as_side_file_is_ignored(tmp_path):
     side = side_file_path(tmp_path / "r.sqlite")
     side.write_text(json.dumps({"something": "else"}) + "\n")
     assert read_side_file(side) == []
+
+
+def test_summary_escapes_control_characters_in_stored_names(capsys, tmp_path):
+    store = tmp_path / "r.sqlite"
+    _store_with(store, record(instance="/data/\x1b[31mred.vrp", seed=1))
+    rc, out, _ = run_cli(capsys, ["experiment", "summary", "--store", str(store)])
+    assert rc == 0 and "\x1b" not in out and "\\x1b[31mred.vrp" in out

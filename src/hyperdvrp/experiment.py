@@ -248,6 +248,10 @@ def plan_grid(
     """
     if isinstance(instances, str) or isinstance(algorithms, str):
         raise TypeError("instances and algorithms are collections of names, not one string")
+    if not isinstance(instances, Iterable) or not isinstance(algorithms, Iterable):
+        raise TypeError("instances and algorithms are collections of names")
+    if runs is not None and not isinstance(runs, (int, Mapping)):
+        raise TypeError(f"runs must be an integer, a mapping {{algorithm: runs}} or None, got {type(runs).__name__}")
     seed_start = check_seed(seed_start, "seed_start")
     if overrides.get("slices") is not None:
         overrides["slices"] = check_slices(overrides["slices"])
@@ -650,6 +654,10 @@ def run_experiment(
         On Ctrl-C (a ``KeyboardInterrupt``): the workers are stopped, every
         run finished before is in the store, and ``report`` counts them.
     """
+    if not isinstance(store, (str, Path)):
+        raise TypeError(f"store must be a path, got {type(store).__name__}")
+    if isinstance(specs, (str, bytes)) or not all(isinstance(s, RunSpec) for s in specs):
+        raise TypeError("specs must be a sequence of RunSpec, as plan_grid returns")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ExperimentError(f"workers must be a positive integer, got {workers!r}")
     if workers is not None and scheduler is not None:

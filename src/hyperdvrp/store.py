@@ -305,6 +305,8 @@ class ResultsStore:
     BUSY_TIMEOUT = 30.0
 
     def __init__(self, path: str | Path, *, create: bool = True):
+        if not isinstance(path, (str, os.PathLike)):
+            raise TypeError(f"the store's path must be a str or a Path, got {type(path).__name__}")
         self.path = Path(path)
         #: ``(run id, reason)`` of every row the last :meth:`runs` or :meth:`totals` skipped
         self.bad_rows: list[tuple[int, str]] = []

@@ -280,7 +280,8 @@ def summary(args: argparse.Namespace) -> int:
                          + (f" at budget {args.budget}" if args.budget is not None else ""))
     runs = _only(runs, "instance", args.instances, args.store)
     runs = _only(runs, "algorithm", args.algorithms, args.store)
-    sys.stdout.write(render_table(summary_rows(runs), SUMMARY_COLUMNS, args.format))
+    table = render_table(summary_rows(runs), SUMMARY_COLUMNS, args.format)
+    sys.stdout.write("\n".join(printable(line) for line in table.split("\n")))  # file names may hold escapes
     if plot:
         try:
             plot_gaps(runs, plot.path)
