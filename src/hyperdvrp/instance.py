@@ -111,7 +111,8 @@ def _float_array(value: object, label: str, shape: tuple[int, ...] | None) -> np
         raise TypeError(f"{label} must be an array of numbers") from None
     if shape is not None and arr.shape != shape:
         raise InstanceDataError(f"{label} has shape {arr.shape}, expected {shape}")
-    bad = np.flatnonzero(~np.isfinite(arr).reshape(arr.shape[0], -1).all(axis=1)) if arr.size else []
+    bad: np.ndarray = (np.flatnonzero(~np.isfinite(arr).reshape(arr.shape[0], -1).all(axis=1)) if arr.size
+                       else np.zeros(0, dtype=np.int64))
     if len(bad):
         raise InstanceDataError(f"{label} of node {int(bad[0])} is not a finite number")
     return arr

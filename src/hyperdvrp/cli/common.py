@@ -271,7 +271,12 @@ def _atomic_write(path: Path, write: Callable[[Path], None]) -> None:
 
 def write_json(path: Path | Output, data: object) -> None:
     target = path.path if isinstance(path, Output) else path
-    _atomic_write(target, lambda tmp: tmp.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8"))
+    text = json.dumps(data, indent=2) + "\n"
+
+    def write(tmp: Path) -> None:
+        tmp.write_text(text, encoding="utf-8")
+
+    _atomic_write(target, write)
 
 
 def save_figure(figure: "Figure", path: Path | Output, **kwargs: Any) -> None:

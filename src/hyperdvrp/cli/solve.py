@@ -151,10 +151,8 @@ def print_routes(instance: Instance, result: Result) -> None:
 
     table = Table(title=f"Routes of {printable(instance.name)} (times in the file's units; capacity "
                         f"{instance.capacity:g})", title_justify="left")
-    for header, justify in (("vehicle", "right"), ("stop", "right"), ("request", "right"),
-                            ("leaves", "right"), ("arrives", "right"), ("starts", "right"),
-                            ("cargo", "right"), ("load", "right")):
-        table.add_column(header, justify=justify)
+    for header in ("vehicle", "stop", "request", "leaves", "arrives", "starts", "cargo", "load"):
+        table.add_column(header, justify="right")
     for row in route_rows(instance, result):
         table.add_row(*row)
     Console(width=max(100, Console().width), highlight=False).print(table)

@@ -96,7 +96,7 @@ def _build_schedule(routes: list[Route], rejected: list[dict] | None) -> Schedul
     """The :class:`Schedule`, with its rejections when the schedule type records them."""
     schedule = Schedule(tuple(routes))
     if rejected is not None and "rejected" in {f.name for f in fields(Schedule)}:
-        schedule = replace(schedule, rejected=tuple(rejected))
+        schedule = replace(schedule, rejected=tuple(rejected))  # type: ignore[call-arg]  # the lead's field
     return schedule
 
 
