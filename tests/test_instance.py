@@ -331,3 +331,23 @@ def test_names_the_system_cannot_look_up_are_one_line(capsys):
     rc = main(["solve", "y" * 5000])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and "characters)" in err[0] and len(err[0]) < 300
+
+
+def test_the_cli_never_takes_a_local_file_for_a_benchmark(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "c50").write_text(_shipped_text("c75"))
+    for argv in (["solve", "c50"], ["experiment", "run", "--instances", "c50", "--algorithms", "greedy",
+                                    "--runs", "1", "--store", "s.sqlite"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "write ./c50 for the file or benchmark:c50 for the benchmark" in err[0]
+    assert not (tmp_path / "s.sqlite").exists()
+    assert main(["experiment", "run", "--instances", "./c50,benchmark:c50", "--algorithms", "greedy", "--runs", "1",
+                 "--budget", "0", "--workers", "1", "--no-progress", "--store", "s.sqlite"]) == 0
+    capsys.readouterr()
+    from hyperdvrp.store import ResultsStore
+
+    with ResultsStore(tmp_path / "s.sqlite", create=False) as db:
+        assert {k.instance for k in db.keys()} == {"c50", str(tmp_path / "c50")}
+        totals = db.totals()
+    assert totals[("c50", "greedy")] != totals[(str(tmp_path / "c50"), "greedy")]  # c50's day, and c75's
