@@ -192,7 +192,7 @@ class Outputs:
         self.inputs = [Path(p) for p in inputs if p is not None]
         self.outputs: list[Output] = []
 
-    def _check(self, option: str, text: str, kind: str) -> Path:
+    def _check(self, option: str, text: str) -> Path:
         p = Path(text)
         if path_is_dir(p):
             raise OutputError(f"{option} {shorten(text)}: is a directory, expected a file name")
@@ -212,7 +212,7 @@ class Outputs:
         """A result JSON file (``--output``)."""
         if text is None:
             return None
-        p = self._check(option, text, "result")
+        p = self._check(option, text)
         replaces = path_exists(p)
         if replaces and not _is_result_json(p):
             raise OutputError(f"{option} {shorten(text)}: exists and is not a result of hyperdvrp; it is left "
@@ -234,7 +234,7 @@ class Outputs:
         if fmt not in formats:
             raise OutputError(f"{option} {shorten(text)}: .{printable(fmt)} is not a figure format; use one of "
                               f".{', .'.join(sorted(formats))}")
-        p = self._check(option, text, "figure")
+        p = self._check(option, text)
         replaces = path_exists(p)
         if replaces and not _is_figure(p, fmt):
             raise OutputError(f"{option} {shorten(text)}: exists and is not a .{fmt} figure; it is left as it "
