@@ -42,7 +42,7 @@ def test_another_tools_minimal_schedule(tmp_path, capsys):
     rc, out, _ = run_cli(capsys, ["validate", "c50", _write(tmp_path, doc)])
     assert rc == 3
     lines = out.strip().splitlines()
-    assert len(lines) == 1 and "requests are never served" in lines[0]
+    assert len(lines) == 1 and "23 requests are neither served nor rejected" in lines[0]
 
 
 @pytest.mark.parametrize(
@@ -103,3 +103,31 @@ def test_a_document_of_another_shape_is_one_line(tmp_path, capsys, doc, needle):
 def test_missing_schedule_file(tmp_path, capsys):
     line = one_line_error(*run_cli(capsys, ["validate", "c50", str(tmp_path / "none.json")])[::2])
     assert "no such file" in line
+
+
+def _unservable_day(tmp_path):
+    """c50 with visit 3's service taking most of the day: the simulator rejects it at its reveal."""
+    from hyperdvrp.instance import shipped_path
+
+    lines = shipped_path("c50").read_text().splitlines()
+    k = lines.index("DURATION_SECTION")
+    lines[k + 3] = "  3 340"
+    p = tmp_path / "long3.vrp"
+    p.write_text("\n".join(lines) + "\n")
+    return p
+
+
+def test_a_schedule_with_rejections_is_validated_with_them(tmp_path, capsys):
+    vrp, out = _unservable_day(tmp_path), tmp_path / "r.json"
+    rc, _, _ = run_cli(capsys, ["solve", str(vrp), "-o", str(out), "--no-progress"])
+    assert rc == 0
+    doc = json.loads(out.read_text())
+    assert [r["request"] for r in doc["rejected"]] == [3]
+    rc, stdout, _ = run_cli(capsys, ["validate", str(vrp), str(out)])
+    assert rc == 0 and "49 requests served" in stdout
+    doc["rejected"][0]["time"] = float("nan")
+    rc, stdout, _ = run_cli(capsys, ["validate", str(vrp), _write(tmp_path, doc, "bad.json")])
+    assert rc == 3 and "rejection 0: its time is NaN" in stdout.splitlines()
+    doc["rejected"] = []
+    rc, stdout, _ = run_cli(capsys, ["validate", str(vrp), _write(tmp_path, doc, "none.json")])
+    assert rc == 3 and "neither served nor rejected: 3" in stdout

@@ -13,12 +13,11 @@ import math
 import re
 import time
 
-import numpy as np
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hyperdvrp.cli import main
-from hyperdvrp.instance import read_instance, shipped_path
+from hyperdvrp.instance import shipped_path
 
 BASE = shipped_path("c50").read_text(encoding="utf-8")
 LINES = BASE.splitlines()
@@ -73,22 +72,6 @@ def mutated(draw: st.DrawFn) -> bytes:
     return data
 
 
-def _unservable(path) -> bool:
-    """Whether some request cannot be served at all after it is revealed (greedy's 25 slices, cut-off 0.5).
-
-    The simulator on this branch stops with a PlanError on such a day; the
-    lead's rejections (``schedule.rejected``) turn it into a result.  Until
-    that lands, such days are discarded, not counted as passes.
-    """
-    from hyperdvrp.validate import _reveal_time
-
-    inst = read_instance(path)
-    T = inst.day_length
-    d = np.hypot(*(inst.coords[1:] - inst.coords[0]).T)
-    reveal = np.array([_reveal_time(float(a), T, 25, 0.5) for a in inst.available[1:]])
-    return bool(np.any(reveal + 2 * d + inst.service[1:] > T + 1e-9))
-
-
 @settings(max_examples=150, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.function_scoped_fixture])
 @given(data=mutated())
@@ -97,14 +80,7 @@ def test_a_mutated_file_is_one_line_or_a_valid_schedule(data, tmp_path_factory, 
     vrp, out = folder / "day.vrp", folder / "day.json"
     vrp.write_bytes(data)
     started = time.monotonic()
-    try:
-        rc = main(["solve", str(vrp), "--no-progress", "-o", str(out)])
-    except Exception as exc:  # a traceback; a day with an unservable request is the one known gap
-        from hyperdvrp.simulation import PlanError
-
-        if isinstance(exc, PlanError) and _unservable(vrp):
-            assume(False)
-        raise
+    rc = main(["solve", str(vrp), "--no-progress", "-o", str(out)])  # an exception here is a traceback
     _, err = capsys.readouterr()
     assert time.monotonic() - started < 20
     if rc == 2:

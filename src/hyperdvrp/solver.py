@@ -86,7 +86,7 @@ def solve(
         An :class:`Instance`, a shipped benchmark name (``"c50"``) or a file path.
     algorithm
         A registry name (``"greedy"``, ``"2mpso"``, ``"memso"``, ``"hgs"``), an
-        :class:`~hyperdvrp.algorithms.base.Algorithm` subclass (made with
+        :class:`~hyperdvrp.interface.Algorithm` subclass (made with
         ``params``) or an instance of one.
     seed
         Seed of the run, a non-negative integer; the same seed gives the same result.

@@ -14,14 +14,14 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from dataclasses import fields, replace
+from dataclasses import fields
 from numbers import Real
 from pathlib import Path
 from typing import Any
 
 from ..errors import HyperdvrpError, path_is_file, printable, shorten
 from ..instance import load_instance
-from ..schedule import Route, Schedule, Stop
+from ..schedule import Rejection, Route, Schedule, Stop
 from ..schedule_checks import finite_violations
 from ..simulation import SimulationConfig
 from ..validate import validate
@@ -93,11 +93,9 @@ def _config(data: dict, path: Path) -> SimulationConfig:
 
 
 def _build_schedule(routes: list[Route], rejected: list[dict] | None) -> Schedule:
-    """The :class:`Schedule`, with its rejections when the schedule type records them."""
-    schedule = Schedule(tuple(routes))
-    if rejected is not None and "rejected" in {f.name for f in fields(Schedule)}:
-        schedule = replace(schedule, rejected=tuple(rejected))  # type: ignore[call-arg]  # the lead's field
-    return schedule
+    """The :class:`Schedule` with its rejections, values kept as written for :func:`finite_violations`."""
+    rejections = tuple(Rejection(e["request"], e["time"], e.get("reason", "")) for e in rejected or ())
+    return Schedule(tuple(routes), rejections)
 
 
 def read_schedule_json(path: str | Path) -> tuple[Schedule, SimulationConfig, dict]:
