@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 from .errors import HyperdvrpError
 from .instance import Instance
 from .schedule import Schedule
+from .schedule_checks import finite_violations
 
 if TYPE_CHECKING:
     from .simulation import SimulationConfig
@@ -39,8 +40,14 @@ def _reveal_time(a: float, day: float, slices: int, cutoff: float) -> float:
 
 
 def validate(instance: Instance, schedule: Schedule, config: "SimulationConfig") -> list[str]:
-    """Every rule the schedule breaks, as readable messages (empty when feasible)."""
-    out: list[str] = []
+    """Every rule the schedule breaks, as readable messages (empty when feasible).
+
+    Numbers that are not finite and non-negative (NaN passes every comparison)
+    are reported first, and alone: the rules below compare numbers.
+    """
+    out: list[str] = finite_violations(schedule)
+    if out:
+        return out
     xy = instance.coords
     day = instance.day_length
 

@@ -11,16 +11,18 @@ import argparse
 import importlib
 import sys
 
-from ..errors import HyperdvrpError
+from ..errors import HyperdvrpError, printable
 
 #: sub-command modules, in the order ``--help`` lists them
-COMMANDS = ("instances", "algorithms", "solve", "features", "hh", "experiment")
+COMMANDS = ("instances", "algorithms", "solve", "validate", "features", "hh", "experiment")
 
 
 def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
 
-    parser = argparse.ArgumentParser(
+    from .common import Parser
+
+    parser = Parser(
         prog="hyperdvrp",
         description=(
             "Solve the Dynamic Vehicle Routing Problem (VRP with dynamic requests) with "
@@ -37,14 +39,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return 0
     try:
+        args = parser.parse_args(argv)
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return 0
         return int(args.func(args) or 0)
     except HyperdvrpError as exc:
-        print(f"hyperdvrp: error: {exc}", file=sys.stderr)
+        print(f"hyperdvrp: error: {printable(exc)}", file=sys.stderr)  # one line, no escapes reach the terminal
         return 2
     except KeyboardInterrupt:
         print("hyperdvrp: interrupted", file=sys.stderr)
