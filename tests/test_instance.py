@@ -101,9 +101,6 @@ def _cases(text: str):
     start = _line_of(text, "DURATION_SECTION")
     lines[start + 1] = "  1 15"
     out.append(("repeated id", "\n".join(lines) + "\n", start + 2, "visit id 1 is repeated"))
-    # demand larger than capacity
-    broken, k = _replace_line(text, r"  7 -19", "  7 -161")
-    out.append(("demand > capacity", broken, k, "demand 161 of visit 7 exceeds the capacity 160"))
     # negative service time
     lines = text.splitlines()
     start = _line_of(text, "DURATION_SECTION")
@@ -123,7 +120,7 @@ def _cases(text: str):
 
 def test_each_malformed_case_is_rejected(tmp_path, c50_text):
     cases = _cases(c50_text)
-    assert len(cases) == 11
+    assert len(cases) == 10
     for label, text, line, message in cases:
         p = tmp_path / f"{label.replace(' ', '_')}.vrp"
         p.write_text(text)
@@ -139,11 +136,30 @@ def test_each_malformed_case_is_rejected(tmp_path, c50_text):
 
 def test_cli_rejects_a_bad_file_in_one_line(tmp_path, c50_text, capsys):
     p = tmp_path / "bad.vrp"
-    p.write_text(c50_text.replace("  7 -19", "  7 -161"))
+    lines = c50_text.splitlines()
+    start = _line_of(c50_text, "DURATION_SECTION")
+    lines[start + 4] = "  5 -15"
+    p.write_text("\n".join(lines) + "\n")
     assert main(["solve", str(p), "--no-progress"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "bad.vrp" in err[0] and "exceeds the capacity" in err[0]
+    assert len(err) == 1 and f"bad.vrp:{start + 5}" in err[0] and "service time -15 of visit 5 is negative" in err[0]
     assert "Traceback" not in err[0]
+
+
+def test_a_request_over_the_capacity_is_rejected_at_its_reveal_and_the_day_goes_on(tmp_path, c50_text, capsys):
+    p = tmp_path / "big.vrp"
+    p.write_text(c50_text.replace("  7 -19", "  7 -161"))
+    assert main(["solve", str(p), "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "rejected        1 request: 7 (its demand 161 exceeds the vehicle capacity 160)" in out
+
+
+def test_a_day_where_every_demand_exceeds_the_capacity_is_a_file_error(tmp_path, c50_text):
+    text = c50_text.replace("CAPACITIES: 160", "CAPACITIES: 1")
+    p = tmp_path / "tiny.vrp"
+    p.write_text(text)
+    with pytest.raises(InstanceFormatError, match="every demand exceeds the capacity"):
+        read_instance(p)
 
 
 def test_not_a_text_file(tmp_path):

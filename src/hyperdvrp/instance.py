@@ -367,13 +367,21 @@ def _parse(path: Path, text: str) -> _Parsed:
     return _Parsed(headers, rows, section_line)
 
 
-def _check_day(path: Path, coords: np.ndarray, service: np.ndarray, day: float) -> None:
+def _check_day(
+    path: Path, coords: np.ndarray, service: np.ndarray, day: float, demand: np.ndarray, capacity: float
+) -> None:
     """Refuse a day in which no request could be served at all (the file's data make it meaningless).
 
     A request can be served at best by a vehicle that leaves the depot at
     time 0, drives straight to it, serves it and drives back: that takes
-    ``2 d(0, i) + u_i``, which must fit in ``[0, T]`` for at least one request.
+    ``2 d(0, i) + u_i``, which must fit in ``[0, T]`` for at least one request;
+    and its demand must fit in a vehicle.  Single requests that cannot be
+    served are rejected by the simulator at their reveal.
     """
+    if np.all(demand[1:] > capacity):
+        raise InstanceFormatError(
+            path, None, f"every demand exceeds the capacity ({capacity:g}): no request can be served"
+        )
     u = service[1:]
     if np.all(u >= day):
         raise InstanceFormatError(
@@ -507,10 +515,8 @@ def read_instance(path: str | Path, name: str | None = None) -> Instance:
         coords[v] = xy[loc]
         ln, (d_tok,) = demand_rows[v]
         # the format writes deliveries as negative demands: the size is the absolute value
-        size = abs(_number(path, ln, d_tok, f"demand of visit {v}"))
-        if size > capacity:
-            raise InstanceFormatError(path, ln, f"demand {size:g} of visit {v} exceeds the capacity {capacity:g}")
-        demand[v] = size
+        # a size over the capacity is not a file error: the simulator rejects that request at its reveal
+        demand[v] = abs(_number(path, ln, d_tok, f"demand of visit {v}"))
         ln, (s_tok,) = duration_rows[v]
         s = _number(path, ln, s_tok, f"service time of visit {v}")
         if s < 0:
@@ -523,7 +529,7 @@ def read_instance(path: str | Path, name: str | None = None) -> Instance:
         available[v] = a
     if not np.isfinite(coords).all() or np.abs(coords).max() > 1e150:
         raise InstanceFormatError(path, None, "coordinates are too large for distances to be finite")
-    _check_day(path, coords, service, day_close)
+    _check_day(path, coords, service, day_close, demand, capacity)
 
     if name is None:
         name = printable(headers["NAME"][1]) if "NAME" in headers and headers["NAME"][1] else path.stem

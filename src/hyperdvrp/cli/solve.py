@@ -113,6 +113,12 @@ def summary_lines(
         f"wall time       {result.wall_time_s:.2f} s",
         "schedule        valid (checked by the independent validator)",
     ]
+    if result.rejected:
+        first = result.rejected[0]
+        more = f"; {len(result.rejected) - 1} more in the JSON output" if len(result.rejected) > 1 else ""
+        shown = ", ".join(str(r.request) for r in result.rejected[:10]) + (" ..." if len(result.rejected) > 10 else "")
+        n = len(result.rejected)
+        lines.append(f"rejected        {n} request{'s' if n > 1 else ''}: {shown} ({first.reason}{more})")
     return lines
 
 
