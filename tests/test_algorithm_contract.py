@@ -30,6 +30,8 @@ from hyperdvrp.validate import validate
 
 #: evaluations a day of the contract may spend: enough for every swarm to run in the morning
 BUDGET = 12_000
+#: algorithms that draw nothing from the generator: another seed gives the same day
+SEEDLESS = {"greedy"}
 #: the twin changes every request revealed after this share of the day
 MORNING = 0.25
 
@@ -185,4 +187,24 @@ def test_a_late_cutoff_completes_with_a_valid_schedule(name):
     cfg = default_config(name, budget=BUDGET, cutoff=0.9)
     result = simulate(inst, make_algorithm(name), cfg, seed=1)
     assert result.rejected
+    assert validate(inst, result.schedule, cfg) == []
+
+
+@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+def test_another_seed_gives_another_day_unless_the_algorithm_draws_nothing(name):
+    inst = load_instance("c75")
+    a, c = run(inst, name, seed=5), run(inst, name, seed=6)
+    assert (a.schedule == c.schedule) == (name in SEEDLESS)
+
+
+@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+@pytest.mark.parametrize("budget", [0, 1, 39, 41, 1_001])
+def test_tiny_budgets_stay_valid_and_within_every_slice(monkeypatch, name, budget):
+    """Slices below any population size, budgets that are no multiple of anything, none at all."""
+    inst = load_instance("tai75a")
+    cfg = default_config(name, budget=budget)
+    with audited(monkeypatch, name) as (algo, slices):
+        result = simulate(inst, algo, cfg, seed=1)
+    assert all(c == r <= b for c, r, b in slices)
+    assert result.evaluations <= budget
     assert validate(inst, result.schedule, cfg) == []

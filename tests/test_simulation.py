@@ -113,12 +113,6 @@ def test_greedy_is_valid_on_every_benchmark(name, dispatch):
     assert sorted(r for route in result.schedule.routes for r in route.requests) == list(range(1, inst.n_requests + 1))
 
 
-def test_greedy_is_deterministic():
-    a = simulate(load_instance("tai75a"), Greedy(), SimulationConfig(), seed=1)
-    b = simulate(load_instance("tai75a"), Greedy(), SimulationConfig(), seed=2)
-    assert a.schedule == b.schedule
-
-
 class Broken(Greedy):
     def __init__(self, how):
         self.how = how
@@ -132,11 +126,19 @@ class Broken(Greedy):
             return Plan(routes, evaluations=snapshot.budget + 1)
         elif self.how == "overload":
             return Plan([[int(r) for r in snapshot.pending]] + [[] for _ in routes])
+        elif self.how == "not a plan":
+            return routes
+        elif self.how in ("nan", "negative"):
+            return Plan(routes, evaluations=float("nan") if self.how == "nan" else -1)
+        elif self.how == "float ids":
+            return Plan([[float(r) for r in route] for route in routes])
         return Plan(routes)
 
 
 @pytest.mark.parametrize("how,match", [("drop", "each pending request once"), ("budget", "over the slice budget"),
-                                       ("overload", "infeasible")])
+                                       ("overload", "infeasible"), ("not a plan", "returned list, not a Plan"),
+                                       ("nan", "non-negative integer, got nan"), ("negative", "got -1"),
+                                       ("float ids", "lists of known indices")])
 def test_protocol_breaches_are_caught(how, match):
     with pytest.raises(PlanError, match=match):
         simulate(load_instance("c50"), Broken(how), SimulationConfig(budget=100), seed=1)

@@ -45,62 +45,6 @@ def test_solve_validates_and_reports():
     assert sorted(s["request"] for route in d["routes"] for s in route["stops"]) == list(range(1, 51))
 
 
-def test_same_seed_same_result_other_seed_other_result():
-    a = solve("c75", "2mpso", seed=5, budget=5_000)
-    b = solve("c75", "2mpso", seed=5, budget=5_000)
-    c = solve("c75", "2mpso", seed=6, budget=5_000)
-    assert a.total_distance == b.total_distance
-    assert a.schedule.to_list() == b.schedule.to_list()
-    assert a.evaluations == b.evaluations
-    assert c.total_distance != a.total_distance
-
-
-@pytest.mark.parametrize("budget", [0, 1, 39, 40, 41, 200, 1_001])
-def test_tiny_budgets(budget):
-    inst, cfg, algo, result = _run("tai75a", budget=budget)
-    assert validate(inst, result.schedule, cfg) == []
-    assert result.evaluations <= budget
-    if budget == 0:
-        assert result.evaluations == 0
-
-
-def test_every_evaluation_is_counted(monkeypatch):
-    """Rows through the compiled fitness kernels, plus one greedy evaluation a slice, add up to the report."""
-    rows = {"centres": 0, "ranks": 0}
-    centres, ranks = twompso._evaluate_centres, twompso._evaluate_ranks
-
-    def count_centres(X, *args):
-        rows["centres"] += X.shape[0]
-        return centres(X, *args)
-
-    def count_ranks(R, *args):
-        rows["ranks"] += R.shape[0]
-        return ranks(R, *args)
-
-    monkeypatch.setattr(twompso, "_evaluate_centres", count_centres)
-    monkeypatch.setattr(twompso, "_evaluate_ranks", count_ranks)
-    budgets: list[int] = []
-    spent: list[int] = []
-    algo = TwoMPSO()
-    optimize = algo.optimize
-
-    def watched(snapshot):
-        plan = optimize(snapshot)
-        budgets.append(snapshot.budget if snapshot.pending.size else 0)
-        spent.append(plan.evaluations)
-        return plan
-
-    algo.optimize = watched
-    cfg = default_config("2mpso", budget=20_000)
-    result = simulate(load_instance("c100"), algo, cfg, seed=2)
-    swarm_rows = rows["centres"] + rows["ranks"]
-    assert rows["centres"] > 0 and rows["ranks"] > 0
-    planned = sum(1 for s in spent if s > 0)
-    assert result.evaluations == sum(spent) == swarm_rows + planned
-    assert all(s <= b for s, b in zip(spent, budgets))
-    assert result.evaluations >= 0.95 * sum(budgets)  # slices with requests to plan use their budget
-
-
 def test_better_than_greedy_on_c50():
     greedy = solve("c50", "greedy", seed=1, slices=40, advance=0.04)
     inst, cfg, algo, result = _run("c50", budget=100_000, seed=1)

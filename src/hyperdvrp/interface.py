@@ -23,6 +23,7 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 
 from .errors import HyperdvrpError
+from .limits import MAX_SLICES
 
 __all__ = [
     "EPS",
@@ -75,6 +76,8 @@ class SimulationConfig:
     def __post_init__(self) -> None:
         if isinstance(self.slices, bool) or not isinstance(self.slices, int) or self.slices < 1:
             raise ConfigError(f"slices must be a positive integer, got {self.slices!r}")
+        if self.slices > MAX_SLICES:
+            raise ConfigError(f"slices {self.slices} is more than the {MAX_SLICES} supported; use fewer slices")
         for name in ("cutoff", "advance"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
