@@ -306,14 +306,39 @@ class DaySimulation:
         self._staged.append(request)
         return Admission(request.id, True, s, t)
 
-    def _refusal(self, req: Request, t: float) -> str:
-        """Why ``req`` cannot be served from the state at ``t`` ('' if it can); updates the witness."""
+    def _plan_free_refusal(self, req: Request, t: float) -> str | None:
+        """Why ``req`` is refused at ``t`` whatever the plan, '' if a new vehicle serves it, ``None`` if it depends on the plan."""
         if req.demand > self.capacity + EPS:
             return REASON_CAPACITY.format(demand=req.demand, capacity=self.capacity)
-        T = self.day_length
         depot = self._coords[0]
         alone = t + 2 * math.hypot(req.x - depot[0], req.y - depot[1]) + req.service
-        if alone <= T + EPS:
+        return "" if alone <= self.day_length + EPS else None
+
+    def plan_free_admission(self, request: Request, s: int) -> Admission | None:
+        """The answer :meth:`submit` would give ``request`` before slice ``s``, when no plan can change it.
+
+        Demand over the capacity is always refused and a request a new
+        vehicle leaving at ``t_s`` can serve is always accepted, so those are
+        known before slice ``s - 1`` has been planned; ``None`` when the answer
+        depends on that plan (a request only the planned routes could still
+        serve).  Reads only the day's constants: safe to call while another
+        thread plans a slice, which is what the real-clock service does to
+        answer posts at once.
+        """
+        t = self.slice_time(s)
+        reason = self._plan_free_refusal(request, t)
+        if reason is None:
+            return None
+        return Admission(request.id, not reason, s, t, reason)
+
+    def _refusal(self, req: Request, t: float) -> str:
+        """Why ``req`` cannot be served from the state at ``t`` ('' if it can); updates the witness."""
+        free = self._plan_free_refusal(req, t)
+        if free:
+            return free
+        T = self.day_length
+        depot = self._coords[0]
+        if free == "":
             self._witness.append([req])
             return ""
         best: tuple[float, int, int] | None = None
@@ -527,6 +552,15 @@ class DaySimulation:
             wall_time_s=self.wall_time_s,
             params=self.algorithm.params(),
         )
+
+    def tentative(self) -> list[list[int]]:
+        """The planned, not yet committed stops as request ids: one list per vehicle, then new vehicles' routes.
+
+        After :meth:`plan_slice` this is the algorithm's plan minus what was
+        committed; requests accepted since are in it where admission placed
+        them.  The service shows it as every vehicle's tentative rest.
+        """
+        return [[r.id if isinstance(r, Request) else self._ids[r] for r in route] for route in self._witness]
 
     def request_id(self, k: int) -> int:
         """The request id of known index ``k``."""

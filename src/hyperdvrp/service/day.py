@@ -1,0 +1,578 @@
+"""One working day in the service: a :class:`~hyperdvrp.simulation.DaySimulation` driven from outside.
+
+The simulation decides everything (admission, reveal, planning, commitment);
+this module only feeds it the posted requests and the slice boundaries,
+writes what it decided to :class:`~hyperdvrp.service.storage.ServiceStorage`
+and then reports it.  Fed the same requests in the same order between the
+same slices with the same seed, it is exactly :func:`hyperdvrp.simulation.simulate`.
+
+Concurrency: everything here runs on the event loop except
+:meth:`Day._plan_sync` (one slice), which runs in a worker thread.  The
+HTTP answers are built from :class:`DayView`, which only the event loop
+updates, and only after the storage holds what it shows; the simulation
+itself is touched by one side at a time, guarded by :attr:`Day.cond`.
+While a real-clock slice plans, a post is answered at once when the
+simulation can tell its admission without the plan
+(:meth:`DaySimulation.plan_free_admission`), and submitted when the slice
+is done; otherwise the post waits for the slice.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import math
+import time as _time
+from dataclasses import dataclass, field
+from typing import Any, AsyncIterator
+
+import numpy as np
+
+from ..algorithms import make_algorithm
+from ..interface import EPS, Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
+from ..simulation import Admission, CommittedStop, DaySimulation, Request
+from .storage import DayRow, RequestRow, ServiceStorage, SliceRow
+
+__all__ = ["ServiceError", "Event", "DayView", "Day", "Resumed", "REASON_CUTOFF", "REASON_CLOSED"]
+
+REASON_CUTOFF = "it was posted at {t:g}, after the cut-off {cut:g} (cutoff {cutoff:g} of the day {T:g})"
+REASON_CLOSED = "the day closed before it could be planned"
+
+
+class ServiceError(Exception):
+    """A request the service refuses: ``status`` is the HTTP code, the message one sentence."""
+
+    def __init__(self, status: int, message: str):
+        super().__init__(message)
+        self.status = status
+
+
+@dataclass(frozen=True)
+class Event:
+    """One server-sent event: ``id`` counts from 1 within the day."""
+
+    id: int
+    name: str
+    data: dict[str, Any]
+
+
+@dataclass
+class _Req:
+    id: int
+    body: dict[str, float]
+    posted: float
+    accepted: bool
+    slice: int | None
+    reason: str | None
+    stop: CommittedStop | None = None
+
+    def admission(self) -> dict[str, Any]:
+        if self.accepted:
+            return {"request": self.id, "status": "accepted", "slice": self.slice}
+        return {"request": self.id, "status": "rejected", "reason": self.reason}
+
+
+@dataclass
+class DayView:
+    """What the GET endpoints show, updated only with what the storage already holds."""
+
+    depot: tuple[float, float]
+    n_slices: int
+    requests: dict[int, _Req] = field(default_factory=dict)
+    vehicles: list[list[CommittedStop]] = field(default_factory=list)
+    tentative: list[list[int]] = field(default_factory=list)
+    planned: int = 0
+    distance: float = 0.0
+    result: dict[str, Any] | None = None
+    events: list[Event] = field(default_factory=list)
+    subscribers: set[asyncio.Queue] = field(default_factory=set)
+
+    @property
+    def closed(self) -> bool:
+        return self.planned >= self.n_slices
+
+    def emit(self, name: str, data: dict[str, Any]) -> None:
+        ev = Event(len(self.events) + 1, name, data)
+        self.events.append(ev)
+        for q in self.subscribers:
+            q.put_nowait(ev)
+
+    def add_request(self, row: RequestRow) -> None:
+        req = _Req(row.id, row.body, row.posted, row.accepted, row.slice, row.reason)
+        self.requests[row.id] = req
+        self.emit("accepted" if row.accepted else "rejected", {**req.admission(), "posted": row.posted})
+
+    def _point(self, request: int | None) -> tuple[float, float]:
+        if request is None:
+            return self.depot
+        b = self.requests[request].body
+        return (b["x"], b["y"])
+
+    def apply_slice(self, row: SliceRow, result: dict[str, Any] | None = None) -> None:
+        self.planned = row.slice + 1
+        self.emit("slice", {"slice": row.slice, "time": row.time, "evaluations": row.evaluations, "late": row.late})
+        for c in row.commits:
+            while len(self.vehicles) <= c.vehicle:
+                self.vehicles.append([])
+            route = self.vehicles[c.vehicle]
+            prev = self._point(route[-1].request if route else None)
+            self.distance += math.dist(prev, self._point(c.request))
+            route.append(c)
+            self.requests[c.request].stop = c
+            self.emit("committed", {"vehicle": c.vehicle, "request": c.request, "depart": c.depart,
+                                    "arrival": c.arrival})
+        self.tentative = row.tentative
+        if result is not None:
+            self.result = result
+            self.emit("closed", {"total_distance": result["total_distance"], "vehicles": result["vehicles"]})
+
+    # -- what the endpoints answer ------------------------------------------------------------------
+
+    def state(self, req: _Req, now: float) -> str:
+        if not req.accepted:
+            return "rejected"
+        if req.stop is not None:
+            return "served" if req.stop.arrival <= now + EPS else "committed"
+        return "pending" if req.slice is not None and req.slice < self.planned else "known"
+
+    def counts(self, now: float) -> dict[str, int]:
+        out = {"pending": 0, "committed": 0, "served": 0, "rejected": 0}
+        for req in self.requests.values():
+            s = self.state(req, now)
+            if s in out:
+                out[s] += 1
+        return out
+
+    def request_list(self, now: float) -> list[dict[str, Any]]:
+        return [
+            {"id": r.id, **r.body, "posted": r.posted, "state": self.state(r, now), "slice": r.slice,
+             "reason": r.reason}
+            for r in self.requests.values()
+        ]
+
+    def position(self, k: int, now: float) -> tuple[float, float]:
+        """Where vehicle ``k`` is at ``now``: along the committed leg it drives, or where it waits."""
+        prev = self.depot
+        for c in self.vehicles[k]:
+            here = self._point(c.request)
+            if now < c.depart:
+                return prev
+            if now < c.arrival:
+                f = (now - c.depart) / (c.arrival - c.depart)
+                return (prev[0] + f * (here[0] - prev[0]), prev[1] + f * (here[1] - prev[1]))
+            prev = here
+        if self.result is not None and self.vehicles[k]:  # the day is over: it drives back to the depot
+            last = self.vehicles[k][-1]
+            leave = last.arrival + self.requests[last.request].body["service"]
+            back = leave + math.dist(prev, self.depot)
+            if now >= back:
+                return self.depot
+            if now > leave:
+                f = (now - leave) / (back - leave)
+                return (prev[0] + f * (self.depot[0] - prev[0]), prev[1] + f * (self.depot[1] - prev[1]))
+        return prev
+
+    def vehicle(self, k: int, now: float) -> dict[str, Any]:
+        committed = self.vehicles[k] if k < len(self.vehicles) else []
+        tentative = self.tentative[k] if k < len(self.tentative) else []
+        x, y = self.position(k, now) if k < len(self.vehicles) else self.depot
+        return {
+            "vehicle": k,
+            "committed": [{"request": c.request, "depart": c.depart, "arrival": c.arrival} for c in committed],
+            "tentative": list(tentative),
+            "position": {"x": x, "y": y},
+        }
+
+    def n_vehicles(self) -> int:
+        """Vehicles with committed stops, then the planned ones that have not left yet."""
+        return max(len(self.vehicles), sum(1 for k, t in enumerate(self.tentative) if t or k < len(self.vehicles)))
+
+
+class Resumed(Algorithm):
+    """The stored plans of the slices planned before a restart, then the real algorithm from scratch.
+
+    Used to restore a day whose slices cannot be recomputed exactly (a real
+    clock cut them short): the stored plan of each slice is handed back to
+    the simulation, which recommits exactly the stored stops.  At the first
+    new slice the algorithm starts on what is known then; what it had
+    learnt before the crash is lost, the commitments are not.
+    """
+
+    parameters_class = None
+
+    def __init__(self, inner: Algorithm, plans: dict[int, tuple[list[list[int]], int]]):
+        super().__init__()
+        self.inner = inner
+        self.name = inner.name  # the result names the algorithm that planned the day
+        self._plans = plans  # slice -> (routes as known indices, evaluations)
+        self._started = False
+
+    def start(self, day: KnownDay, config: SimulationConfig, rng: np.random.Generator) -> None:
+        super().start(day, config, rng)
+
+    def optimize(self, snapshot: Snapshot) -> Plan:
+        if snapshot.slice_index in self._plans:
+            routes, evaluations = self._plans[snapshot.slice_index]
+            return Plan(routes=[list(r) for r in routes], evaluations=evaluations)
+        if not self._started:
+            self.inner.start(snapshot.day, self.config, self.rng)
+            self._started = True
+        return self.inner.optimize(snapshot)
+
+    def params(self) -> dict:
+        return self.inner.params()
+
+
+class RecoveryMismatch(RuntimeError):
+    """Recomputing a stored day did not give the stored decisions."""
+
+
+def _request(row: RequestRow) -> Request:
+    b = row.body
+    return Request(row.id, b["x"], b["y"], b["demand"], b["service"], row.posted)
+
+
+class Day:
+    """A day in progress: its simulation, its view, its clock, and the lock between them."""
+
+    def __init__(self, row: DayRow, storage: ServiceStorage):
+        spec = row.spec
+        self.id = row.id
+        self.spec = spec
+        self.storage = storage
+        self.created = row.created
+        self.config = SimulationConfig(**spec["config"])
+        self.day_length = float(spec["day_length"])
+        self.mode: str = spec["clock"]["mode"]
+        self.speed: float = float(spec["clock"].get("speed", 1.0))
+        self.time_limit: float | None = spec.get("time_limit")
+        self.view = DayView((spec["depot"]["x"], spec["depot"]["y"]), self.config.slices)
+        self.manual_time = row.time
+        self.cond = asyncio.Condition()
+        self.planning: int | None = None
+        self._backlog: list[tuple[Request, Admission]] = []
+        self._seq = 0
+        self.sim: DaySimulation | None = None
+        self.task: asyncio.Task | None = None
+        self.late_slices = 0
+
+    # -- construction -------------------------------------------------------------------------------
+
+    def new_simulation(self, algorithm: Algorithm | None = None) -> DaySimulation:
+        s = self.spec
+        algo = algorithm or make_algorithm(s["chosen"], **s.get("params", {}))
+        return DaySimulation((s["depot"]["x"], s["depot"]["y"]), s["capacity"], s["day_length"], algo,
+                             self.config, s["seed"], s["name"])
+
+    def restore(self) -> None:
+        """Rebuild the view from the storage, then the simulation (blocking: run it in a thread).
+
+        An open day's simulation is recomputed slice by slice with the same
+        seed and checked against every stored admission and commitment (the
+        manual clock makes that exact).  When it cannot be (a real clock
+        stopped slices early), the stored plans are replayed instead
+        (:class:`Resumed`): the commitments stay exactly as they were.
+        """
+        requests = self.storage.requests(self.id)
+        slices = self.storage.slices(self.id)
+        self._seq = max((r.seq for r in requests), default=0)
+        # the event history in the order it happened: a slice's requests come before it
+        by_slice: dict[int, list[RequestRow]] = {}
+        for r in requests:
+            s = r.slice if r.slice is not None else self._slice_of(r.posted)
+            by_slice.setdefault(min(s, self.config.slices), []).append(r)
+        for s in range(self.config.slices + 1):
+            for r in by_slice.get(s, []):
+                self.view.add_request(r)
+            if s < len(slices):
+                last = slices[s].slice == self.config.slices - 1
+                self.view.apply_slice(slices[s], self.stored_result() if last else None)
+        self.late_slices = sum(1 for s in slices if s.late)
+        if self.view.closed:
+            return
+        sim_rows = [r for r in requests if r.source == "sim"]
+        try:
+            if self.mode != "manual":
+                raise RecoveryMismatch("a real clock's slices are not recomputed")
+            self.sim = self._replay(sim_rows, slices, self.new_simulation())
+        except RecoveryMismatch:
+            self.sim = self._replay(sim_rows, slices, self.new_simulation(self._resumed(sim_rows, slices)))
+
+    def stored_result(self) -> dict[str, Any] | None:
+        for row in self.storage.days():
+            if row.id == self.id:
+                return row.result
+        return None
+
+    def _resumed(self, sim_rows: list[RequestRow], slices: list[SliceRow]) -> Resumed:
+        index = {r.id: k + 1 for k, r in enumerate(x for x in sim_rows if x.accepted)}
+        plans = {}
+        for row in slices:
+            by_vehicle: dict[int, list[int]] = {}
+            for c in row.commits:
+                by_vehicle.setdefault(c.vehicle, []).append(c.request)
+            n = max(len(row.tentative), max(by_vehicle, default=-1) + 1)
+            routes = [by_vehicle.get(v, []) + (row.tentative[v] if v < len(row.tentative) else []) for v in range(n)]
+            plans[row.slice] = ([[index[r] for r in route] for route in routes], row.evaluations)
+        return Resumed(make_algorithm(self.spec["chosen"], **self.spec.get("params", {})), plans)
+
+    def _replay(self, sim_rows: list[RequestRow], slices: list[SliceRow], sim: DaySimulation) -> DaySimulation:
+        i = 0
+        for row in slices:
+            while i < len(sim_rows) and sim_rows[i].slice == row.slice:
+                self._resubmit(sim, sim_rows[i])
+                i += 1
+            report = sim.plan_slice()
+            if list(report.committed) != row.commits:
+                raise RecoveryMismatch(f"slice {row.slice} recommits other stops than stored")
+        for r in sim_rows[i:]:
+            self._resubmit(sim, r)
+        return sim
+
+    @staticmethod
+    def _resubmit(sim: DaySimulation, row: RequestRow) -> None:
+        if row.slice != sim.next_slice:
+            raise RecoveryMismatch(f"request {row.id} was admitted for slice {row.slice}, not {sim.next_slice}")
+        adm = sim.submit(_request(row))
+        if adm.accepted != row.accepted or (adm.reason or None) != (row.reason or None):
+            raise RecoveryMismatch(f"request {row.id} is admitted otherwise than stored")
+
+    # -- time ---------------------------------------------------------------------------------------
+
+    def now(self) -> float:
+        """The day's time: the manual clock's, or wall time since the start times the speed."""
+        if self.mode == "manual":
+            return self.manual_time
+        return min(max(0.0, (_time.time() - self.created) * self.speed), self.day_length)
+
+    def _slice_of(self, t: float) -> int:
+        """The slice a request posted at ``t`` is revealed at: the first boundary ``t_s >= t``."""
+        return min(math.ceil(t * self.config.slices / self.day_length), self.config.slices)
+
+    def wall_of(self, t: float) -> float:
+        """The wall time (time.time()) at which the real clock reads ``t``."""
+        return self.created + t / self.speed
+
+    # -- requests -----------------------------------------------------------------------------------
+
+    def first_admissions(self, requests: list[Request]) -> list[RequestRow]:
+        """Submit the requests known at creation (slice 0) and return their rows (not stored yet)."""
+        assert self.sim is not None
+        rows = []
+        for req in requests:
+            adm = self.sim.submit(req)
+            self._seq += 1
+            rows.append(RequestRow(self.id, self._seq, req.id, _body(req), 0.0, "sim", adm.accepted, adm.slice,
+                                   adm.reason or None))
+        return rows
+
+    async def post(self, requests: list[Request]) -> list[dict[str, Any]]:
+        """Admit posted requests: idempotent by id; the answer once every row is on disk."""
+        async with self.cond:
+            if self.view.closed and any(r.id not in self.view.requests for r in requests):
+                raise ServiceError(409, f"day {self.id} is closed: no request can be added")
+            bodies: dict[int, dict[str, float]] = {}
+            for req in requests:
+                old = self.view.requests.get(req.id)
+                known = old.body if old is not None else bodies.setdefault(req.id, _body(req))
+                if known != _body(req):
+                    raise ServiceError(409, f"request {req.id} was already posted with other content")
+            out: list[dict[str, Any]] = []
+            rows: list[RequestRow] = []
+            for req in requests:
+                old = self.view.requests.get(req.id)
+                if old is not None:
+                    out.append(old.admission())
+                    continue
+                if any(r.id == req.id for r in rows):
+                    out.append(next(self._row_admission(r) for r in rows if r.id == req.id))
+                    continue
+                row = await self._admit(req, rows)
+                if row is None:
+                    out.append({"request": req.id, "status": "rejected", "reason": REASON_CLOSED})
+                    continue
+                rows.append(row)
+                out.append(self._row_admission(row))
+            self._flush(rows)
+            return out
+
+    @staticmethod
+    def _row_admission(row: RequestRow) -> dict[str, Any]:
+        if row.accepted:
+            return {"request": row.id, "status": "accepted", "slice": row.slice}
+        return {"request": row.id, "status": "rejected", "reason": row.reason}
+
+    def _flush(self, rows: list[RequestRow]) -> None:
+        """Store the rows, then show them: nothing is reported before it is on disk."""
+        if rows:
+            self.storage.add_requests(rows)
+            for row in rows:
+                self.view.add_request(row)
+            rows.clear()
+
+    async def _admit(self, req: Request, rows: list[RequestRow]) -> RequestRow | None:
+        """Decide one request (``cond`` held); ``None`` when the day closed meanwhile."""
+        t = self.now()
+        cut = self.config.cutoff * self.day_length
+        if t > cut:
+            self._seq += 1
+            reason = REASON_CUTOFF.format(t=t, cut=cut, cutoff=self.config.cutoff, T=self.day_length)
+            return RequestRow(self.id, self._seq, req.id, _body(req), t, "service", False, None, reason)
+        while True:
+            if self.sim is None or self.sim.closed and self.planning is None:
+                return None
+            target = self._slice_of(self.now())
+            nxt = self.sim.next_slice if self.planning is None else self.planning + 1
+            target = max(target, nxt)
+            if target >= self.config.slices:
+                return None
+            if self.planning is None and target == self.sim.next_slice:
+                adm = self.sim.submit(req)
+                break
+            if self.planning is not None and target == self.planning + 1:
+                pred = self.sim.plan_free_admission(req, target)
+                if pred is not None:
+                    self._backlog.append((req, pred))
+                    adm = pred
+                    break
+            self._flush(rows)  # nothing admitted waits unwritten while this one waits for the planner
+            await self.cond.wait()
+        self._seq += 1
+        return RequestRow(self.id, self._seq, req.id, _body(req), self.now(), "sim", adm.accepted, adm.slice,
+                          adm.reason or None)
+
+    # -- planning -----------------------------------------------------------------------------------
+
+    def _plan_sync(self, deadline: float | None, next_wall: float | None) -> tuple[SliceRow, dict | None]:
+        """Plan the next slice and store it with its commitments (worker thread)."""
+        assert self.sim is not None
+        report = self.sim.plan_slice(deadline)
+        late = next_wall is not None and _time.time() > next_wall
+        result = self.sim.result().to_dict() if self.sim.closed else None
+        row = SliceRow(report.slice, report.time, report.evaluations, self.sim.tentative(), late,
+                       list(report.committed))
+        self.storage.add_slice(self.id, row, _time.time(), result)
+        return row, result
+
+    def _after_slice(self, row: SliceRow, result: dict | None) -> None:
+        """Show a stored slice, then submit the requests answered while it planned (``cond`` held)."""
+        assert self.sim is not None
+        self.view.apply_slice(row, result)
+        if row.late:
+            self.late_slices += 1
+        backlog, self._backlog = self._backlog, []
+        for req, pred in backlog:
+            adm = self.sim.submit(req)
+            if (adm.accepted, adm.slice, adm.reason) != (pred.accepted, pred.slice, pred.reason):
+                raise RuntimeError(f"request {req.id}: admitted otherwise than answered while slice {row.slice} planned")
+
+    async def advance(self, t: float) -> None:
+        """Manual clock: plan every slice boundary before ``t`` (all of them from the end of the day)."""
+        if self.mode != "manual":
+            raise ServiceError(409, f"day {self.id} runs on the real clock; only a manual clock can be set")
+        async with self.cond:
+            if self.view.closed:
+                raise ServiceError(409, f"day {self.id} is closed")
+            if t < self.manual_time - EPS:
+                raise ServiceError(409, f"the clock reads {self.manual_time:g}; it cannot go back to {t:g}")
+            target = self.config.slices if t >= self.day_length else self._slice_of(t)
+            assert self.sim is not None
+            while self.sim.next_slice < target:
+                self.planning = self.sim.next_slice
+                try:
+                    row, result = await asyncio.to_thread(self._plan_sync, None, None)
+                finally:
+                    self.planning = None
+                self._after_slice(row, result)
+            self.manual_time = min(max(t, self.manual_time), self.day_length)
+            self.storage.set_time(self.id, self.manual_time)
+
+    async def run_real_clock(self, margin: float = 0.05) -> None:
+        """Real clock: plan slice ``s`` from the wall time of ``t_s``, due before ``t_{s+1}``.
+
+        The deadline is the next boundary less ``margin`` (at most a tenth of
+        a slice), or ``time_limit`` after the start if that comes first.
+        """
+        assert self.sim is not None
+        slice_wall = self.day_length / self.config.slices / self.speed
+        margin = min(margin, 0.1 * slice_wall)
+        while not self.sim.closed:
+            s = self.sim.next_slice
+            wait = self.wall_of(self.sim.slice_time(s)) - _time.time()
+            if wait > 0:
+                await asyncio.sleep(wait)
+            next_wall = self.wall_of(self.sim.slice_time(s + 1))
+            due = next_wall - margin
+            if self.time_limit is not None:
+                due = min(due, _time.time() + self.time_limit)
+            deadline = _time.monotonic() + max(0.0, due - _time.time())
+            async with self.cond:
+                self.planning = s
+                self.cond.notify_all()
+            try:
+                row, result = await asyncio.to_thread(self._plan_sync, deadline, next_wall)
+            except BaseException:
+                async with self.cond:
+                    self.planning = None
+                    self.cond.notify_all()
+                raise
+            async with self.cond:
+                self.planning = None
+                self._after_slice(row, result)
+                self.cond.notify_all()
+
+    # -- reading ------------------------------------------------------------------------------------
+
+    def status(self) -> dict[str, Any]:
+        now = self.now()
+        return {
+            "id": self.id,
+            "name": self.spec["name"],
+            "time": now,
+            "slice": self.view.planned,
+            "n_slices": self.config.slices,
+            "algorithm": self.spec["chosen"],
+            "choice": self.spec.get("choice"),
+            "closed": self.view.closed,
+            "counts": self.view.counts(now),
+            "distance_committed": self.view.distance,
+        }
+
+    def plan(self) -> dict[str, Any]:
+        now = self.now()
+        return {
+            "time": now,
+            "depot": {"x": self.view.depot[0], "y": self.view.depot[1]},
+            "vehicles": [self.view.vehicle(k, now) for k in range(self.view.n_vehicles())],
+        }
+
+    async def events(self, since: int = 0, heartbeat: float = 15.0) -> AsyncIterator[Event | None]:
+        """Every event after id ``since``, then the new ones as they come; ``None`` is a heartbeat."""
+        q: asyncio.Queue = asyncio.Queue()
+        history = list(self.view.events[since:])
+        self.view.subscribers.add(q)
+        try:
+            for ev in history:
+                yield ev
+                if ev.name == "closed":
+                    return
+            while True:
+                try:
+                    ev = await asyncio.wait_for(q.get(), heartbeat)
+                except asyncio.TimeoutError:
+                    yield None
+                    continue
+                yield ev
+                if ev.name == "closed":
+                    return
+        finally:
+            self.view.subscribers.discard(q)
+
+
+def _body(req: Request) -> dict[str, float]:
+    return {"x": float(req.x), "y": float(req.y), "demand": float(req.demand), "service": float(req.service)}
+
+
+def request_from(x: Any) -> Request:
+    """A :class:`Request` from a validated ``RequestIn`` (or anything with its fields)."""
+    return Request(int(x.id), float(x.x), float(x.y), float(x.demand), float(x.service))
+
