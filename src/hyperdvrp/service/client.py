@@ -122,7 +122,7 @@ class Replay:
             self.day_id = self._create(body)
         base = f"/days/{self.day_id}"
         if self.clock == "manual":
-            now = 0.0
+            now = self._call("GET", base)["time"]  # a resumed day: what was posted before is posted again, idempotently
             for r in later:
                 a = float(inst.available[r])
                 if a > now:
