@@ -52,6 +52,6 @@ def run(args: argparse.Namespace) -> int:
 
     from ..service.app import DEFAULT_MAX_BODY, create_app
 
-    app = create_app(args.store, token=args.token, max_body=args.max_body or DEFAULT_MAX_BODY)
+    app = create_app(args.store, token=args.token, max_body=args.max_body or DEFAULT_MAX_BODY, warmup=True)
     uvicorn.run(app, host=args.host, port=args.port, log_level="info", timeout_graceful_shutdown=2)
     return 0

@@ -44,7 +44,7 @@ from .models import (
     RequestState,
     VehiclePlan,
 )
-from .storage import DayRow, ServiceStorage
+from .storage import DayRow, GroupCommit, ServiceStorage
 
 __all__ = ["create_app", "DEFAULT_MAX_BODY", "Service"]
 
@@ -62,12 +62,15 @@ class Service:
     def __init__(self, store: Path):
         self.store = store
         self.storage = ServiceStorage(store)
+        self.writer = GroupCommit(self.storage)
         self.days: dict[str, Day] = {}
 
-    async def start(self) -> None:
+    async def start(self, warmup: bool = False) -> None:
         """Restore every stored day; open real-clock days start planning again (late slices first)."""
+        if warmup:
+            await asyncio.to_thread(warm_up)
         for row in self.storage.days():
-            day = Day(row, self.storage)
+            day = Day(row, self.storage, self.writer)
             await asyncio.to_thread(day.restore)
             self.days[row.id] = day
             if not day.view.closed and day.mode == "real":
@@ -113,16 +116,35 @@ class Service:
             "clock": body.clock.model_dump(),
         }
         created = time.time()
-        day = Day(DayRow(day_id, spec, created, 0.0, False, None), self.storage)
+        day = Day(DayRow(day_id, spec, created, 0.0, False, None), self.storage, self.writer)
         day.sim = day.new_simulation()
         rows = day.first_admissions([request_from(r) for r in body.requests])
-        self.storage.add_day(day_id, spec, created, rows)
+        await asyncio.to_thread(self.storage.add_day, day_id, spec, created, rows)
         for row in rows:
             day.view.add_request(row)
         self.days[day_id] = day
         if day.mode == "real":
             day.task = asyncio.create_task(day.run_real_clock())
         return day, choice
+
+
+def warm_up() -> None:
+    """Plan a tiny day with every algorithm, so that compiling their kernels (which holds the GIL for
+    seconds) happens before the server listens rather than during a real day's first slices."""
+    import numpy as np
+
+    from ..algorithms import ALGORITHMS, make_algorithm
+    from ..simulation import DaySimulation, Request
+
+    rng = np.random.default_rng(0)
+    for name in ALGORITHMS:
+        cfg = default_config(name, budget=200, slices=4)
+        sim = DaySimulation((50.0, 50.0), 100.0, 400.0, make_algorithm(name), cfg, 0, "warm-up")
+        for i in range(1, 9):
+            x, y = rng.uniform(0, 100, size=2)
+            sim.submit(Request(i, float(x), float(y), 10.0, 1.0))
+        while not sim.closed:
+            sim.plan_slice()
 
 
 def _morning_choice(store: Path, body: DayCreate) -> dict[str, Any]:
@@ -220,17 +242,20 @@ def _one_sentence(exc: RequestValidationError) -> str:
     return f"malformed request: {where}: {msg}{more}"
 
 
-def create_app(store: str | Path, *, token: str | None = None, max_body: int = DEFAULT_MAX_BODY) -> FastAPI:
+def create_app(
+    store: str | Path, *, token: str | None = None, max_body: int = DEFAULT_MAX_BODY, warmup: bool = False
+) -> FastAPI:
     """The dispatch service over the store at ``store`` (created if missing).
 
-    With ``token``, every write (POST) needs ``Authorization: Bearer TOKEN``.
+    With ``token``, every write (POST) needs ``Authorization: Bearer TOKEN``.  With ``warmup``, every
+    algorithm plans a tiny day before the server listens (``serve`` does; tests need not).
     """
     service_box: dict[str, Service] = {}
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         service = Service(Path(store))
-        await service.start()
+        await service.start(warmup)
         service_box["service"] = service
         app.state.service = service
         try:

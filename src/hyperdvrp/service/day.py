@@ -30,7 +30,7 @@ import numpy as np
 from ..algorithms import make_algorithm
 from ..interface import EPS, Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
 from ..simulation import Admission, CommittedStop, DaySimulation, Request
-from .storage import DayRow, RequestRow, ServiceStorage, SliceRow
+from .storage import DayRow, GroupCommit, RequestRow, ServiceStorage, SliceRow
 
 __all__ = ["ServiceError", "Event", "DayView", "Day", "Resumed", "REASON_CUTOFF", "REASON_CLOSED"]
 
@@ -234,11 +234,12 @@ def _request(row: RequestRow) -> Request:
 class Day:
     """A day in progress: its simulation, its view, its clock, and the lock between them."""
 
-    def __init__(self, row: DayRow, storage: ServiceStorage):
+    def __init__(self, row: DayRow, storage: ServiceStorage, writer: GroupCommit | None = None):
         spec = row.spec
         self.id = row.id
         self.spec = spec
         self.storage = storage
+        self.writer = writer
         self.created = row.created
         self.config = SimulationConfig(**spec["config"])
         self.day_length = float(spec["day_length"])
@@ -250,6 +251,7 @@ class Day:
         self.cond = asyncio.Condition()
         self.planning: int | None = None
         self._backlog: list[tuple[Request, Admission]] = []
+        self._inflight: dict[int, tuple[RequestRow, asyncio.Future]] = {}  # decided, not yet on disk
         self._seq = 0
         self.sim: DaySimulation | None = None
         self.task: asyncio.Task | None = None
@@ -366,34 +368,74 @@ class Day:
         return rows
 
     async def post(self, requests: list[Request]) -> list[dict[str, Any]]:
-        """Admit posted requests: idempotent by id; the answer once every row is on disk."""
+        """Admit posted requests, idempotent by id; the answer once every row it reports is on disk.
+
+        Admission is decided under :attr:`cond`, in the order posts come;
+        the rows go to the group writer and the lock is released while
+        they are written, so other posts are decided meanwhile.
+        """
+        assert self.writer is not None
         async with self.cond:
             if self.view.closed and any(r.id not in self.view.requests for r in requests):
                 raise ServiceError(409, f"day {self.id} is closed: no request can be added")
             bodies: dict[int, dict[str, float]] = {}
             for req in requests:
-                old = self.view.requests.get(req.id)
-                known = old.body if old is not None else bodies.setdefault(req.id, _body(req))
+                known = self._known_body(req.id)
+                known = known if known is not None else bodies.setdefault(req.id, _body(req))
                 if known != _body(req):
                     raise ServiceError(409, f"request {req.id} was already posted with other content")
-            out: list[dict[str, Any]] = []
+            answers: list[RequestRow | dict[str, Any]] = []
+            waits: list[asyncio.Future] = []
             rows: list[RequestRow] = []
             for req in requests:
                 old = self.view.requests.get(req.id)
                 if old is not None:
-                    out.append(old.admission())
+                    answers.append(old.admission())
                     continue
-                if any(r.id == req.id for r in rows):
-                    out.append(next(self._row_admission(r) for r in rows if r.id == req.id))
+                if req.id in self._inflight:
+                    row, fut = self._inflight[req.id]
+                    answers.append(row)
+                    waits.append(fut)
                     continue
-                row = await self._admit(req, rows)
+                row = await self._admit(req, rows, waits)
                 if row is None:
-                    out.append({"request": req.id, "status": "rejected", "reason": REASON_CLOSED})
+                    answers.append({"request": req.id, "status": "rejected", "reason": REASON_CLOSED})
                     continue
                 rows.append(row)
-                out.append(self._row_admission(row))
-            self._flush(rows)
-            return out
+                answers.append(row)
+            self._enqueue(rows, waits)
+        if waits:
+            await asyncio.gather(*waits)
+        return [self._row_admission(a) if isinstance(a, RequestRow) else a for a in answers]
+
+    def _known_body(self, rid: int) -> dict[str, float] | None:
+        old = self.view.requests.get(rid)
+        if old is not None:
+            return old.body
+        if rid in self._inflight:
+            return self._inflight[rid][0].body
+        return None
+
+    def _enqueue(self, rows: list[RequestRow], waits: list[asyncio.Future]) -> None:
+        """Hand the decided rows to the writer (nothing is reported before they are on disk)."""
+        if rows:
+            assert self.writer is not None
+            batch = list(rows)
+            fut = self.writer.enqueue(batch)
+            for row in batch:
+                self._inflight[row.id] = (row, fut)
+            # shown once written, even if the poster has gone: a slice may commit them
+            fut.add_done_callback(lambda f: self._written(batch, f))
+            waits.append(fut)
+            rows.clear()
+
+    def _written(self, rows: list[RequestRow], fut: asyncio.Future) -> None:
+        if fut.cancelled() or fut.exception() is not None:
+            return
+        for row in rows:
+            self._inflight.pop(row.id, None)
+            if row.id not in self.view.requests:
+                self.view.add_request(row)
 
     @staticmethod
     def _row_admission(row: RequestRow) -> dict[str, Any]:
@@ -401,15 +443,7 @@ class Day:
             return {"request": row.id, "status": "accepted", "slice": row.slice}
         return {"request": row.id, "status": "rejected", "reason": row.reason}
 
-    def _flush(self, rows: list[RequestRow]) -> None:
-        """Store the rows, then show them: nothing is reported before it is on disk."""
-        if rows:
-            self.storage.add_requests(rows)
-            for row in rows:
-                self.view.add_request(row)
-            rows.clear()
-
-    async def _admit(self, req: Request, rows: list[RequestRow]) -> RequestRow | None:
+    async def _admit(self, req: Request, rows: list[RequestRow], waits: list[asyncio.Future]) -> RequestRow | None:
         """Decide one request (``cond`` held); ``None`` when the day closed meanwhile."""
         t = self.now()
         cut = self.config.cutoff * self.day_length
@@ -434,13 +468,18 @@ class Day:
                     self._backlog.append((req, pred))
                     adm = pred
                     break
-            self._flush(rows)  # nothing admitted waits unwritten while this one waits for the planner
+            self._enqueue(rows, waits)  # what is decided goes to disk while this one waits for the planner
             await self.cond.wait()
         self._seq += 1
         return RequestRow(self.id, self._seq, req.id, _body(req), self.now(), "sim", adm.accepted, adm.slice,
                           adm.reason or None)
 
     # -- planning -----------------------------------------------------------------------------------
+
+    async def _flush(self) -> None:
+        """Every request the slice will reveal is on disk before it is planned."""
+        if self.writer is not None:
+            await self.writer.flush()
 
     def _plan_sync(self, deadline: float | None, next_wall: float | None) -> tuple[SliceRow, dict | None]:
         """Plan the next slice and store it with its commitments (worker thread)."""
@@ -479,12 +518,13 @@ class Day:
             while self.sim.next_slice < target:
                 self.planning = self.sim.next_slice
                 try:
+                    await self._flush()
                     row, result = await asyncio.to_thread(self._plan_sync, None, None)
                 finally:
                     self.planning = None
                 self._after_slice(row, result)
             self.manual_time = min(max(t, self.manual_time), self.day_length)
-            self.storage.set_time(self.id, self.manual_time)
+            await asyncio.to_thread(self.storage.set_time, self.id, self.manual_time)
 
     async def run_real_clock(self, margin: float = 0.05) -> None:
         """Real clock: plan slice ``s`` from the wall time of ``t_s``, due before ``t_{s+1}``.
@@ -509,6 +549,7 @@ class Day:
                 self.planning = s
                 self.cond.notify_all()
             try:
+                await self._flush()
                 row, result = await asyncio.to_thread(self._plan_sync, deadline, next_wall)
             except BaseException:
                 async with self.cond:

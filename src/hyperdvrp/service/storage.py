@@ -15,6 +15,7 @@ its result.
 
 from __future__ import annotations
 
+import asyncio
 import json
 import sqlite3
 import threading
@@ -25,7 +26,7 @@ from typing import Any, Iterable
 from ..simulation import CommittedStop
 from ..store import ResultsStore
 
-__all__ = ["DayRow", "RequestRow", "SliceRow", "ServiceStorage"]
+__all__ = ["DayRow", "RequestRow", "SliceRow", "ServiceStorage", "GroupCommit"]
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS service_days (
@@ -144,7 +145,8 @@ class ServiceStorage:
         )
 
     def add_requests(self, rows: list[RequestRow]) -> None:
-        self._tx([_request_insert(r) for r in rows])
+        if rows:
+            self._tx([_request_insert(r) for r in rows])
 
     def add_slice(
         self, day: str, row: SliceRow, planned_at: float, result: dict[str, Any] | None = None
@@ -210,3 +212,46 @@ def _request_insert(r: RequestRow) -> tuple[str, tuple]:
         "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
         (r.day, r.seq, r.id, json.dumps(r.body), r.posted, r.source, int(r.accepted), r.slice, r.reason),
     )
+
+
+class GroupCommit:
+    """Request rows written off the event loop, many posts to one transaction (one fsync).
+
+    :meth:`enqueue` returns a future that is done once the rows are
+    committed; a post answers only then.  Rows are written in the order
+    they were enqueued.  One writer for the whole service: under load, 20
+    concurrent posts share one fsync instead of queueing behind 20.
+    """
+
+    def __init__(self, storage: ServiceStorage):
+        self.storage = storage
+        self._rows: list[RequestRow] = []
+        self._waiters: list[asyncio.Future] = []
+        self._task: asyncio.Task | None = None
+
+    def enqueue(self, rows: list[RequestRow]) -> asyncio.Future:
+        fut = asyncio.get_running_loop().create_future()
+        self._rows.extend(rows)
+        self._waiters.append(fut)
+        if self._task is None or self._task.done():
+            self._task = asyncio.create_task(self._drain())
+        return fut
+
+    async def _drain(self) -> None:
+        while self._waiters:
+            rows, waiters = self._rows, self._waiters
+            self._rows, self._waiters = [], []
+            try:
+                await asyncio.to_thread(self.storage.add_requests, rows)
+            except Exception as exc:  # every post of the batch fails, none is answered as accepted
+                for w in waiters:
+                    if not w.done():
+                        w.set_exception(exc)
+                continue
+            for w in waiters:
+                if not w.done():
+                    w.set_result(None)
+
+    async def flush(self) -> None:
+        """Wait until every row enqueued so far is on disk (before a slice reveals them)."""
+        await self.enqueue([])  # batches are written in order: once this one is done, so are all before it
