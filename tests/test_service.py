@@ -86,7 +86,7 @@ def test_a_day_from_creation_to_result(client):
     assert r.status_code == 201
     made = r.json()
     assert made["algorithm"] == "greedy" and made["choice"] is None
-    assert made["admissions"] == [{"request": i, "status": "accepted", "slice": 0, "reason": None} for i in (1, 2, 3)]
+    assert made["admissions"] == [{"request": i, "status": "accepted", "slice": 0} for i in (1, 2, 3)]
     day = made["id"]
     assert [d["id"] for d in client.get("/days").json()] == [day]
     st = client.get(f"/days/{day}").json()
@@ -97,7 +97,7 @@ def test_a_day_from_creation_to_result(client):
     # a request at clock 30 is revealed at the boundary 40 (slice 2): slices 0 and 1 are planned
     assert client.post(f"/days/{day}/clock", json={"time": 30}).json()["slice"] == 2
     a = client.post(f"/days/{day}/requests", json=req(4, 60, 60)).json()["admissions"]
-    assert a == [{"request": 4, "status": "accepted", "slice": 2, "reason": None}]
+    assert a == [{"request": 4, "status": "accepted", "slice": 2}]
     states = {r["id"]: r["state"] for r in client.get(f"/days/{day}/requests").json()}
     assert states[4] == "known" and all(states[i] in ("pending", "committed", "served") for i in (1, 2, 3))
 
@@ -195,7 +195,7 @@ def test_admission_reasons_and_idempotency(client):
         req(12, x=30, y=141),  # 101 from the depot: cannot be back by the end of the day
     ]}).json()["admissions"]
     assert out[0]["status"] == "rejected" and "capacity" in out[0]["reason"]
-    assert out[1] == {"request": 11, "status": "accepted", "slice": 0, "reason": None}
+    assert out[1] == {"request": 11, "status": "accepted", "slice": 0}
     assert out[2]["status"] == "rejected" and "end of the day" in out[2]["reason"]
     # the same id with the same content: the same answer, nothing new
     again = client.post(f"/days/{day}/requests", json=req(10, demand=150)).json()["admissions"]
@@ -254,6 +254,10 @@ def test_token_and_body_limit(tmp_path):
         big = day_body(requests=[req(i) for i in range(1, 200)])
         r = c.post("/days", json=big, headers={"Authorization": "Bearer s3cret-token"})
         assert r.status_code == 413 and "limit" in r.json()["detail"]
+        chunks = (b'{"name": "x", ' + b'"requests": [' + b'{"id": 1, "x": 0, "y": 0, "demand": 1},' * k for k in (50, 50, 50))
+        r = c.post("/days", content=chunks, headers={"Authorization": "Bearer s3cret-token",
+                                                     "content-type": "application/json"})
+        assert r.status_code == 413  # no Content-Length: counted as it comes
         assert len(c.get("/days").json()) == 1
     assert "/docs" in {r.path for r in create_app(tmp_path / "s.sqlite").routes}
 

@@ -113,11 +113,19 @@ class DayCreate(_Strict):
         return self
 
 
-class Admission(BaseModel):
+class Accepted(BaseModel):
     request: int
-    status: Literal["accepted", "rejected"]
-    slice: int | None = Field(None, description="the slice that will plan it (accepted)")
-    reason: str | None = Field(None, description="one sentence (rejected)")
+    status: Literal["accepted"]
+    slice: int = Field(description="the slice whose planning reveals it")
+
+
+class Rejected(BaseModel):
+    request: int
+    status: Literal["rejected"]
+    reason: str = Field(description="why, in one sentence")
+
+
+Admission = Annotated[Union[Accepted, Rejected], Field(discriminator="status")]
 
 
 class Admissions(BaseModel):
