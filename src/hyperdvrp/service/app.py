@@ -229,13 +229,28 @@ async def _too_large(limit: int, send: Any) -> None:
     await send({"type": "http.response.body", "body": body})
 
 
+_SHAPES = {"RequestIn", "RequestBatch"}
+
+
 def _one_sentence(exc: RequestValidationError) -> str:
     """The first validation error as one sentence: where, and what is wrong."""
-    errors = exc.errors()
+    errors = list(exc.errors())
     if not errors:
         return "the request is malformed"
+    # a body that may take several shapes (one request or a batch): blame the shape it is closest to
+    by_shape: dict[str, list] = {}
+    for e in errors:
+        loc = tuple(e.get("loc", ()))
+        shape = str(loc[1]) if len(loc) > 1 and loc[0] == "body" and str(loc[1]) in _SHAPES else ""
+        by_shape.setdefault(shape, []).append(e)
+    body = getattr(exc, "body", None)
+    if isinstance(body, dict) and len(by_shape) > 1:  # the keys say which shape was meant
+        meant = "RequestBatch" if "requests" in body else "RequestIn"
+        errors = by_shape.get(meant, min(by_shape.values(), key=len))
+    else:
+        errors = min(by_shape.values(), key=len)
     e = errors[0]
-    where = ".".join(str(p) for p in e.get("loc", ()) if p != "body") or "the body"
+    where = ".".join(str(p) for p in e.get("loc", ()) if p != "body" and str(p) not in _SHAPES) or "the body"
     msg = str(e.get("msg", "is invalid"))
     more = f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
     return f"malformed request: {where}: {msg}{more}"
