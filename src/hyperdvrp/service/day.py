@@ -20,6 +20,7 @@ is done; otherwise the post waits for the slice.
 from __future__ import annotations
 
 import asyncio
+import logging
 import math
 import time as _time
 from dataclasses import dataclass, field
@@ -33,6 +34,8 @@ from ..simulation import Admission, CommittedStop, DaySimulation, Request
 from .storage import DayRow, GroupCommit, RequestRow, ServiceStorage, SliceRow
 
 __all__ = ["ServiceError", "Event", "DayView", "Day", "Resumed", "REASON_CUTOFF", "REASON_CLOSED"]
+
+log = logging.getLogger("hyperdvrp.service")
 
 REASON_CUTOFF = "it was posted at {t:g}, after the cut-off {cut:g} (cutoff {cutoff:g} of the day {T:g})"
 REASON_CLOSED = "the day closed before it could be planned"
@@ -296,8 +299,12 @@ class Day:
             if self.mode != "manual":
                 raise RecoveryMismatch("a real clock's slices are not recomputed")
             self.sim = self._replay(sim_rows, slices, self.new_simulation())
-        except RecoveryMismatch:
+        except RecoveryMismatch as exc:
+            if self.mode == "manual":
+                log.warning("day %s: %s; restoring it from its stored plans instead (it keeps every "
+                            "commitment but will no longer equal an offline run)", self.id, exc)
             self.sim = self._replay(sim_rows, slices, self.new_simulation(self._resumed(sim_rows, slices)))
+        log.info("day %s restored at slice %d of %d", self.id, self.sim.next_slice, self.config.slices)
 
     def stored_result(self) -> dict[str, Any] | None:
         for row in self.storage.days():
