@@ -48,6 +48,13 @@ def test_replay_with_the_manual_clock_equals_solve(server, instance, algorithm, 
     same_result(online, offline)
 
 
+def test_replay_equals_solve_with_the_day_in_a_planner_process(tmp_path):
+    """What ``serve`` does: each day's simulation in a process of its own; the result is still solve's."""
+    offline = solve("tai75a", "2mpso", seed=4, budget=5000).to_dict()
+    with live_server(tmp_path / "s.sqlite", planner="process") as url:
+        same_result(replay("tai75a", url, algorithm="2mpso", seed=4, settings={"budget": 5000}), offline)
+
+
 def test_replay_cli_writes_the_json_of_solve_cli(server, tmp_path):
     a, b = tmp_path / "solve.json", tmp_path / "replay.json"
     assert main(["solve", "c50", "-a", "memso", "--seed", "4", "--budget", "3000", "--cutoff", "0.7",

@@ -5,6 +5,8 @@ from __future__ import annotations
 import threading
 import time
 
+import pytest
+
 from hyperdvrp.instance import load_instance
 from hyperdvrp.service.client import Replay
 from hyperdvrp.service.night import write_day_file
@@ -16,13 +18,14 @@ from hyperdvrp.validate import validate
 from service_helpers import live_server
 
 
-def test_a_real_clock_day_plans_on_time_and_answers_while_it_plans(tmp_path):
+@pytest.mark.parametrize("planner", ["process", "thread"])
+def test_a_real_clock_day_plans_on_time_and_answers_while_it_plans(tmp_path, planner):
     inst = load_instance("c50")
     slices, slice_wall = 5, 1.2
     speed = inst.day_length / slices / slice_wall  # the day lasts 6 s of wall time
     budget = 10**8  # far more than 1.2 s can spend: the deadline stops every slice
     store = tmp_path / "s.sqlite"
-    with live_server(store) as url:
+    with live_server(store, planner=planner) as url:
         rp = Replay(inst, url, algorithm="2mpso", seed=1, clock="real", speed=speed,
                     settings={"slices": slices, "budget": budget}, patience=30)
         out: dict = {}

@@ -10,7 +10,7 @@ from fastapi.testclient import TestClient
 from hyperdvrp.algorithms import make_algorithm
 from hyperdvrp.instance import load_instance
 from hyperdvrp.service.app import create_app
-from hyperdvrp.service.day import Day
+from hyperdvrp.service.planner import build_simulation, replay_day, resumed_algorithm
 from hyperdvrp.service.storage import ServiceStorage
 from hyperdvrp.simulation import DaySimulation, Request, instance_request, submission_order
 from hyperdvrp.solver import default_config
@@ -83,11 +83,11 @@ def test_stored_plans_restore_a_day_exactly_and_it_goes_on(tmp_path):
             c.post(f"/days/{day_id}/requests", json=_request_json(inst, r))
     storage = ServiceStorage(store)
     row = storage.days()[0]
-    day = Day(row, storage)
     requests = [r for r in storage.requests(day_id) if r.source == "sim"]
     slices = storage.slices(day_id)
     assert len(slices) > 5
-    sim = day._replay(requests, slices, day.new_simulation(day._resumed(requests, slices)))  # raises on a mismatch
+    resumed = resumed_algorithm(row.spec, requests, slices)
+    sim = replay_day(build_simulation(row.spec, resumed), requests, slices)  # raises on a mismatch
     assert sim.next_slice == len(slices)
     while not sim.closed:
         sim.plan_slice()

@@ -28,6 +28,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--token", help="require 'Authorization: Bearer TOKEN' on every write; needed off loopback")
     p.add_argument("--max-body", type=int, default=None, metavar="BYTES",
                    help="largest request body accepted (default 2 MiB)")
+    p.add_argument("--planner", choices=("process", "thread"), default="process",
+                   help="where each day plans: a process of its own, so the API never waits on the optimizer "
+                        "(default), or a thread of the server")
     p.set_defaults(func=run)
 
 
@@ -52,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..service.app import DEFAULT_MAX_BODY, create_app
 
-    app = create_app(args.store, token=args.token, max_body=args.max_body or DEFAULT_MAX_BODY, warmup=True)
+    app = create_app(args.store, token=args.token, max_body=args.max_body or DEFAULT_MAX_BODY,
+                     warmup=args.planner == "thread", planner=args.planner)
     uvicorn.run(app, host=args.host, port=args.port, log_level="info", timeout_graceful_shutdown=2)
     return 0

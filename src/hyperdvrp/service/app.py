@@ -32,6 +32,7 @@ from ..errors import HyperdvrpError
 from ..interface import ConfigError
 from ..solver import default_config
 from .day import Day, ServiceError, request_from
+from .planner import warm_up
 from .models import (
     Admissions,
     ClockIn,
@@ -59,8 +60,9 @@ _bearer = HTTPBearer(auto_error=False, description="the token given to 'hyperdvr
 class Service:
     """The days of one store, and how to make new ones."""
 
-    def __init__(self, store: Path):
+    def __init__(self, store: Path, planner: str = "thread"):
         self.store = store
+        self.planner = planner
         self.storage = ServiceStorage(store)
         self.writer = GroupCommit(self.storage)
         self.days: dict[str, Day] = {}
@@ -68,9 +70,9 @@ class Service:
     async def start(self, warmup: bool = False) -> None:
         """Restore every stored day; open real-clock days start planning again (late slices first)."""
         if warmup:
-            await asyncio.to_thread(warm_up)
+            await asyncio.to_thread(warm_up)  # the in-process planner's kernels (planner processes warm their own)
         for row in self.storage.days():
-            day = Day(row, self.storage, self.writer)
+            day = Day(row, self.storage, self.writer, self.planner)
             await asyncio.to_thread(day.restore)
             self.days[row.id] = day
             if not day.view.closed and day.mode == "real":
@@ -81,6 +83,9 @@ class Service:
             if day.task is not None:
                 day.task.cancel()
         await asyncio.gather(*(d.task for d in self.days.values() if d.task), return_exceptions=True)
+        for day in self.days.values():
+            if day.sim is not None:
+                await asyncio.to_thread(day.sim.close)
         self.storage.close()
 
     def day(self, day_id: str) -> Day:
@@ -116,8 +121,9 @@ class Service:
             "clock": body.clock.model_dump(),
         }
         created = time.time()
-        day = Day(DayRow(day_id, spec, created, 0.0, False, None), self.storage, self.writer)
-        day.sim = day.new_simulation()
+        day = Day(DayRow(day_id, spec, created, 0.0, False, None), self.storage, self.writer, self.planner)
+        await asyncio.to_thread(day.start_planner)
+        day.created = created = time.time()  # the real clock starts once the planner is ready
         rows = day.first_admissions([request_from(r) for r in body.requests])
         await asyncio.to_thread(self.storage.add_day, day_id, spec, created, rows)
         for row in rows:
@@ -126,25 +132,6 @@ class Service:
         if day.mode == "real":
             day.task = asyncio.create_task(day.run_real_clock())
         return day, choice
-
-
-def warm_up() -> None:
-    """Plan a tiny day with every algorithm, so that compiling their kernels (which holds the GIL for
-    seconds) happens before the server listens rather than during a real day's first slices."""
-    import numpy as np
-
-    from ..algorithms import ALGORITHMS, make_algorithm
-    from ..simulation import DaySimulation, Request
-
-    rng = np.random.default_rng(0)
-    for name in ALGORITHMS:
-        cfg = default_config(name, budget=200, slices=4)
-        sim = DaySimulation((50.0, 50.0), 100.0, 400.0, make_algorithm(name), cfg, 0, "warm-up")
-        for i in range(1, 9):
-            x, y = rng.uniform(0, 100, size=2)
-            sim.submit(Request(i, float(x), float(y), 10.0, 1.0))
-        while not sim.closed:
-            sim.plan_slice()
 
 
 def _morning_choice(store: Path, body: DayCreate) -> dict[str, Any]:
@@ -257,18 +244,23 @@ def _one_sentence(exc: RequestValidationError) -> str:
 
 
 def create_app(
-    store: str | Path, *, token: str | None = None, max_body: int = DEFAULT_MAX_BODY, warmup: bool = False
+    store: str | Path, *, token: str | None = None, max_body: int = DEFAULT_MAX_BODY, warmup: bool = False,
+    planner: str = "thread",
 ) -> FastAPI:
     """The dispatch service over the store at ``store`` (created if missing).
 
-    With ``token``, every write (POST) needs ``Authorization: Bearer TOKEN``.  With ``warmup``, every
-    algorithm plans a tiny day before the server listens (``serve`` does; tests need not).
+    With ``token``, every write (POST) needs ``Authorization: Bearer TOKEN``.  ``planner="process"``
+    plans each day in a process of its own, so the optimizer never holds the server's GIL (``serve``
+    does that); ``"thread"`` plans in a worker thread of this process and starts at once.  With
+    ``warmup``, every algorithm plans a tiny day before the server listens.
     """
+    if planner not in ("thread", "process"):
+        raise ValueError(f"planner must be 'thread' or 'process', got {planner!r}")
     service_box: dict[str, Service] = {}
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        service = Service(Path(store))
+        service = Service(Path(store), planner)
         await service.start(warmup)
         service_box["service"] = service
         app.state.service = service

@@ -26,14 +26,12 @@ import time as _time
 from dataclasses import dataclass, field
 from typing import Any, AsyncIterator
 
-import numpy as np
-
-from ..algorithms import make_algorithm
-from ..interface import EPS, Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
-from ..simulation import Admission, CommittedStop, DaySimulation, Request
+from ..interface import EPS, SimulationConfig
+from ..simulation import Admission, CommittedStop, Request
+from .planner import Planner, make_planner
 from .storage import DayRow, GroupCommit, RequestRow, ServiceStorage, SliceRow
 
-__all__ = ["ServiceError", "Event", "DayView", "Day", "Resumed", "REASON_CUTOFF", "REASON_CLOSED"]
+__all__ = ["ServiceError", "Event", "DayView", "Day", "REASON_CUTOFF", "REASON_CLOSED"]
 
 log = logging.getLogger("hyperdvrp.service")
 
@@ -190,54 +188,11 @@ class DayView:
         return max(len(self.vehicles), sum(1 for k, t in enumerate(self.tentative) if t or k < len(self.vehicles)))
 
 
-class Resumed(Algorithm):
-    """The stored plans of the slices planned before a restart, then the real algorithm from scratch.
-
-    Used to restore a day whose slices cannot be recomputed exactly (a real
-    clock cut them short): the stored plan of each slice is handed back to
-    the simulation, which recommits exactly the stored stops.  At the first
-    new slice the algorithm starts on what is known then; what it had
-    learnt before the crash is lost, the commitments are not.
-    """
-
-    parameters_class = None
-
-    def __init__(self, inner: Algorithm, plans: dict[int, tuple[list[list[int]], int]]):
-        super().__init__()
-        self.inner = inner
-        self.name = inner.name  # the result names the algorithm that planned the day
-        self._plans = plans  # slice -> (routes as known indices, evaluations)
-        self._started = False
-
-    def start(self, day: KnownDay, config: SimulationConfig, rng: np.random.Generator) -> None:
-        super().start(day, config, rng)
-
-    def optimize(self, snapshot: Snapshot) -> Plan:
-        if snapshot.slice_index in self._plans:
-            routes, evaluations = self._plans[snapshot.slice_index]
-            return Plan(routes=[list(r) for r in routes], evaluations=evaluations)
-        if not self._started:
-            self.inner.start(snapshot.day, self.config, self.rng)
-            self._started = True
-        return self.inner.optimize(snapshot)
-
-    def params(self) -> dict:
-        return self.inner.params()
-
-
-class RecoveryMismatch(RuntimeError):
-    """Recomputing a stored day did not give the stored decisions."""
-
-
-def _request(row: RequestRow) -> Request:
-    b = row.body
-    return Request(row.id, b["x"], b["y"], b["demand"], b["service"], row.posted)
-
-
 class Day:
     """A day in progress: its simulation, its view, its clock, and the lock between them."""
 
-    def __init__(self, row: DayRow, storage: ServiceStorage, writer: GroupCommit | None = None):
+    def __init__(self, row: DayRow, storage: ServiceStorage, writer: GroupCommit | None = None,
+                 planner: str = "thread"):
         spec = row.spec
         self.id = row.id
         self.spec = spec
@@ -256,26 +211,25 @@ class Day:
         self._backlog: list[tuple[Request, Admission]] = []
         self._inflight: dict[int, tuple[RequestRow, asyncio.Future]] = {}  # decided, not yet on disk
         self._seq = 0
-        self.sim: DaySimulation | None = None
+        self.planner_kind = planner
+        self.sim: Planner | None = None  # the day's simulation, wherever it runs
         self.task: asyncio.Task | None = None
         self.late_slices = 0
 
     # -- construction -------------------------------------------------------------------------------
 
-    def new_simulation(self, algorithm: Algorithm | None = None) -> DaySimulation:
-        s = self.spec
-        algo = algorithm or make_algorithm(s["chosen"], **s.get("params", {}))
-        return DaySimulation((s["depot"]["x"], s["depot"]["y"]), s["capacity"], s["day_length"], algo,
-                             self.config, s["seed"], s["name"])
+    def start_planner(self) -> None:
+        """Start the day's simulation (blocking: a planner process takes seconds to start)."""
+        self.sim = make_planner(self.spec, self.planner_kind)
 
     def restore(self) -> None:
         """Rebuild the view from the storage, then the simulation (blocking: run it in a thread).
 
-        An open day's simulation is recomputed slice by slice with the same
-        seed and checked against every stored admission and commitment (the
-        manual clock makes that exact).  When it cannot be (a real clock
-        stopped slices early), the stored plans are replayed instead
-        (:class:`Resumed`): the commitments stay exactly as they were.
+        An open manual-clock day's simulation is recomputed slice by slice
+        with the same seed and checked against every stored admission and
+        commitment.  When it cannot be (a real clock stopped slices early),
+        the stored plans are replayed instead (:class:`~.planner.Resumed`):
+        the commitments stay exactly as they were.
         """
         requests = self.storage.requests(self.id)
         slices = self.storage.slices(self.id)
@@ -285,25 +239,22 @@ class Day:
         for r in requests:
             s = r.slice if r.slice is not None else self._slice_of(r.posted)
             by_slice.setdefault(min(s, self.config.slices), []).append(r)
+        result = self.stored_result()
         for s in range(self.config.slices + 1):
             for r in by_slice.get(s, []):
                 self.view.add_request(r)
             if s < len(slices):
                 last = slices[s].slice == self.config.slices - 1
-                self.view.apply_slice(slices[s], self.stored_result() if last else None)
+                self.view.apply_slice(slices[s], result if last else None)
         self.late_slices = sum(1 for s in slices if s.late)
         if self.view.closed:
             return
-        sim_rows = [r for r in requests if r.source == "sim"]
-        try:
-            if self.mode != "manual":
-                raise RecoveryMismatch("a real clock's slices are not recomputed")
-            self.sim = self._replay(sim_rows, slices, self.new_simulation())
-        except RecoveryMismatch as exc:
-            if self.mode == "manual":
-                log.warning("day %s: %s; restoring it from its stored plans instead (it keeps every "
-                            "commitment but will no longer equal an offline run)", self.id, exc)
-            self.sim = self._replay(sim_rows, slices, self.new_simulation(self._resumed(sim_rows, slices)))
+        self.start_planner()
+        assert self.sim is not None
+        why = self.sim.restore([r for r in requests if r.source == "sim"], slices, exact=self.mode == "manual")
+        if why is not None and self.mode == "manual":
+            log.warning("day %s: %s; restored from its stored plans instead (it keeps every commitment but "
+                        "will no longer equal an offline run)", self.id, why)
         log.info("day %s restored at slice %d of %d", self.id, self.sim.next_slice, self.config.slices)
 
     def stored_result(self) -> dict[str, Any] | None:
@@ -311,39 +262,6 @@ class Day:
             if row.id == self.id:
                 return row.result
         return None
-
-    def _resumed(self, sim_rows: list[RequestRow], slices: list[SliceRow]) -> Resumed:
-        index = {r.id: k + 1 for k, r in enumerate(x for x in sim_rows if x.accepted)}
-        plans = {}
-        for row in slices:
-            by_vehicle: dict[int, list[int]] = {}
-            for c in row.commits:
-                by_vehicle.setdefault(c.vehicle, []).append(c.request)
-            n = max(len(row.tentative), max(by_vehicle, default=-1) + 1)
-            routes = [by_vehicle.get(v, []) + (row.tentative[v] if v < len(row.tentative) else []) for v in range(n)]
-            plans[row.slice] = ([[index[r] for r in route] for route in routes], row.evaluations)
-        return Resumed(make_algorithm(self.spec["chosen"], **self.spec.get("params", {})), plans)
-
-    def _replay(self, sim_rows: list[RequestRow], slices: list[SliceRow], sim: DaySimulation) -> DaySimulation:
-        i = 0
-        for row in slices:
-            while i < len(sim_rows) and sim_rows[i].slice == row.slice:
-                self._resubmit(sim, sim_rows[i])
-                i += 1
-            report = sim.plan_slice()
-            if list(report.committed) != row.commits:
-                raise RecoveryMismatch(f"slice {row.slice} recommits other stops than stored")
-        for r in sim_rows[i:]:
-            self._resubmit(sim, r)
-        return sim
-
-    @staticmethod
-    def _resubmit(sim: DaySimulation, row: RequestRow) -> None:
-        if row.slice != sim.next_slice:
-            raise RecoveryMismatch(f"request {row.id} was admitted for slice {row.slice}, not {sim.next_slice}")
-        adm = sim.submit(_request(row))
-        if adm.accepted != row.accepted or (adm.reason or None) != (row.reason or None):
-            raise RecoveryMismatch(f"request {row.id} is admitted otherwise than stored")
 
     # -- time ---------------------------------------------------------------------------------------
 
@@ -491,13 +409,13 @@ class Day:
     def _plan_sync(self, deadline: float | None, next_wall: float | None) -> tuple[SliceRow, dict | None]:
         """Plan the next slice and store it with its commitments (worker thread)."""
         assert self.sim is not None
-        report = self.sim.plan_slice(deadline)
+        planned = self.sim.plan(deadline)
+        report = planned.report
         late = next_wall is not None and _time.time() > next_wall
-        result = self.sim.result().to_dict() if self.sim.closed else None
-        row = SliceRow(report.slice, report.time, report.evaluations, self.sim.tentative(), late,
+        row = SliceRow(report.slice, report.time, report.evaluations, planned.tentative, late,
                        list(report.committed))
-        self.storage.add_slice(self.id, row, _time.time(), result)
-        return row, result
+        self.storage.add_slice(self.id, row, _time.time(), planned.result)
+        return row, planned.result
 
     def _after_slice(self, row: SliceRow, result: dict | None) -> None:
         """Show a stored slice, then submit the requests answered while it planned (``cond`` held)."""
