@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import time
 
 import pytest
 from fastapi.testclient import TestClient
@@ -13,7 +12,6 @@ from hyperdvrp.cli import main
 from hyperdvrp.instance import load_instance
 from hyperdvrp.service.app import create_app
 from hyperdvrp.service.client import Replay, replay
-from hyperdvrp.service.storage import ServiceStorage
 from hyperdvrp.solver import solve
 from hyperdvrp.validate import check_schedule
 from hyperdvrp.schedule import Schedule
@@ -40,7 +38,8 @@ def server(tmp_path_factory):
 
 @pytest.mark.parametrize(
     "instance, algorithm, seed, budget",
-    [("c50", "greedy", 1, None), ("c75", "2mpso", 3, 8000), ("tai75a", "memso", 2, 6000), ("c100", "2mpso", 5, 4000)],
+    [("c50", "greedy", 1, None), ("c75", "2mpso", 3, 8000), ("tai75a", "memso", 2, 6000), ("c100", "2mpso", 5, 4000),
+     ("c50", "hgs", 3, 2000)],
 )
 def test_replay_with_the_manual_clock_equals_solve(server, instance, algorithm, seed, budget):
     offline = solve(instance, algorithm, seed=seed, budget=budget).to_dict()
@@ -67,7 +66,6 @@ def test_replay_cli_writes_the_json_of_solve_cli(server, tmp_path):
 # --------------------------------------------------------------------------- the API
 
 
-C50 = load_instance("c50")
 
 
 def req(i: int, x: float = 10.0, y: float = 10.0, demand: float = 5.0, service: float = 2.0) -> dict:

@@ -395,8 +395,8 @@ class Day:
                     break
             self._enqueue(rows, waits)  # what is decided goes to disk while this one waits for the planner
             await self.cond.wait()
-        self._seq += 1
-        return RequestRow(self.id, self._seq, req.id, _body(req), self.now(), "sim", adm.accepted, adm.slice,
+        self._seq += 1  # posted: when it came, even if it then waited for the planner
+        return RequestRow(self.id, self._seq, req.id, _body(req), t, "sim", adm.accepted, adm.slice,
                           adm.reason or None)
 
     # -- planning -----------------------------------------------------------------------------------
