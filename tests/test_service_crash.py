@@ -118,3 +118,48 @@ def test_sigkill_mid_day_loses_nothing_and_the_day_ends_as_offline(tmp_path):
     finally:
         server.kill()
         server.wait(30)
+
+
+def test_sigkill_of_a_real_clock_day_keeps_every_commitment_and_the_day_goes_on(tmp_path):
+    """A real clock's slices cannot be recomputed (deadlines cut them): the stored plans restore the day."""
+    inst = load_instance("c50")
+    slices, day_wall = 10, 12.0
+    store, port, log = tmp_path / "store.sqlite", free_port(), tmp_path / "server.log"
+    url = f"http://127.0.0.1:{port}"
+    server = start_server(store, port, log)
+    try:
+        look = httpx.Client(base_url=url, timeout=30)
+        wait_until(lambda: look.get("/days").status_code == 200, 120, "the server to start")
+        rp = Replay(inst, url, algorithm="memso", seed=5, clock="real", speed=inst.day_length / day_wall,
+                    settings={"slices": slices, "budget": 10**8}, patience=120)
+        outcome: dict = {}
+        player = threading.Thread(target=lambda: outcome.setdefault("result", rp.run()), daemon=True)
+        player.start()
+        wait_until(lambda: look.get("/days").json() and look.get("/days").json()[0]["slice"] >= 4, 120,
+                   "the day to reach slice 4")
+        day = look.get("/days").json()[0]["id"]
+        server.send_signal(signal.SIGKILL)
+        server.wait(30)
+        from hyperdvrp.service.storage import ServiceStorage
+
+        storage = ServiceStorage(store)
+        accepted = {r.id for r in storage.requests(day) if r.accepted}
+        commits = [c for s in storage.slices(day) for c in s.commits]
+        storage.close()
+        assert commits and accepted
+        server = start_server(store, port, log)
+        player.join(300)
+        assert not player.is_alive() and "result" in outcome, "the replay did not finish after the restart"
+        result = outcome["result"]
+        served = {s["request"]: (k, i, s["arrival"]) for k, r in enumerate(result["routes"])
+                  for i, s in enumerate(r["stops"])}
+        assert accepted <= set(served)
+        position: dict[int, int] = {}
+        for c in commits:
+            i = position.get(c.vehicle, 0)
+            assert served[c.request] == (c.vehicle, i, c.arrival)
+            position[c.vehicle] = i + 1
+        assert len(result["routes"]) >= len(position)
+    finally:
+        server.kill()
+        server.wait(30)
