@@ -3,6 +3,7 @@
 * :mod:`.models` -- the JSON shapes (pydantic);
 * :mod:`.storage` -- the durable tables (SQLite, in the results store's file);
 * :mod:`.day` -- one day: a :class:`~hyperdvrp.simulation.DaySimulation` driven by posts and the clock;
+* :mod:`.planner` -- where that simulation runs (a process of its own, or in-process) and how it is restored;
 * :mod:`.app` -- the FastAPI app (``create_app``);
 * :mod:`.client` -- the replay client;
 * :mod:`.night` -- the night job (``hyperdvrp train``).

@@ -7,10 +7,13 @@ and then reports it.  Fed the same requests in the same order between the
 same slices with the same seed, it is exactly :func:`hyperdvrp.simulation.simulate`.
 
 Concurrency: everything here runs on the event loop except
-:meth:`Day._plan_sync` (one slice), which runs in a worker thread.  The
-HTTP answers are built from :class:`DayView`, which only the event loop
-updates, and only after the storage holds what it shows; the simulation
-itself is touched by one side at a time, guarded by :attr:`Day.cond`.
+:meth:`Day._plan_sync` (one slice), which runs in a worker thread that
+plans in-process or waits on the day's planner process
+(:mod:`~hyperdvrp.service.planner`).  Request rows go to disk through the
+service's group writer, off the loop.  The HTTP answers are built from
+:class:`DayView`, which only the event loop updates, and only after the
+storage holds what it shows; the simulation itself is touched by one side
+at a time, guarded by :attr:`Day.cond`.
 While a real-clock slice plans, a post is answered at once when the
 simulation can tell its admission without the plan
 (:meth:`DaySimulation.plan_free_admission`), and submitted when the slice
