@@ -14,7 +14,7 @@ import sys
 from ..errors import HyperdvrpError
 
 #: sub-command modules, in the order ``--help`` lists them
-COMMANDS = ("instances", "algorithms", "solve", "features", "hh", "experiment")
+COMMANDS = ("instances", "algorithms", "solve", "show", "features", "hh", "experiment")
 
 
 def build_parser() -> argparse.ArgumentParser:

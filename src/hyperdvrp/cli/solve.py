@@ -32,13 +32,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_simulation_options(p)
     p.add_argument("--output", "-o", metavar="FILE.json", help="write the result and schedule as JSON")
     p.add_argument("--plot", metavar="FILE.png", help="draw the routes (customers coloured by reveal time)")
+    p.add_argument("--html", metavar="FILE.html", help="write a page that replays the day in a browser (slider, play)")
     p.add_argument("--json", action="store_true", help="print the JSON result on standard output instead of the summary")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar over the time slices")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    output, plot = writable(args.output), writable(args.plot)
+    output, plot, html = writable(args.output), writable(args.plot), writable(args.html)
     instance = load_instance(args.instance)
     config = default_config(args.algorithm, **simulation_overrides(args))
     params = parse_params(args.algorithm, args.param)
@@ -65,6 +66,10 @@ def run(args: argparse.Namespace) -> int:
                          title=f"{instance.name} · {args.algorithm} · seed {args.seed}: "
                                f"{result.total_distance:.2f}, {result.vehicles} vehicles")
         ax.figure.savefig(plot, dpi=130, bbox_inches="tight")
+    if html:
+        from ..web.export import write_day_html
+
+        write_day_html(html, data, instance)
     if args.json:
         print(json.dumps(data, indent=2))
         return 0
@@ -79,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"evaluations     {result.evaluations}")
     print(f"wall time       {result.wall_time_s:.2f} s")
     print("schedule        valid (checked by the independent validator)")
-    for path, what in ((output, "result"), (plot, "routes")):
+    for path, what in ((output, "result"), (plot, "routes"), (html, "replay page")):
         if path:
             print(f"{what:<15} {path}")
     return 0
