@@ -6,7 +6,7 @@ import html
 import json
 from importlib import resources
 
-__all__ = ["static_text", "day_page"]
+__all__ = ["static_text", "fill", "json_script", "day_page"]
 
 
 def static_text(name: str) -> str:
@@ -14,7 +14,7 @@ def static_text(name: str) -> str:
     return (resources.files(__package__) / "static" / name).read_text(encoding="utf-8")
 
 
-def _fill(template: str, slots: dict[str, str]) -> str:
+def fill(template: str, slots: dict[str, str]) -> str:
     # plain replacement: CSS and JS are full of braces a format string would trip on
     for key, value in slots.items():
         template = template.replace("{{" + key + "}}", value)
@@ -44,7 +44,7 @@ def day_page(
     ``nav``, ``controls`` and ``data`` are trusted HTML made by the callers.
     """
     attrs = "".join(f' {k}="{html.escape(v)}"' for k, v in (body or {}).items())
-    return _fill(static_text("day.html"), {
+    return fill(static_text("day.html"), {
         "title": html.escape(title),
         "style": static_text("day.css"),
         "body": attrs,

@@ -4,7 +4,7 @@
  * committed route, its tentative rest and where it is now, and the day's numbers.
  *
  * Both pages feed it the same "frame", the shape of the dispatch service's answers:
- *   {time, slice, n_slices, day_length, algorithm, distance, depot: {x, y},
+ *   {time, slice (slices planned so far), n_slices, day_length?, algorithm, distance, depot: {x, y},
  *    requests: [{id, x, y, demand, service, posted, state, slice, reason?, arrival?, vehicle?}],
  *    vehicles: [{vehicle, committed: [{request, depart, arrival}], tentative: [id], position: {x, y},
  *                returned?}]}
@@ -105,7 +105,13 @@ const DayView = (() => {
       Object.entries({x: this.depot.x - s / 2, y: -this.depot.y - s / 2, width: s, height: s})
         .forEach(([k, v]) => this.depotMark.setAttribute(k, v));
       for (const c of this.requests.values()) c.setAttribute("r", this.r);
-      for (const v of this.vehicles.values()) v.truck.setAttribute("r", this.r * 1.35);
+      for (const v of this.vehicles.values()) v.truck.setAttribute("d", this.diamond());
+    }
+
+    /** A vehicle is a diamond, bigger than a request's dot, so it is not taken for one. */
+    diamond() {
+      const s = this.r * 2.1;
+      return `M0,${-s}L${s},0L0,${s}L${-s},0Z`;
     }
 
     point(p) {
@@ -159,7 +165,7 @@ const DayView = (() => {
             group,
             done: el("polyline", {class: "done", stroke: colour}, group),
             rest: el("polyline", {class: "rest", stroke: colour}, group),
-            truck: el("circle", {class: "truck", "data-truck": key, fill: colour, r: this.r * 1.35}, this.layers.trucks),
+            truck: el("path", {class: "truck", "data-truck": key, fill: colour, d: this.diamond()}, this.layers.trucks),
           };
           this.vehicles.set(key, m);
         }
@@ -169,8 +175,7 @@ const DayView = (() => {
         m.done.setAttribute("points", done.map((p) => this.point(p)).join(" "));
         m.rest.setAttribute("points", v.returned ? "" : rest.map((p) => this.point(p)).join(" "));
         const pos = v.position || depot;
-        m.truck.setAttribute("cx", pos.x);
-        m.truck.setAttribute("cy", -pos.y);
+        m.truck.setAttribute("transform", `translate(${pos.x},${-pos.y})`);
         const stops = v.committed.map((s) => s.request);
         const next = v.committed.find((s) => s.arrival > this.time);
         const lines = [`vehicle ${v.vehicle}`, `at (${num(pos.x)}, ${num(pos.y)})`,
@@ -191,9 +196,8 @@ const DayView = (() => {
       const clock = document.getElementById("clock");
       clock.setAttribute("data-clock", String(frame.time));
       clock.textContent = num(frame.time);
-      document.getElementById("day-length").textContent = num(frame.day_length);
-      document.getElementById("slice").textContent =
-        frame.slice === undefined || frame.slice === null ? "–" : `${frame.slice} of ${frame.n_slices}`;
+      document.getElementById("day-length").textContent = frame.day_length ? ` of ${num(frame.day_length)}` : "";
+      document.getElementById("slice").textContent = `${frame.slice} of ${frame.n_slices}`;
       document.getElementById("algorithm").textContent = frame.algorithm;
       document.getElementById("distance").textContent = num(frame.distance, 2);
       const counts = Object.fromEntries(STATES.map((s) => [s, 0]));

@@ -65,7 +65,8 @@
       vehicles.push({vehicle: v.vehicle, committed, tentative: [], position,
                      returned: committed.length === v.stops.length && t >= v.return});
     }
-    const slice = Math.min(day.n_slices - 1, Math.floor((t * day.n_slices) / T + 1e-9));
+    // slice s is planned at its start t_s: by t, every slice with t_s <= t has been (the service's "slice")
+    const slice = Math.min(day.n_slices, Math.floor((t * day.n_slices) / T + 1e-9) + 1);
     return {time: t, slice, n_slices: day.n_slices, day_length: T, depot: day.depot, requests, vehicles,
             distance, algorithm: `${day.algorithm} · seed ${day.seed}`};
   }

@@ -1,0 +1,164 @@
+"""The live page against a real dispatch service on 127.0.0.1, in a real headless Chromium.
+
+Half of c50's day is played against the server with the manual clock, as an
+order system would; the page must show what the API says, and follow it
+when the clock moves, without reloading.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import socket
+import subprocess
+import sys
+import time
+
+import pytest
+
+from hyperdvrp.instance import load_instance
+from hyperdvrp.simulation import instance_request, known_at_start
+
+httpx = pytest.importorskip("httpx", reason="the live page tests need httpx")
+if importlib.util.find_spec("hyperdvrp.service") is None:
+    pytest.skip("no dispatch service (hyperdvrp.service) in this tree: the live page has nothing to run against",
+                allow_module_level=True)
+
+SERVE = """
+import sys, uvicorn
+from hyperdvrp.service.app import create_app
+uvicorn.run(create_app(sys.argv[1]), host="127.0.0.1", port=int(sys.argv[2]), log_level="warning")
+"""
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    """A real uvicorn process serving the app on a free loopback port; its base URL."""
+    store, port = tmp_path_factory.mktemp("store") / "days", free_port()
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    proc = subprocess.Popen([sys.executable, "-c", SERVE, str(store), str(port)], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 60
+    while True:
+        try:
+            httpx.get(f"{url}/days", timeout=1).raise_for_status()
+            break
+        except httpx.TransportError:
+            if proc.poll() is not None or time.monotonic() > deadline:
+                proc.kill()
+                pytest.fail(f"the service did not start: {proc.stdout.read().decode()[-2000:]}")
+            time.sleep(0.2)
+    yield url
+    proc.terminate()
+    proc.wait(10)
+
+
+class Day:
+    """c50 played against the server like an order system: requests posted when they arrive."""
+
+    def __init__(self, url: str):
+        self.inst = load_instance("c50")
+        self.api = httpx.Client(base_url=url, timeout=120)
+        morning = known_at_start(self.inst, 0.5)
+        n = self.inst.n_requests
+        self.later = sorted((r for r in range(1, n + 1) if not morning[r]), key=lambda r: (self.inst.available[r], r))
+        depot = self.inst.coords[0]
+        body = {
+            "name": "c50 live", "depot": {"x": float(depot[0]), "y": float(depot[1])},
+            "capacity": float(self.inst.capacity), "day_length": float(self.inst.day_length),
+            "settings": {"budget": 0}, "algorithm": "greedy", "seed": 1, "clock": {"mode": "manual"},
+            "requests": [self.request(r) for r in range(1, n + 1) if morning[r]],
+        }
+        answer = self.api.post("/days", json=body)
+        answer.raise_for_status()
+        self.id = answer.json()["id"]
+        self.now = 0.0
+
+    def request(self, r: int) -> dict:
+        q = instance_request(self.inst, r)
+        return {"id": q.id, "x": q.x, "y": q.y, "demand": q.demand, "service": q.service}
+
+    def play_until(self, t: float) -> None:
+        """Post every request that arrives by ``t`` at its time, then set the clock to ``t``."""
+        while self.later and self.inst.available[self.later[0]] <= t:
+            r = self.later.pop(0)
+            self.clock(float(self.inst.available[r]))
+            self.api.post(f"/days/{self.id}/requests", json=self.request(r)).raise_for_status()
+        self.clock(t)
+
+    def clock(self, t: float) -> None:
+        if t > self.now:
+            self.api.post(f"/days/{self.id}/clock", json={"time": t}).raise_for_status()
+            self.now = t
+
+    def get(self, what: str = "") -> object:
+        answer = self.api.get(f"/days/{self.id}{what}")
+        answer.raise_for_status()
+        return answer.json()
+
+
+def shown_states(page) -> dict[str, str]:
+    return dict(page.eval_on_selector_all("[data-request]", "els => els.map(e => [e.dataset.request, e.dataset.state])"))
+
+
+def wait_for_states(page, expected: dict[str, str]) -> None:
+    """Wait (a few seconds at most) until the page shows exactly ``expected``, request by request."""
+    page.wait_for_function(
+        """expected => {
+            const shown = Object.fromEntries([...document.querySelectorAll('[data-request]')]
+                .map(e => [e.dataset.request, e.dataset.state]));
+            return JSON.stringify(Object.entries(shown).sort()) === JSON.stringify(Object.entries(expected).sort());
+        }""", arg=expected, timeout=10_000)
+
+
+def api_states(day: Day) -> dict[str, str]:
+    return {str(r["id"]): r["state"] for r in day.get("/requests")}
+
+
+def test_the_list_of_days_links_to_each_day(page, server):
+    day = Day(server)
+    page.goto(f"{server}/")
+    link = page.locator(f'tr[data-day="{day.id}"] a')
+    link.wait_for()
+    link.click()
+    page.wait_for_url(f"**/days/{day.id}/view")
+    page.locator("[data-request]").first.wait_for()
+
+
+def test_the_live_page_follows_the_day_without_reloading(page, shoot, server):
+    day = Day(server)
+    T = day.inst.day_length
+    day.play_until(T / 2)
+    page.goto(f"{server}/days/{day.id}/view")
+    before = api_states(day)
+    wait_for_states(page, before)
+    assert len(before) == len(day.get("/requests")) and "committed" in before.values() and "served" in before.values()
+    plan = day.get("/plan")
+    assert page.locator("[data-vehicle]").count() == len(plan["vehicles"]) > 0
+    assert float(page.get_attribute("[data-clock]", "data-clock")) == pytest.approx(T / 2)
+    status = day.get()
+    assert page.locator("#distance").inner_text() == f"{status['distance_committed']:.2f}"
+    assert page.locator("#algorithm").inner_text() == "greedy"
+    shoot("live_half.png")
+
+    page.evaluate("window.stillTheSamePage = true")
+    day.play_until(0.75 * T)
+    after = api_states(day)
+    assert after != before
+    wait_for_states(page, after)
+    assert page.evaluate("window.stillTheSamePage === true"), "the page reloaded"
+    assert float(page.get_attribute("[data-clock]", "data-clock")) == pytest.approx(0.75 * T)
+    assert page.locator("[data-vehicle]").count() == len(day.get("/plan")["vehicles"])
+    shoot("live_three_quarters.png")
+
+    day.play_until(T)
+    wait_for_states(page, {r: "served" for r in before | after})
+    page.wait_for_selector('body[data-closed="true"]')
+    assert page.locator("#status").inner_text() == "closed"
