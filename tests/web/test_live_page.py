@@ -162,3 +162,16 @@ def test_the_live_page_follows_the_day_without_reloading(page, shoot, server):
     wait_for_states(page, {r: "served" for r in before | after})
     page.wait_for_selector('body[data-closed="true"]')
     assert page.locator("#status").inner_text() == "closed"
+
+
+def test_a_posted_request_appears_at_once_as_known(page, server):
+    day = Day(server)
+    day.play_until(day.inst.day_length / 4)
+    page.goto(f"{server}/days/{day.id}/view")
+    wait_for_states(page, api_states(day))
+    r = day.later.pop(0)  # posted early: before the clock reaches its time, so no slice plans it yet
+    day.api.post(f"/days/{day.id}/requests", json=day.request(r)).raise_for_status()
+    assert api_states(day)[str(r)] == "known"
+    page.wait_for_selector(f'[data-request="{r}"][data-state="known"]', timeout=10_000)
+    page.hover(f'[data-request="{r}"]')
+    assert page.locator("#tip").inner_text().startswith(f"request {r} · known")
