@@ -24,13 +24,6 @@ if importlib.util.find_spec("hyperdvrp.service") is None:
     pytest.skip("no dispatch service (hyperdvrp.service) in this tree: the live page has nothing to run against",
                 allow_module_level=True)
 
-SERVE = """
-import sys, uvicorn
-from hyperdvrp.service.app import create_app
-uvicorn.run(create_app(sys.argv[1]), host="127.0.0.1", port=int(sys.argv[2]), log_level="warning")
-"""
-
-
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -39,31 +32,33 @@ def free_port() -> int:
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
-    """A real uvicorn process serving the app on a free loopback port; its base URL."""
-    store, port = tmp_path_factory.mktemp("store") / "days", free_port()
+    """``hyperdvrp serve`` in its own process on a free loopback port; its base URL."""
+    folder, port = tmp_path_factory.mktemp("serve"), free_port()
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
-    proc = subprocess.Popen([sys.executable, "-c", SERVE, str(store), str(port)], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 60
-    while True:
-        try:
-            httpx.get(f"{url}/days", timeout=1).raise_for_status()
-            break
-        except httpx.TransportError:
-            if proc.poll() is not None or time.monotonic() > deadline:
-                proc.kill()
-                pytest.fail(f"the service did not start: {proc.stdout.read().decode()[-2000:]}")
-            time.sleep(0.2)
-    yield url
-    proc.terminate()
-    proc.wait(10)
+    with open(folder / "serve.log", "wb") as log:  # a file, not a pipe: a full pipe would stall the server
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "hyperdvrp", "serve", "--store", str(folder / "days.sqlite"), "--port", str(port)],
+            env=env, stdout=log, stderr=subprocess.STDOUT)
+        url = f"http://127.0.0.1:{port}"
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                httpx.get(f"{url}/days", timeout=1).raise_for_status()
+                break
+            except httpx.TransportError:
+                if proc.poll() is not None or time.monotonic() > deadline:
+                    proc.kill()
+                    pytest.fail(f"the service did not start: {(folder / 'serve.log').read_text()[-2000:]}")
+                time.sleep(0.2)
+        yield url
+        proc.terminate()
+        proc.wait(10)
 
 
 class Day:
     """c50 played against the server like an order system: requests posted when they arrive."""
 
-    def __init__(self, url: str):
+    def __init__(self, url: str, algorithm: str = "greedy"):
         self.inst = load_instance("c50")
         self.api = httpx.Client(base_url=url, timeout=120)
         morning = known_at_start(self.inst, 0.5)
@@ -73,7 +68,7 @@ class Day:
         body = {
             "name": "c50 live", "depot": {"x": float(depot[0]), "y": float(depot[1])},
             "capacity": float(self.inst.capacity), "day_length": float(self.inst.day_length),
-            "settings": {"budget": 0}, "algorithm": "greedy", "seed": 1, "clock": {"mode": "manual"},
+            "settings": {"budget": 1000}, "algorithm": algorithm, "seed": 1, "clock": {"mode": "manual"},
             "requests": [self.request(r) for r in range(1, n + 1) if morning[r]],
         }
         answer = self.api.post("/days", json=body)
@@ -139,7 +134,8 @@ def test_the_live_page_follows_the_day_without_reloading(page, shoot, server):
     page.goto(f"{server}/days/{day.id}/view")
     before = api_states(day)
     wait_for_states(page, before)
-    assert len(before) == len(day.get("/requests")) and "committed" in before.values() and "served" in before.values()
+    assert page.locator("[data-request]").count() == len(before)
+    assert {"pending", "committed", "served"} <= set(before.values())
     plan = day.get("/plan")
     assert page.locator("[data-vehicle]").count() == len(plan["vehicles"]) > 0
     assert float(page.get_attribute("[data-clock]", "data-clock")) == pytest.approx(T / 2)
@@ -175,3 +171,12 @@ def test_a_posted_request_appears_at_once_as_known(page, server):
     page.wait_for_selector(f'[data-request="{r}"][data-state="known"]', timeout=10_000)
     page.hover(f'[data-request="{r}"]')
     assert page.locator("#tip").inner_text().startswith(f"request {r} · known")
+
+
+def test_an_auto_day_shows_the_hyper_heuristics_prediction(page, server):
+    day = Day(server, "auto")
+    choice = day.get()["choice"]
+    page.goto(f"{server}/days/{day.id}/view")
+    page.locator("[data-request]").first.wait_for()
+    assert page.locator("#algorithm").inner_text() == (
+        f"{choice['algorithm']} (auto: MEMSO/2MPSO predicted {choice['prediction']:.3f}, {choice['model_source']} model)")
