@@ -2,6 +2,7 @@
 
 import dataclasses
 import json
+import re
 
 import pytest
 
@@ -64,6 +65,22 @@ def test_mid_day_states_follow_the_schedule(page, shoot, c50_run):
     started = [k for k, r in enumerate(result["routes"]) if r["depart"] <= t]
     assert page.locator("[data-vehicle]").count() >= len(started)
     shoot("replay_mid.png")
+
+
+def test_vehicles_drive_along_their_legs(page, c50_run):
+    """Halfway between leaving stop a and reaching stop b, each vehicle is halfway between them."""
+    result, html = c50_run
+    page.goto(html.as_uri())
+    xy = load_instance("c50").coords
+    legs = [(k, route) for k, route in enumerate(result["routes"]) if len(route["stops"]) >= 2]
+    assert legs
+    for k, route in legs:
+        a, b = (xy[s["request"]] for s in route["stops"][:2])
+        arrival = route["stops"][1]["arrival"]
+        set_clock(page, arrival - float(((b - a) ** 2).sum() ** 0.5) / 2)
+        shown = page.get_attribute(f'[data-truck="{k}"]', "transform")
+        x, y = map(float, re.fullmatch(r"translate\((.*),(.*)\)", shown).groups())
+        assert (x, -y) == pytest.approx(tuple((a + b) / 2), abs=1e-6)
 
 
 def test_hovering_shows_the_data(page, c50_run):

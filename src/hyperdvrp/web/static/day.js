@@ -207,5 +207,5 @@ const DayView = (() => {
     }
   }
 
-  return {View, STATES, num};
+  return {View, num};
 })();
