@@ -80,10 +80,7 @@ def test_auto_needs_a_morning(tmp_path):
         assert c.get("/days").json() == []
 
 
-@pytest.mark.xfail(strict=False, reason="HyperHeuristic.choose_day (morning features, or a declared area) is "
-                   "the lead's, not merged yet; until then 'auto' chooses on an instance of the morning's requests")
 def test_auto_uses_choose_day_with_the_declared_area(tmp_path):
-    assert hasattr(HyperHeuristic, "choose_day")
     inst = load_instance("c50")
     with TestClient(create_app(tmp_path / "s.sqlite")) as c:
         from hyperdvrp.service.client import _request_json

@@ -14,7 +14,9 @@ import sys
 from ..errors import HyperdvrpError, printable
 
 #: sub-command modules, in the order ``--help`` lists them
-COMMANDS = ("instances", "algorithms", "solve", "validate", "features", "hh", "experiment", "serve", "replay", "train")
+COMMANDS = (
+    "instances", "algorithms", "solve", "validate", "show", "features", "hh", "experiment", "serve", "replay", "train",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -244,6 +244,23 @@ class Outputs:
         return out
 
 
+    def page(self, option: str, text: str | None) -> Output | None:
+        """An HTML page (``--html``): its suffix must be ``.html``, an existing file must be a page."""
+        if text is None:
+            return None
+        p = Path(text)
+        if p.suffix.lower() not in (".html", ".htm"):
+            raise OutputError(f"{option} {shorten(text)}: a page's file name ends in .html")
+        p = self._check(option, text)
+        replaces = path_exists(p)
+        if replaces and not _head(p).lstrip().lower().startswith(b"<!doctype html"):
+            raise OutputError(f"{option} {shorten(text)}: exists and is not an HTML page; it is left as it "
+                              "is: remove it or choose another name")
+        out = Output(option, p, "page", replaces)
+        self.outputs.append(out)
+        return out
+
+
 def writable(path: str | None) -> Path | None:
     """Check before any work that ``path`` can be created, so a long run is not lost at the end."""
     if path is None:

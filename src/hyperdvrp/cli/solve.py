@@ -41,6 +41,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", metavar="FILE.png",
                    help="draw the routes (customers coloured by reveal time); the suffix names the format "
                         "(.png, .pdf, .svg, ...)")
+    p.add_argument("--html", metavar="FILE.html",
+                   help="write one self-contained page that replays the day in a browser (slider, play)")
     p.add_argument("--routes", action="store_true",
                    help="also print every vehicle's stops: when it leaves for each, arrives, starts serving, "
                         "and its load")
@@ -54,6 +56,7 @@ def run(args: argparse.Namespace) -> int:
     outputs = Outputs([source])
     output = outputs.result("--output", args.output)
     plot = outputs.figure("--plot", args.plot)
+    html = outputs.page("--html", args.html)
     instance = load_instance(args.instance)
     config = default_config(args.algorithm, **simulation_overrides(args))
     params = parse_params(args.algorithm, args.param)
@@ -81,12 +84,16 @@ def run(args: argparse.Namespace) -> int:
                          title=f"{instance.name} · {args.algorithm} · seed {args.seed}: "
                                f"{result.total_distance:.2f}, {result.vehicles} vehicles")
         save_figure(ax.figure, plot, dpi=130, bbox_inches="tight")
+    if html:
+        from ..web.export import write_day_html
+
+        write_day_html(html.path, data, instance)
     if args.json:
         print(json.dumps(data, indent=2))
         return 0
     for line in summary_lines(instance, args.algorithm, args.seed, config, params, result):
         print(line)
-    for out, what in ((output, "result"), (plot, "routes")):
+    for out, what in ((output, "result"), (plot, "routes"), (html, "replay page")):
         if out:
             print(out.line(what))
     if args.routes:

@@ -145,36 +145,15 @@ def _morning_choice(store: Path, body: DayCreate) -> dict[str, Any]:
     coords = np.array([[r.x, r.y] for r in body.requests], dtype=float).reshape(-1, 2)
     demand = np.array([r.demand for r in body.requests], dtype=float)
     try:
-        if hasattr(hh, "choose_day"):
-            choice = hh.choose_day(
-                (body.depot.x, body.depot.y), body.capacity, coords, demand,
-                area=tuple(body.area) if body.area else None,
-            )
-        else:  # until the lead's choose_day lands: a day made of the morning's requests alone
-            choice = hh.choose(_morning_instance(body, coords, demand))
+        choice = hh.choose_day(
+            (body.depot.x, body.depot.y), body.capacity, coords, demand,
+            area=tuple(body.area) if body.area else None, name=body.name or "day",
+        )
     except HyperdvrpError as exc:
         raise ServiceError(422, f"auto cannot choose: {exc}") from None
     features = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in choice.features.items()}
     return {"algorithm": choice.algorithm, "prediction": choice.prediction, "features": features,
             "model_source": choice.model_source}
-
-
-def _morning_instance(body: DayCreate, coords: Any, demand: Any) -> Any:
-    """The requests known at creation as an :class:`Instance`: every location in it is known in the morning."""
-    import numpy as np
-
-    from ..instance import Instance
-
-    n = len(body.requests)
-    return Instance(
-        name=body.name or "day",
-        capacity=body.capacity,
-        day_length=body.day_length,
-        coords=np.vstack([[body.depot.x, body.depot.y], coords]),
-        demand=np.concatenate([[0.0], demand]),
-        service=np.array([0.0] + [r.service for r in body.requests]),
-        available=np.zeros(n + 1),
-    )
 
 
 class _BodyLimit:
