@@ -145,3 +145,51 @@ def test_late_cutoffs_complete_with_rejections_and_a_valid_schedule(cutoff):
     served = {s.request for route in result.schedule.routes for s in route.stops}
     assert served.isdisjoint(r.request for r in result.rejected)
     assert len(served) + len(result.rejected) == 50
+
+
+# --------------------------------------------------------------------------- the command line
+
+
+@pytest.mark.parametrize("argv", [
+    ["solve", "c50", "--cutoff", "0.8"],
+    ["solve", "c50", "--cutoff", "0.9", "-a", "2mpso", "--budget", "4000"],
+    ["solve", "c50", "--cutoff", "0.95", "-a", "hgs", "--budget", "2000"],
+    ["solve", "c50", "--slices", "200", "--cutoff", "0.99", "-a", "memso", "--budget", "4000"],
+])
+def test_late_cutoffs_exit_0_with_one_line_of_rejections(capsys, argv):
+    """These once ended in a PlanError traceback (issue: 'solve c50 --cutoff 0.8')."""
+    from cli_helpers import run_cli
+
+    rc, out, err = run_cli(capsys, [*argv, "--no-progress"])
+    assert rc == 0, err
+    lines = [line for line in out.splitlines() if line.startswith("rejected")]
+    assert len(lines) == 1 and "end of the day" in lines[0]
+    assert "valid (checked by the independent validator)" in out
+
+
+def test_a_far_customer_is_rejected_and_the_rest_served(tmp_path, c50_text, capsys):
+    """Visit 3 moved 1,000 away from the depot: no vehicle can reach it and be back within 351."""
+    from cli_helpers import run_cli
+
+    text = c50_text.replace("\n  3 52 64\n", "\n  3 1052 64\n")  # visit 3 is at location 3
+    assert text != c50_text
+    p = tmp_path / "far.vrp"
+    p.write_text(text)
+    rc, out, _ = run_cli(capsys, ["solve", str(p), "--no-progress"])
+    assert rc == 0
+    assert any(line.startswith("rejected        1 request: 3 ") for line in out.splitlines())
+
+
+def test_a_day_where_every_service_takes_the_whole_day_is_a_file_error(tmp_path, c50_text, capsys):
+    import re
+
+    from cli_helpers import one_line_error, run_cli
+
+    start = c50_text.index("DURATION_SECTION")
+    end = c50_text.index("DEPOT_TIME_WINDOW_SECTION")
+    block = re.sub(r"(?m)^(\s*\d+) 15$", r"\1 351", c50_text[start:end])
+    p = tmp_path / "long.vrp"
+    p.write_text(c50_text[:start] + block + c50_text[end:])
+    rc, _, err = run_cli(capsys, ["solve", str(p), "--no-progress"])
+    line = one_line_error(rc, err)
+    assert "every service time is at least the length of the day" in line
