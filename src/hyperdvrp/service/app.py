@@ -2,16 +2,13 @@
 
 ``create_app(store)`` builds the app; ``hyperdvrp serve`` runs it under
 uvicorn.  On start-up every day in the store is restored (open days go on
-where they were); every write is on disk before its answer.  If the package
-``hyperdvrp.web`` exists (the browser pages), its ``live.mount(app)`` adds
-them.
+where they were); every write is on disk before its answer.  The browser
+pages (:func:`hyperdvrp.web.live.mount`) are served at ``/`` and ``/days/{id}/view``.
 """
 
 from __future__ import annotations
 
 import asyncio
-import importlib
-import importlib.util
 import json
 import logging
 import math
@@ -31,6 +28,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from ..errors import HyperdvrpError
 from ..interface import ConfigError
 from ..solver import default_config
+from ..web.live import mount as mount_pages
 from .day import Day, ServiceError, request_from
 from .planner import warm_up
 from .models import (
@@ -357,13 +355,7 @@ def create_app(
         return StreamingResponse(stream(), media_type="text/event-stream",
                                  headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"})
 
-    if importlib.util.find_spec("hyperdvrp.web") is not None:
-        try:
-            live = importlib.import_module("hyperdvrp.web.live")
-        except ImportError:
-            log.warning("hyperdvrp.web has no live module: no browser pages")
-        else:
-            live.mount(app)
+    mount_pages(app)
 
     app.add_middleware(_BodyLimit, limit=max_body)
     return app
