@@ -93,8 +93,11 @@ def write_dynamism(cells: Sequence[DynamismCell], out: str | Path) -> list[Path]
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     sums = _sums(cells)
+    rejected = _sums([DynamismCell(c.instance, c.algorithm, c.cutoff, tuple(map(float, c.rejected)), c.rejected)
+                      for c in cells])
     cutoffs = sorted({c.cutoff for c in cells})
     sum_rows = [{"algorithm": a, **{f"c{k:g}": v.get(k) for k in cutoffs}} for a, v in sorted(sums.items())]
+    rej_rows = [{"algorithm": a, **{f"c{k:g}": v.get(k) for k in cutoffs}} for a, v in sorted(rejected.items())]
     sum_cols = [Column("algorithm", "algorithm")] + [Column(f"c{k:g}", f"cut-off {k:g}", ".2f", "r") for k in cutoffs]
     instances = sorted({c.instance for c in cells})
     text = "\n".join([
@@ -108,12 +111,17 @@ def write_dynamism(cells: Sequence[DynamismCell], out: str | Path) -> list[Path]
         "",
         "A cell is the mean distance of the served requests over the runs and, in brackets, the mean "
         "number of rejected requests: those that arrive too late for any vehicle to serve and be back by "
-        "the end of the day. A later cut-off serves fewer requests, so distances are comparable between "
-        "algorithms at one cut-off, and along a row only together with the rejections.",
+        "the end of the day. How many are rejected depends a little on the plan (a request may fit only "
+        "after the committed stops of a vehicle already on the road), so distances compare between "
+        "algorithms at one cut-off together with their rejections, and along a row only with them.",
         "",
         "## Sum of the mean distances over the instances",
         "",
         render_table(sum_rows, sum_cols, "md"),
+        "",
+        "## Sum of the mean numbers of rejected requests",
+        "",
+        render_table(rej_rows, sum_cols, "md"),
         "",
         "## Per instance",
         "",
