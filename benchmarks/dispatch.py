@@ -14,8 +14,8 @@ import itertools
 
 import numpy as np
 
-from hyperdvrp.instance import BENCHMARKS
-from hyperdvrp.solver import solve
+from hyperdvrp.core import BENCHMARKS
+from hyperdvrp.algorithms import solve
 
 
 def main() -> None:

@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from hyperdvrp.experiment import plan_grid, run_experiment
-from hyperdvrp.instance import BENCHMARKS
-from hyperdvrp.reference import paper_table3, static_bks
-from hyperdvrp.store import ResultsStore
+from hyperdvrp.experiments import plan_grid, run_experiment
+from hyperdvrp.core import BENCHMARKS
+from hyperdvrp.core import paper_table3, static_bks
+from hyperdvrp.experiments import ResultsStore
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"

@@ -1,6 +1,6 @@
 """Throughput of experiment runs: runs per minute at a given budget, with 1 and 2 local workers.
 
-Runs a grid through :func:`hyperdvrp.experiment.run_experiment` into a
+Runs a grid through :func:`hyperdvrp.experiments._runner.run_experiment` into a
 throw-away store, exactly as ``hyperdvrp experiment run`` does, so the
 figures include what a user pays for: spawning the workers, importing (and
 loading the compiled kernels) in each, sending runs out and committing every
@@ -22,9 +22,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from hyperdvrp.experiment import plan_grid, run_experiment
-from hyperdvrp.instance import BENCHMARKS
-from hyperdvrp.store import ResultsStore
+from hyperdvrp.experiments import plan_grid, run_experiment
+from hyperdvrp.core import BENCHMARKS
+from hyperdvrp.experiments import ResultsStore
 
 
 def measure(algorithm: str, budget: int | None, runs: int, instances: list[str], workers: int) -> dict:

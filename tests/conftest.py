@@ -6,7 +6,7 @@ import pytest
 matplotlib.use("Agg")
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
-from hyperdvrp.instance import shipped_path  # noqa: E402
+from hyperdvrp.core._instance import shipped_path  # noqa: E402
 
 
 @pytest.fixture

@@ -1,9 +1,9 @@
 """What the algorithm tests share: simulate directly, keeping the algorithm object."""
 
 from hyperdvrp.algorithms import make_algorithm
-from hyperdvrp.instance import load_instance
-from hyperdvrp.simulation import simulate
-from hyperdvrp.solver import default_config
+from hyperdvrp.core import load_instance
+from hyperdvrp.core import simulate
+from hyperdvrp.algorithms import default_config
 
 
 def simulate_algorithm(algorithm: str, name: str, budget: int, seed: int = 1, **params):

@@ -2,7 +2,7 @@
 
 Each instance gets runs of MEMSO and 2MPSO around the paper's Table 3
 averages (``avg - spread, avg, avg + spread``, spread 1% of the average), as
-proper :class:`~hyperdvrp.store.RunRecord` rows of the published
+proper :class:`~hyperdvrp.experiments._store.RunRecord` rows of the published
 configurations at the budget: exactly what ``experiment run`` would store,
 minus the schedules' content.
 """
@@ -12,9 +12,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from hyperdvrp import __version__
-from hyperdvrp.hyperheuristic import published_spec
-from hyperdvrp.reference import paper_table3
-from hyperdvrp.store import ResultsStore, RunRecord
+from hyperdvrp.experiments import published_spec
+from hyperdvrp.core import paper_table3
+from hyperdvrp.experiments import ResultsStore, RunRecord
 
 PREFIX = {"memso": "memso", "2mpso": "twompso"}
 

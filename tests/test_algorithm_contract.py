@@ -23,10 +23,10 @@ import numpy as np
 import pytest
 
 from hyperdvrp.algorithms import ALGORITHMS, make_algorithm
-from hyperdvrp.instance import Instance, load_instance
-from hyperdvrp.simulation import Result, simulate
-from hyperdvrp.solver import default_config
-from hyperdvrp.validate import validate
+from hyperdvrp.core import Instance, load_instance
+from hyperdvrp.core import Result, simulate
+from hyperdvrp.algorithms import default_config
+from hyperdvrp.core import validate
 
 #: evaluations a day of the contract may spend: enough for every swarm to run in the morning
 BUDGET = 12_000
@@ -59,7 +59,7 @@ def _probe_none(monkeypatch, counter: Counter) -> None:
 
 
 def _probe_2mpso(monkeypatch, counter: Counter) -> None:
-    from hyperdvrp.algorithms import twompso
+    from hyperdvrp.algorithms.twompso import _twompso as twompso
 
     _wrap(monkeypatch, twompso, "_evaluate_centres", counter, lambda a, out: a[0].shape[0])
     _wrap(monkeypatch, twompso, "_evaluate_ranks", counter, lambda a, out: a[0].shape[0])
@@ -67,7 +67,7 @@ def _probe_2mpso(monkeypatch, counter: Counter) -> None:
 
 
 def _probe_memso(monkeypatch, counter: Counter) -> None:
-    from hyperdvrp.algorithms import memso
+    from hyperdvrp.algorithms import _memso as memso
 
     _wrap(monkeypatch, memso, "evaluate_swarm", counter, lambda a, out: a[-1].shape[0])
 

@@ -9,7 +9,7 @@ import json
 import pytest
 
 from hyperdvrp.cli import main
-from hyperdvrp.reference import paper_table2, paper_table3
+from hyperdvrp.core import paper_table2, paper_table3
 from hyperdvrp.selection import PAPER_MODEL_FEATURES
 from cli_helpers import one_line_error, run_cli
 

@@ -23,7 +23,7 @@ def test_hh_solve_train_refuses_a_store_in_a_missing_folder_before_running(capsy
 
 
 def test_hh_solve_output_never_replaces_the_instance(capsys, tmp_path):
-    from hyperdvrp.instance import shipped_path
+    from hyperdvrp.core._instance import shipped_path
 
     vrp = tmp_path / "day.vrp"
     vrp.write_text(shipped_path("c50").read_text())

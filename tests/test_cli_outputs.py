@@ -6,7 +6,7 @@ import time
 import pytest
 
 from cli_helpers import one_line_error, run_cli
-from hyperdvrp.instance import shipped_path
+from hyperdvrp.core._instance import shipped_path
 
 
 @pytest.fixture

@@ -28,7 +28,7 @@ def test_our_own_schedule_is_valid_with_its_total(tmp_path, capsys, c50_result):
 def test_another_tools_minimal_schedule(tmp_path, capsys):
     # one vehicle per request, leaving at 0 towards a request known at t = 0, straight back
     from hyperdvrp import load_instance
-    from hyperdvrp.simulation import known_at_start
+    from hyperdvrp.core import known_at_start
 
     inst = load_instance("c50")
     routes = []
@@ -107,7 +107,7 @@ def test_missing_schedule_file(tmp_path, capsys):
 
 def _unservable_day(tmp_path):
     """c50 with visit 3's service taking most of the day: the simulator rejects it at its reveal."""
-    from hyperdvrp.instance import shipped_path
+    from hyperdvrp.core._instance import shipped_path
 
     lines = shipped_path("c50").read_text().splitlines()
     k = lines.index("DURATION_SECTION")

@@ -26,7 +26,7 @@ def test_the_format_docs_minimal_example_is_solved_and_validated(capsys, tmp_pat
 
 
 def test_the_format_doc_states_every_section_the_reader_requires():
-    from hyperdvrp.instance import _REQUIRED_HEADERS, _SECTIONS
+    from hyperdvrp.core._instance import _REQUIRED_HEADERS, _SECTIONS
 
     for name in (*_SECTIONS, *_REQUIRED_HEADERS):
         assert f"`{name}" in FORMAT, name

@@ -16,11 +16,11 @@ import pytest
 
 from hyperdvrp.algorithms import UnknownAlgorithmError
 from hyperdvrp.cli import main
-from hyperdvrp.experiment import ExperimentError, plan_grid, run_experiment
-from hyperdvrp.instance import BENCHMARKS, UnknownInstanceError, shipped_path
-from hyperdvrp.reference import paper_table3, static_bks
-from hyperdvrp.report import Column, render_table, summary_rows
-from hyperdvrp.store import ResultsStore, RunKey, StoreNotFoundError
+from hyperdvrp.experiments import ExperimentError, plan_grid, run_experiment
+from hyperdvrp.core._instance import BENCHMARKS, UnknownInstanceError, shipped_path
+from hyperdvrp.core import paper_table3, static_bks
+from hyperdvrp.experiments import Column, render_table, summary_rows
+from hyperdvrp.experiments import ResultsStore, RunKey, StoreNotFoundError
 
 from test_store import record, snapshot
 

@@ -9,10 +9,10 @@ import warnings
 import numpy as np
 import pytest
 
-from hyperdvrp.errors import HyperdvrpError
+from hyperdvrp.core import HyperdvrpError
 from scipy.stats import skew
 
-from hyperdvrp.features import (
+from hyperdvrp.selection import (
     FEATURES,
     MOMENTS,
     compute_features,
@@ -20,9 +20,9 @@ from hyperdvrp.features import (
     gap_curve,
     gap_statistic,
 )
-from hyperdvrp.instance import BENCHMARKS, Instance, load_instance
-from hyperdvrp.reference import paper_table2
-from hyperdvrp.simulation import known_at_start
+from hyperdvrp.core import BENCHMARKS, Instance, load_instance
+from hyperdvrp.core import paper_table2
+from hyperdvrp.core import known_at_start
 
 TOL = 0.005 + 1e-9  # "equal to two decimals"
 

@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hyperdvrp.cli import main
-from hyperdvrp.instance import shipped_path
+from hyperdvrp.core._instance import shipped_path
 
 BASE = shipped_path("c50").read_text(encoding="utf-8")
 LINES = BASE.splitlines()

@@ -1,8 +1,8 @@
 import pytest
 
-from hyperdvrp.instance import BENCHMARKS, load_instance
-from hyperdvrp.solver import solve
-from hyperdvrp.validate import validate
+from hyperdvrp.core import BENCHMARKS, load_instance
+from hyperdvrp.algorithms import solve
+from hyperdvrp.core import validate
 
 
 @pytest.mark.parametrize("name", BENCHMARKS[::4])

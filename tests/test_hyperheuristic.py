@@ -10,21 +10,21 @@ import pytest
 from scipy.stats import ttest_ind
 from synthetic_store import fill, paper_like_runs, records
 
-from hyperdvrp.errors import HyperdvrpError
-from hyperdvrp.experiment import plan_grid
-from hyperdvrp.features import compute_features
-from hyperdvrp.hyperheuristic import (
+from hyperdvrp.core import HyperdvrpError
+from hyperdvrp.experiments import plan_grid
+from hyperdvrp.selection import compute_features
+from hyperdvrp.experiments import (
     MIN_FIT,
     HyperHeuristic,
     computed_features,
     published_spec,
     training_data,
 )
-from hyperdvrp.instance import BENCHMARKS, instance_key, load_instance, shipped_path
-from hyperdvrp.simulation import known_at_start
+from hyperdvrp.core._instance import BENCHMARKS, instance_key, load_instance, shipped_path
+from hyperdvrp.core import known_at_start
 from hyperdvrp.selection import fit_model, paper_features, paper_results
-from hyperdvrp.solver import solve
-from hyperdvrp.store import ResultsStore
+from hyperdvrp.algorithms import solve
+from hyperdvrp.experiments import ResultsStore
 from cli_helpers import one_line_error, run_cli
 
 BUDGET = 2000  # evaluations per run of the tests that solve: a fraction of a second each

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from hyperdvrp.cli import main
-from hyperdvrp.instance import BENCHMARKS, InstanceFormatError, UnknownInstanceError, load_instance, read_instance
+from hyperdvrp.core import BENCHMARKS, InstanceFormatError, UnknownInstanceError, load_instance, read_instance
 
 # n, capacity, T, service from the benchmark's SOURCE.md
 FACTS = {
@@ -171,7 +171,7 @@ def test_not_a_text_file(tmp_path):
 
 # ------------------------------------------------------------------ data checks, names, other formats
 
-from hyperdvrp.instance import (  # noqa: E402
+from hyperdvrp.core._instance import (  # noqa: E402
     AmbiguousInstanceError,
     Instance,
     InstanceDataError,
@@ -320,7 +320,7 @@ def test_a_bom_and_control_characters_in_the_name(tmp_path, c50_text):
 
 
 def _shipped_text(name: str) -> str:
-    from hyperdvrp.instance import shipped_path
+    from hyperdvrp.core._instance import shipped_path
 
     return shipped_path(name).read_text()
 
@@ -340,7 +340,7 @@ def test_a_bare_benchmark_name_that_is_also_a_local_file(tmp_path, monkeypatch):
 
 
 def test_names_the_system_cannot_look_up_are_one_line(capsys):
-    from hyperdvrp.errors import HyperdvrpError
+    from hyperdvrp.core import HyperdvrpError
 
     with pytest.raises(HyperdvrpError, match="File name too long"):
         load_instance("x" * 5000 + ".vrp")
@@ -361,7 +361,7 @@ def test_the_cli_never_takes_a_local_file_for_a_benchmark(tmp_path, monkeypatch,
     assert main(["experiment", "run", "--instances", "./c50,benchmark:c50", "--algorithms", "greedy", "--runs", "1",
                  "--budget", "0", "--workers", "1", "--no-progress", "--store", "s.sqlite"]) == 0
     capsys.readouterr()
-    from hyperdvrp.store import ResultsStore
+    from hyperdvrp.experiments import ResultsStore
 
     with ResultsStore(tmp_path / "s.sqlite", create=False) as db:
         assert {k.instance for k in db.keys()} == {"c50", str(tmp_path / "c50")}

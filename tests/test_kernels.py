@@ -2,7 +2,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hyperdvrp.kernels import cheapest_insertion, distance_matrix, insert_at, path_length, two_opt
+from hyperdvrp.algorithms._kernels import cheapest_insertion, insert_at, path_length, two_opt
+from hyperdvrp.core._distances import distance_matrix
 
 
 def _matrix(seed: int, n: int) -> np.ndarray:

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from hyperdvrp.algorithms import make_algorithm
-from hyperdvrp.algorithms.memso import MEMSO, MEMSOParameters, decode, evaluate_swarm, migrate, multi_swarm
-from hyperdvrp.instance import BENCHMARKS, load_instance
-from hyperdvrp.kernels import path_length
-from hyperdvrp.simulation import SimulationConfig, Snapshot, simulate
-from hyperdvrp.solver import default_config, solve
-from hyperdvrp.validate import validate
+from hyperdvrp.algorithms._memso import MEMSO, MEMSOParameters, decode, evaluate_swarm, migrate, multi_swarm
+from hyperdvrp.core import BENCHMARKS, load_instance
+from hyperdvrp.algorithms._kernels import path_length
+from hyperdvrp.core import SimulationConfig, Snapshot, simulate
+from hyperdvrp.algorithms import default_config, solve
+from hyperdvrp.core import validate
 from sim_helpers import simulate_algorithm
 
 

@@ -8,10 +8,10 @@ from dataclasses import fields
 import pytest
 
 from hyperdvrp.algorithms import ALGORITHMS, algorithm_class, make_algorithm
-from hyperdvrp.algorithms.parameters import ParameterError, parameter_specs, parse_params
+from hyperdvrp.algorithms import ParameterError, parameter_specs, parse_params
 from hyperdvrp.cli.experiment import grid_params
-from hyperdvrp.experiment import plan_grid
-from hyperdvrp.store import ResultsStore
+from hyperdvrp.experiments import plan_grid
+from hyperdvrp.experiments import ResultsStore
 
 from cli_helpers import one_line_error, run_cli
 

@@ -1,11 +1,11 @@
-"""The shared PSO (:mod:`hyperdvrp.pso`): it minimizes, it is seedable, it keeps its budget."""
+"""The shared PSO (:mod:`hyperdvrp.algorithms._pso`): it minimizes, it is seedable, it keeps its budget."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from hyperdvrp.pso import PSOParameters, Swarm, minimize
+from hyperdvrp.algorithms._pso import PSOParameters, Swarm, minimize
 
 
 def sphere(x: np.ndarray) -> np.ndarray:

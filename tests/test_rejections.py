@@ -24,11 +24,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from hyperdvrp.algorithms.greedy import Greedy
-from hyperdvrp.instance import Instance
-from hyperdvrp.schedule import Rejection, Schedule
-from hyperdvrp.simulation import SimulationConfig, simulate
-from hyperdvrp.validate import validate
+from hyperdvrp.algorithms import Greedy
+from hyperdvrp.core import Instance
+from hyperdvrp.core import Rejection, Schedule
+from hyperdvrp.core import SimulationConfig, simulate
+from hyperdvrp.core import validate
 
 
 def day() -> Instance:
@@ -138,7 +138,7 @@ def test_validator_fails_a_capacity_rejection_of_a_request_that_fits(early):
 @pytest.mark.parametrize("cutoff", [0.8, 0.95])
 def test_late_cutoffs_complete_with_rejections_and_a_valid_schedule(cutoff):
     """c50 at high cut-offs once ended in a PlanError traceback; now the day completes."""
-    from hyperdvrp.solver import solve
+    from hyperdvrp.algorithms import solve
 
     result = solve("c50", "memso", seed=1, budget=4_000, cutoff=cutoff, slices=40)
     assert result.rejected and all(r.time > 0 for r in result.rejected)

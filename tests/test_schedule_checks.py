@@ -2,8 +2,8 @@ import math
 
 import pytest
 
-from hyperdvrp.schedule import Route, Schedule, Stop
-from hyperdvrp.schedule_checks import finite_violations
+from hyperdvrp.core import Route, Schedule, Stop
+from hyperdvrp.core._schedule_checks import finite_violations
 
 
 def _schedule(**route_changes) -> Schedule:

@@ -11,7 +11,7 @@ from contextlib import contextmanager
 import pytest
 
 from cli_helpers import one_line_error, run_cli
-from hyperdvrp.experiment import SchedulerError, probe_scheduler
+from hyperdvrp.experiments import SchedulerError, probe_scheduler
 
 TIMEOUT = 1.5
 #: what "within the timeout plus a few seconds" means here

@@ -3,9 +3,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from hyperdvrp.algorithms.greedy import Greedy
-from hyperdvrp.instance import BENCHMARKS, load_instance
-from hyperdvrp.simulation import (
+from hyperdvrp.algorithms import Greedy
+from hyperdvrp.core import BENCHMARKS, load_instance
+from hyperdvrp.core import (
     ConfigError,
     Plan,
     PlanError,
@@ -14,7 +14,7 @@ from hyperdvrp.simulation import (
     reveal_slices,
     simulate,
 )
-from hyperdvrp.validate import validate
+from hyperdvrp.core import validate
 
 # requests with a_i > 0.5 T, from the benchmarks' SOURCE.md
 AFTER_CUTOFF = {"c50": 27, "c75": 36, "c100": 41, "c199": 105, "f134": 57, "tai150a": 81}

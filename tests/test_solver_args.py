@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import hyperdvrp
-from hyperdvrp.algorithms.greedy import Greedy
-from hyperdvrp.errors import HyperdvrpError
+from hyperdvrp.algorithms import Greedy
+from hyperdvrp.core import HyperdvrpError
 
 
 @pytest.mark.parametrize(
@@ -67,8 +67,8 @@ def test_a_nan_instance_never_gives_a_nan_result():
 
 
 def test_experiment_api_refuses_bad_values_with_a_sentence(tmp_path):
-    from hyperdvrp.experiment import ExperimentError, plan_grid, run_experiment
-    from hyperdvrp.store import ResultsStore
+    from hyperdvrp.experiments import ExperimentError, plan_grid, run_experiment
+    from hyperdvrp.experiments import ResultsStore
 
     with pytest.raises(TypeError, match="collections of names"):
         plan_grid(None, ["greedy"])

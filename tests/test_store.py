@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from hyperdvrp.experiment import execute_run, plan_grid
-from hyperdvrp.schedule import Schedule
-from hyperdvrp.store import (
+from hyperdvrp.experiments import execute_run, plan_grid
+from hyperdvrp.core import Schedule
+from hyperdvrp.experiments import (
     APPLICATION_ID,
     SCHEMA_VERSION,
     NotAResultsStoreError,

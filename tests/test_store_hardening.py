@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 from cli_helpers import one_line_error, run_cli
-from hyperdvrp.experiment import ExperimentInterrupted, plan_grid, run_experiment
-from hyperdvrp.store import (
+from hyperdvrp.experiments import ExperimentInterrupted, plan_grid, run_experiment
+from hyperdvrp.experiments import (
     ResultsStore,
     StoreError,
     StoreWriteError,
@@ -91,7 +91,7 @@ def test_side_file_round_trip_skips_a_torn_last_line(tmp_path):
 
 
 def test_an_unwritable_store_keeps_every_finished_run_and_the_next_run_imports_them(capsys, tmp_path, monkeypatch):
-    import hyperdvrp.experiment as ex
+    import hyperdvrp.experiments._runner as ex
 
     store = tmp_path / "r.sqlite"
     monkeypatch.setattr(ex, "_RETRY_PAUSE", 0.0)
@@ -121,7 +121,7 @@ def test_an_unwritable_store_keeps_every_finished_run_and_the_next_run_imports_t
 
 def test_a_store_locked_for_longer_than_the_busy_timeout(capsys, tmp_path, monkeypatch):
     """A real lock held by another connection: the runs go to the side file, then into the store."""
-    import hyperdvrp.experiment as ex
+    import hyperdvrp.experiments._runner as ex
 
     store = tmp_path / "r.sqlite"
     ResultsStore(store).close()
@@ -150,10 +150,10 @@ def test_a_store_locked_for_longer_than_the_busy_timeout(capsys, tmp_path, monke
 def test_racing_writers_counts_add_up(tmp_path):
     store = tmp_path / "r.sqlite"
     specs = plan_grid(["c50"], ["greedy"], 3, budget=0)
-    from hyperdvrp.experiment import execute_run
+    from hyperdvrp.experiments import execute_run
 
     # another process stored run 1 after this one read the keys: simulate by storing it during the run
-    import hyperdvrp.experiment as ex
+    import hyperdvrp.experiments._runner as ex
 
     original = ex._keep
     stolen = execute_run(specs[1])
@@ -175,7 +175,7 @@ def test_racing_writers_counts_add_up(tmp_path):
 
 
 def test_ctrl_c_says_how_many_runs_are_stored_and_how_to_resume(capsys, tmp_path, monkeypatch):
-    import hyperdvrp.experiment as ex
+    import hyperdvrp.experiments._runner as ex
 
     original = ex._keep
     seen = []

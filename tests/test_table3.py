@@ -1,4 +1,4 @@
-"""``experiment table3`` and the Conclusions' improvements (:mod:`hyperdvrp.table3`)."""
+"""``experiment table3`` and the Conclusions' improvements (:mod:`hyperdvrp.experiments._table3`)."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ import pytest
 from scipy.stats import ttest_ind
 from synthetic_store import fill, paper_like_runs
 
-from hyperdvrp.instance import BENCHMARKS
-from hyperdvrp.reference import paper_table3
-from hyperdvrp.store import ResultsStore
-from hyperdvrp.table3 import (
+from hyperdvrp.core import BENCHMARKS
+from hyperdvrp.core import paper_table3
+from hyperdvrp.experiments import ResultsStore
+from hyperdvrp.experiments import (
     FILES,
     PAPER_CONCLUSIONS,
     build,

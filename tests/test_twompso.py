@@ -8,10 +8,10 @@ import pytest
 import hyperdvrp.algorithms.twompso as twompso
 from hyperdvrp.algorithms import make_algorithm
 from hyperdvrp.algorithms.twompso import TwoMPSO, TwoMPSOParameters, capacitated_clustering
-from hyperdvrp.instance import BENCHMARKS, load_instance
-from hyperdvrp.simulation import simulate
-from hyperdvrp.solver import default_config, solve
-from hyperdvrp.validate import validate
+from hyperdvrp.core import BENCHMARKS, load_instance
+from hyperdvrp.core import simulate
+from hyperdvrp.algorithms import default_config, solve
+from hyperdvrp.core import validate
 from sim_helpers import simulate_algorithm
 
 

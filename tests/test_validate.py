@@ -2,11 +2,11 @@ from dataclasses import replace
 
 import pytest
 
-from hyperdvrp.algorithms.greedy import Greedy
-from hyperdvrp.instance import load_instance
-from hyperdvrp.schedule import Route, Schedule, Stop
-from hyperdvrp.simulation import SimulationConfig, simulate
-from hyperdvrp.validate import InfeasibleScheduleError, check_schedule, validate
+from hyperdvrp.algorithms import Greedy
+from hyperdvrp.core import load_instance
+from hyperdvrp.core import Route, Schedule, Stop
+from hyperdvrp.core import SimulationConfig, simulate
+from hyperdvrp.core import InfeasibleScheduleError, check_schedule, validate
 
 CFG = SimulationConfig(dispatch="early")
 

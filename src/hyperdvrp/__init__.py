@@ -1,10 +1,31 @@
-"""hyperdvrp: the Dynamic VRP with 2MPSO, MEMSO and the PSO hyper-heuristic."""
+"""hyperdvrp: the Dynamic VRP with 2MPSO, MEMSO and the PSO hyper-heuristic.
 
-from .instance import BENCHMARKS, Instance, InstanceFormatError, load_instance, read_instance
-from .interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
-from .simulation import DaySimulation, Request, Result, simulate
-from .solver import default_config, solve
-from .validate import InfeasibleScheduleError, check_schedule, validate
+The layers, bottom up: :mod:`~hyperdvrp.core` (the problem and the
+simulator), :mod:`~hyperdvrp.algorithms`, :mod:`~hyperdvrp.selection` (the
+choice of algorithm), :mod:`~hyperdvrp.plotting`,
+:mod:`~hyperdvrp.experiments`, and the command line :mod:`~hyperdvrp.cli`.
+"""
+
+from .algorithms import default_config, solve
+from .core import (
+    BENCHMARKS,
+    Algorithm,
+    DaySimulation,
+    InfeasibleScheduleError,
+    Instance,
+    InstanceFormatError,
+    KnownDay,
+    Plan,
+    Request,
+    Result,
+    SimulationConfig,
+    Snapshot,
+    check_schedule,
+    load_instance,
+    read_instance,
+    simulate,
+    validate,
+)
 
 __version__ = "0.1.0"
 

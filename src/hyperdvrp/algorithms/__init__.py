@@ -1,36 +1,53 @@
-"""The algorithms: a registry from names to classes, imported on demand."""
+"""The algorithms: a registry from names to classes, their parameters, and :func:`solve`.
+
+The algorithm classes (``Greedy``, ``TwoMPSO``, ``MEMSO``, ``HGS``) are
+imported on first use, as the registry does, so that ``import hyperdvrp``
+compiles no kernel and loads no PyVRP.
+"""
 
 from __future__ import annotations
 
 import importlib
 
-from ..errors import HyperdvrpError
-from ..interface import Algorithm
+from ._parameters import ParameterError, ParameterSpec, parameter_specs, parse_params, split_assignment
+from ._registry import ALGORITHMS, Algorithm, UnknownAlgorithmError, algorithm_class, make_algorithm
+from ._solve import default_config, solve
 
-__all__ = ["Algorithm", "ALGORITHMS", "UnknownAlgorithmError", "algorithm_class", "make_algorithm"]
-
-#: name -> "module:Class"; modules are imported only when the algorithm is used
-ALGORITHMS: dict[str, str] = {
-    "greedy": "hyperdvrp.algorithms.greedy:Greedy",
-    "2mpso": "hyperdvrp.algorithms.twompso:TwoMPSO",
-    "memso": "hyperdvrp.algorithms.memso:MEMSO",
-    "hgs": "hyperdvrp.algorithms.hgs:HGS",
+#: class name -> module, for the classes loaded on first use
+_LAZY = {
+    "Greedy": "._greedy",
+    "HGS": "._hgs",
+    "HGSParameters": "._hgs",
+    "MEMSO": "._memso",
+    "MEMSOParameters": "._memso",
+    "TwoMPSO": ".twompso",
+    "TwoMPSOParameters": ".twompso",
 }
 
+__all__ = [
+    "ALGORITHMS",
+    "Algorithm",
+    "Greedy",
+    "HGS",
+    "HGSParameters",
+    "MEMSO",
+    "MEMSOParameters",
+    "ParameterError",
+    "ParameterSpec",
+    "TwoMPSO",
+    "TwoMPSOParameters",
+    "UnknownAlgorithmError",
+    "algorithm_class",
+    "default_config",
+    "make_algorithm",
+    "parameter_specs",
+    "parse_params",
+    "solve",
+    "split_assignment",
+]
 
-class UnknownAlgorithmError(HyperdvrpError, ValueError):
-    """An algorithm name that is not in the registry."""
 
-
-def algorithm_class(name: str) -> type[Algorithm]:
-    """The class registered as ``name`` (case-insensitive)."""
-    key = name.lower()
-    if key not in ALGORITHMS:
-        raise UnknownAlgorithmError(f"unknown algorithm {name!r}; choose from {', '.join(ALGORITHMS)}")
-    module, cls = ALGORITHMS[key].split(":")
-    return getattr(importlib.import_module(module), cls)
-
-
-def make_algorithm(name: str, **params) -> Algorithm:
-    """An instance of the algorithm registered as ``name``."""
-    return algorithm_class(name)(**params)
+def __getattr__(name: str) -> object:
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name], __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

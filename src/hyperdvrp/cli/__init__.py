@@ -11,7 +11,7 @@ import argparse
 import importlib
 import sys
 
-from ..errors import HyperdvrpError, printable
+from ..core._errors import HyperdvrpError, printable
 
 #: sub-command modules, in the order ``--help`` lists them
 COMMANDS = ("instances", "algorithms", "solve", "validate", "features", "hh", "experiment")

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..algorithms import ALGORITHMS, algorithm_class
-from ..algorithms.parameters import parameter_specs
-from ..solver import default_config
+from ..algorithms._registry import ALGORITHMS, algorithm_class
+from ..algorithms._parameters import parameter_specs
+from ..algorithms._solve import default_config
 
 
 def register(sub: argparse._SubParsersAction) -> None:

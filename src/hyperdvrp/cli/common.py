@@ -12,8 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Iterator, NoReturn
 
-from ..errors import HyperdvrpError, path_exists, path_is_dir, printable, shorten
-from ..limits import MAX_CONNECT_TIMEOUT, MAX_SLICES, LimitError, as_count, check_budget, check_seed, check_slices
+from ..core._errors import HyperdvrpError, path_exists, path_is_dir, printable, shorten
+from ..core._limits import MAX_CONNECT_TIMEOUT, MAX_SLICES, LimitError, as_count, check_budget, check_seed, check_slices
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -47,7 +47,7 @@ def _number_text(text: str) -> int | float:
 
 
 def _arg_type(check: Callable[[Any], Any], name: str) -> Callable[[str], Any]:
-    """An argparse ``type=`` that reads a number and applies ``check`` (a :mod:`hyperdvrp.limits` check)."""
+    """An argparse ``type=`` that reads a number and applies ``check`` (a :mod:`hyperdvrp.core._limits` check)."""
 
     def convert(text: str) -> Any:
         try:

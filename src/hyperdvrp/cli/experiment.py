@@ -6,7 +6,7 @@
 reached, before the store is opened, so a mistake leaves no file behind.
 ``experiment table3`` runs what that grid lacks and writes the paper's
 Tables 2 and 3, the hyper-heuristic's accuracy and improvements, and two
-figures (:mod:`hyperdvrp.table3`).
+figures (:mod:`hyperdvrp.experiments._table3`).
 """
 
 from __future__ import annotations
@@ -15,12 +15,12 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..algorithms.parameters import ParameterError, parse_params, split_assignment
-from ..errors import HyperdvrpError, printable
-from ..limits import MAX_SLICES
-from ..hyperheuristic import MIN_LOO, PAPER_BUDGET
-from ..instance import BENCHMARKS, UnknownInstanceError, instance_key
-from ..store import DEFAULT_STORE, ResultsStore, StoreError, check_store
+from ..algorithms._parameters import ParameterError, parse_params, split_assignment
+from ..core._errors import HyperdvrpError, printable
+from ..core._limits import MAX_SLICES
+from ..experiments._hyperheuristic import MIN_LOO, PAPER_BUDGET
+from ..core._instance import BENCHMARKS, UnknownInstanceError, instance_key
+from ..experiments._store import DEFAULT_STORE, ResultsStore, StoreError, check_store
 from .common import Outputs, budget_arg, positive_int_arg, seed_arg, slices_arg, timeout_arg
 
 __all__ = ["register", "run", "summary", "table3", "parse_runs", "grid_params"]
@@ -180,7 +180,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan the grid (checking every name), then run what the store lacks."""
-    from ..experiment import ExperimentInterrupted, plan_grid, run_experiment
+    from ..experiments._runner import ExperimentInterrupted, plan_grid, run_experiment
 
     if args.scheduler is not None:
         check_scheduler_address(args.scheduler)
@@ -248,7 +248,7 @@ def _only(runs: list, field: str, text: str, store: str) -> list:
 
 def check_scheduler_address(address: str) -> None:
     """Refuse, before any work, an address the command line can never reach (only tcp:// can)."""
-    from ..experiment import _check_address
+    from ..experiments._runner import _check_address
 
     if _check_address(address, inproc=True) is None:
         raise HyperdvrpError(f"--scheduler {printable(address)}: an inproc:// address names a scheduler inside "
@@ -265,7 +265,7 @@ def _stored_name(name: str) -> str:
 
 def summary(args: argparse.Namespace) -> int:
     """Print the summary table; with ``--plot``, draw the figure too."""
-    from ..report import SUMMARY_COLUMNS, plot_gaps, render_table, summary_rows
+    from ..experiments._report import SUMMARY_COLUMNS, plot_gaps, render_table, summary_rows
 
     plot = Outputs([args.store]).figure("--plot", args.plot)
     with ResultsStore(args.store, create=False) as store:
@@ -294,7 +294,7 @@ def summary(args: argparse.Namespace) -> int:
 
 def table3(args: argparse.Namespace) -> int:
     """Run the missing runs (unless ``--no-run``), then write the tables, the summary and the figures."""
-    from .. import table3 as t3
+    from ..experiments import _table3 as t3
 
     if args.scheduler is not None:
         check_scheduler_address(args.scheduler)
@@ -309,7 +309,7 @@ def table3(args: argparse.Namespace) -> int:
     if args.no_run:
         check_store(args.store)  # a foreign file is refused by name, a missing one below
     else:
-        from ..experiment import ExperimentInterrupted
+        from ..experiments._runner import ExperimentInterrupted
 
         try:
             report = t3.run_missing(

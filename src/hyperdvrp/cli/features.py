@@ -7,9 +7,9 @@ import csv
 import io
 import math
 
-from ..errors import HyperdvrpError
-from ..features import CONVENTIONS, DEFAULT_K_MAX, DEFAULT_N_REFS, FEATURES, feature_table
-from ..instance import BENCHMARKS, load_instance
+from ..core._errors import HyperdvrpError
+from ..selection._features import CONVENTIONS, DEFAULT_K_MAX, DEFAULT_N_REFS, FEATURES, feature_table
+from ..core._instance import BENCHMARKS, load_instance
 
 #: features printed as integers
 _INTEGER = ("m_v", "k_gap")

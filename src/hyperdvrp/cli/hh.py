@@ -9,7 +9,7 @@ of a results store, one configuration per algorithm at ``--budget``),
 (default: this package's features of the instances), ``paper`` (Table 2) or
 a CSV file.  ``--results paper --features paper`` reproduces the paper.
 
-``hh solve`` is the hyper-heuristic at work (:class:`hyperdvrp.hyperheuristic.HyperHeuristic`):
+``hh solve`` is the hyper-heuristic at work (:class:`hyperdvrp.experiments._hyperheuristic.HyperHeuristic`):
 choose from the morning requests, run the chosen algorithm, and with
 ``--train`` run the other one too and store both.
 """
@@ -25,9 +25,9 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import HyperdvrpError, path_is_dir, printable
-from ..features import CONVENTIONS
-from ..hyperheuristic import (
+from ..core._errors import HyperdvrpError, path_is_dir, printable
+from ..selection._features import CONVENTIONS
+from ..experiments._hyperheuristic import (
     LABELS,
     MIN_FIT,
     MIN_LOO,
@@ -38,8 +38,8 @@ from ..hyperheuristic import (
     computed_features,
     training_data,
 )
-from ..instance import resolve_instance
-from ..selection import (
+from ..core._instance import resolve_instance
+from ..selection._selection import (
     PAPER_MODEL_FEATURES,
     TableFormatError,
     check_same_instances,
@@ -51,10 +51,10 @@ from ..selection import (
     read_results_csv,
     results_from_mapping,
 )
-from ..simulation import Result
-from ..solver import default_config
-from ..store import DEFAULT_STORE, ResultsStore, StoreNotFoundError, check_store
-from ..validate import InfeasibleScheduleError
+from ..core._simulation import Result
+from ..algorithms._solve import default_config
+from ..experiments._store import DEFAULT_STORE, ResultsStore, StoreNotFoundError, check_store
+from ..core._validate import InfeasibleScheduleError
 from .common import Output, Outputs, budget_arg, save_figure, seed_arg, write_json
 
 _RESULTS_HELP = (
@@ -436,7 +436,7 @@ def _plot(instance: str, result: Result, path: Output, choice: Choice) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
-    from ..instance import load_instance
+    from ..core._instance import load_instance
     from ..plotting import plot_routes
 
     ax = plot_routes(

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..instance import BENCHMARKS, load_instance
-from ..reference import static_bks
-from ..simulation import known_at_start
+from ..core._instance import BENCHMARKS, load_instance
+from ..core._reference import static_bks
+from ..core._simulation import known_at_start
 
 
 def register(sub: argparse._SubParsersAction) -> None:

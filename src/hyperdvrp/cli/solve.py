@@ -7,13 +7,13 @@ import json
 import math
 import sys
 
-from ..algorithms import ALGORITHMS
-from ..algorithms.parameters import parse_params
-from ..errors import printable
-from ..instance import Instance, load_instance, resolve_instance
-from ..simulation import Result, SimulationConfig
-from ..solver import default_config, solve
-from ..validate import InfeasibleScheduleError
+from ..algorithms._registry import ALGORITHMS
+from ..algorithms._parameters import parse_params
+from ..core._errors import printable
+from ..core._instance import Instance, load_instance, resolve_instance
+from ..core._simulation import Result, SimulationConfig
+from ..algorithms._solve import default_config, solve
+from ..core._validate import InfeasibleScheduleError
 from .common import Outputs, add_simulation_options, progress_bar, save_figure, simulation_overrides, write_json
 
 

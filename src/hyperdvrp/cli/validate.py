@@ -19,12 +19,12 @@ from numbers import Real
 from pathlib import Path
 from typing import Any
 
-from ..errors import HyperdvrpError, path_is_file, printable, shorten
-from ..instance import load_instance
-from ..schedule import Rejection, Route, Schedule, Stop
-from ..schedule_checks import finite_violations
-from ..simulation import SimulationConfig
-from ..validate import validate
+from ..core._errors import HyperdvrpError, path_is_file, printable, shorten
+from ..core._instance import load_instance
+from ..core._schedule import Rejection, Route, Schedule, Stop
+from ..core._schedule_checks import finite_violations
+from ..core._simulation import SimulationConfig
+from ..core._validate import validate
 
 __all__ = ["register", "run", "read_schedule_json", "ScheduleFormatError"]
 

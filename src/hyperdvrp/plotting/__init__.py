@@ -1,5 +1,6 @@
-"""Figures: routes of a schedule, and (in :mod:`hyperdvrp.report`) results."""
+"""Figures, one per module: routes of a schedule, and the experiments' figures."""
 
-from .routes import plot_routes
+from ._dynamism import plot_dynamism
+from ._routes import plot_routes
 
-__all__ = ["plot_routes"]
+__all__ = ["plot_dynamism", "plot_routes"]

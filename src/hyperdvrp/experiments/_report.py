@@ -18,11 +18,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from .algorithms import ALGORITHMS, UnknownAlgorithmError, make_algorithm
-from .instance import BENCHMARKS
-from .reference import paper_table3, static_bks
-from .solver import default_config
-from .store import RunRecord
+from ..algorithms._registry import ALGORITHMS, UnknownAlgorithmError, make_algorithm
+from ..core._instance import BENCHMARKS
+from ..core._reference import paper_table3, static_bks
+from ..algorithms._solve import default_config
+from ._store import RunRecord
 
 __all__ = [
     "FORMATS",
@@ -166,7 +166,7 @@ SUMMARY_COLUMNS: tuple[Column, ...] = (
     Column("gap_mean_percent", "gap mean [%]", ".2f", "r"),
 )
 
-#: algorithm name -> its prefix in :func:`hyperdvrp.reference.paper_table3`
+#: algorithm name -> its prefix in :func:`hyperdvrp.core._reference.paper_table3`
 _PAPER_PREFIX = {"2mpso": "twompso", "memso": "memso"}
 
 

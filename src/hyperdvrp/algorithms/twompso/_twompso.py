@@ -45,7 +45,7 @@ clustering swarms).
 The returned plan is the better of the best *feasible* particle and the
 greedy continuation; both count against the budget (the greedy continuation
 is one evaluation).  Should it still be infeasible, it goes through
-:func:`hyperdvrp.routing.repair` and :attr:`TwoMPSO.repairs` counts it; with
+:func:`hyperdvrp.algorithms._routing.repair` and :attr:`TwoMPSO.repairs` counts it; with
 the best feasible particle kept apart from the swarm's (possibly penalized)
 best, this never happened on the 21 benchmarks.  With a zero budget a slice
 is planned by the greedy continuation alone.
@@ -137,10 +137,10 @@ from numba import njit, types
 from numba.typed import Dict
 from scipy.optimize import linear_sum_assignment
 
-from ..interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
-from ..kernels import cheapest_insertion, insert_at, path_length, two_opt
-from ..pso import PSOParameters, Swarm
-from ..routing import extend_plan, make_feasible, route_cost, routes_needed
+from ...core._interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
+from .._kernels import cheapest_insertion, insert_at, path_length, two_opt
+from .._pso import PSOParameters, Swarm
+from .._routing import extend_plan, make_feasible, route_cost, routes_needed
 
 __all__ = ["TwoMPSOParameters", "TwoMPSO", "capacitated_clustering"]
 
@@ -234,7 +234,7 @@ class TwoMPSOParameters:
 def _or_opt(D, tour, first, last):
     """Move segments of 1-3 stops of ``tour[first..last]`` elsewhere in it (first improvement).
 
-    Like :func:`hyperdvrp.kernels.two_opt`, ``tour[first-1]`` and
+    Like :func:`hyperdvrp.algorithms._kernels.two_opt`, ``tour[first-1]`` and
     ``tour[last+1]`` stay fixed.  Returns whether any move was made.
     """
     moved = False
@@ -585,7 +585,7 @@ class TwoMPSO(Algorithm):
     ----------
     repairs
         How many slices of the day returned a plan that needed
-        :func:`hyperdvrp.routing.repair` (a penalized particle won).
+        :func:`hyperdvrp.algorithms._routing.repair` (a penalized particle won).
     greedy_wins
         How many slices the greedy continuation beat or tied the swarm's best
         feasible particle (mostly after the cut-off, when no request is new
@@ -746,7 +746,7 @@ class TwoMPSO(Algorithm):
         return out
 
     def _carried_centres(self, snapshot: Snapshot) -> tuple[dict[int, np.ndarray], list[np.ndarray]]:
-        """Previous centres aligned like :func:`hyperdvrp.routing.carry_over` aligns routes.
+        """Previous centres aligned like :func:`hyperdvrp.algorithms._routing.carry_over` aligns routes.
 
         Returns the centres of existing vehicles by vehicle index and those of
         still uncommitted new routes, non-empty routes first.

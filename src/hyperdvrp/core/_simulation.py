@@ -3,8 +3,8 @@
 The day ``[0, T]`` is cut into ``slices`` time slices of length ``T/slices``.
 Requests are submitted to a :class:`DaySimulation` between two slice
 boundaries and revealed at the next one: the simulator then hands the
-algorithm a :class:`~hyperdvrp.interface.Snapshot` of what is known and asks
-for a :class:`~hyperdvrp.interface.Plan`.  It *commits* every planned stop
+algorithm a :class:`~hyperdvrp.core._interface.Snapshot` of what is known and asks
+for a :class:`~hyperdvrp.core._interface.Plan`.  It *commits* every planned stop
 that its vehicle must leave for before ``t_{s+1} + advance*T``: a committed
 stop never changes vehicle or position again, and its departure and arrival
 times are fixed.  After the last slice every remaining planned stop is
@@ -24,7 +24,7 @@ in the day.  Once on the road a vehicle drives on from stop to stop; a vehicle
 with nothing more to do waits at its last customer until it gets new stops or
 the day ends.
 
-:func:`simulate` plays a whole :class:`~hyperdvrp.instance.Instance` through
+:func:`simulate` plays a whole :class:`~hyperdvrp.core._instance.Instance` through
 a :class:`DaySimulation`; the dispatch service drives the same class from
 outside, so both give the same result for the same requests and seed.
 """
@@ -39,10 +39,10 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import HyperdvrpError
-from .instance import Instance
-from .interface import EPS, Algorithm, ConfigError, KnownDay, Plan, SimulationConfig, Snapshot, VehicleState
-from .schedule import Rejection, Route, Schedule, Stop
+from ._errors import HyperdvrpError
+from ._instance import Instance
+from ._interface import EPS, Algorithm, ConfigError, KnownDay, Plan, SimulationConfig, Snapshot, VehicleState
+from ._schedule import Rejection, Route, Schedule, Stop
 
 __all__ = [
     "SimulationConfig",
@@ -211,7 +211,7 @@ class DaySimulation:
     Call :meth:`submit` for the requests known before slice ``s``, then
     :meth:`plan_slice` to reveal them and plan slice ``s``; after the last
     slice, :meth:`result` gives the executed schedule.  The algorithm sees
-    only what has been revealed (see :mod:`hyperdvrp.interface`).
+    only what has been revealed (see :mod:`hyperdvrp.core._interface`).
 
     Parameters
     ----------
@@ -629,7 +629,7 @@ def simulate(
     -------
     Result
         The executed schedule with evaluations and wall time.  It is not
-        validated here: see :func:`hyperdvrp.validate.check_schedule`.
+        validated here: see :func:`hyperdvrp.core._validate.check_schedule`.
     """
     config = config or SimulationConfig()
     day = DaySimulation(

@@ -14,7 +14,7 @@ next to the one the paper printed:
 * Two figures: leave-one-out predictions against the observed ratios, and
   the gain per instance.
 
-Leave-one-out needs :data:`~hyperdvrp.hyperheuristic.MIN_LOO` instances; with
+Leave-one-out needs :data:`~hyperdvrp.experiments._hyperheuristic.MIN_LOO` instances; with
 fewer, Tables 2 and 3 are still written (without the hyper-heuristic's
 columns) and the summary says how many are needed.
 
@@ -50,10 +50,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .errors import HyperdvrpError
-from .experiment import ExperimentReport, plan_grid, run_experiment
-from .features import CONVENTIONS, DEFAULT_N_REFS
-from .hyperheuristic import (
+from ..core._errors import HyperdvrpError
+from ._runner import ExperimentReport, plan_grid, run_experiment
+from ..selection._features import CONVENTIONS, DEFAULT_N_REFS
+from ._hyperheuristic import (
     LABELS,
     MIN_FIT,
     MIN_LOO,
@@ -63,10 +63,10 @@ from .hyperheuristic import (
     computed_features,
     training_data,
 )
-from .instance import BENCHMARKS
-from .reference import paper_table2, paper_table3
-from .report import Column, render_table
-from .selection import (
+from ..core._instance import BENCHMARKS
+from ..core._reference import paper_table2, paper_table3
+from ._report import Column, render_table
+from ..selection._selection import (
     MEMSO,
     PAPER_LISTING1_EXCLUDED,
     PAPER_MODEL_FEATURES,
@@ -79,7 +79,7 @@ from .selection import (
     paper_features,
     paper_results,
 )
-from .store import ResultsStore
+from ._store import ResultsStore
 
 __all__ = [
     "PAPER_CONCLUSIONS",
@@ -176,7 +176,7 @@ def improvements(rows: Iterable[Mapping[str, Any]]) -> Improvements:
     rows
         Mappings with ``twompso_min, twompso_avg, memso_min, memso_avg`` and
         ``chosen`` (``"MEMSO"`` or ``"2MPSO"``): the paper's
-        :func:`~hyperdvrp.reference.paper_table3` rows, or :class:`Table3`'s.
+        :func:`~hyperdvrp.core._reference.paper_table3` rows, or :class:`Table3`'s.
     """
     rows = list(rows)
     if not rows:
@@ -214,7 +214,7 @@ def run_missing(
 ) -> ExperimentReport:
     """Run the runs of the paper's grid that ``store`` lacks.
 
-    The grid is :func:`~hyperdvrp.experiment.plan_grid` of MEMSO and 2MPSO
+    The grid is :func:`~hyperdvrp.experiments._runner.plan_grid` of MEMSO and 2MPSO
     at their published settings and ``budget``; ``runs=None`` is the
     paper's 30 MEMSO and 20 2MPSO runs per instance.  Its configurations are
     the published ones, which :func:`build` prefers, so the tables use
@@ -247,7 +247,7 @@ class Table3:
         ``paper_`` counterpart where the paper has one.
     loo
         The leave-one-out result, ``None`` with fewer than
-        :data:`~hyperdvrp.hyperheuristic.MIN_LOO` instances.
+        :data:`~hyperdvrp.experiments._hyperheuristic.MIN_LOO` instances.
     improvements
         Ours (``None`` without leave-one-out).
     model
@@ -257,7 +257,7 @@ class Table3:
         The features' gap-statistic seed and the t-test's level, for the summary.
     conventions
         ``{convention: (leave-one-out, improvements)}`` with the features
-        computed in each convention (:data:`hyperdvrp.features.CONVENTIONS`);
+        computed in each convention (:data:`hyperdvrp.selection._features.CONVENTIONS`);
         the tables above use the paper's, which reproduces its Table 2.
     notes
         What was left out and why.
@@ -312,7 +312,7 @@ def build(
         The instances to tabulate (those with runs of both algorithms).
     budget
         Runs of this budget only, one configuration per algorithm
-        (:func:`hyperdvrp.hyperheuristic.training_data`).
+        (:func:`hyperdvrp.experiments._hyperheuristic.training_data`).
     random_state, n_refs
         The gap statistic's seed and reference sets for the features.
     alpha
@@ -320,7 +320,7 @@ def build(
 
     Raises
     ------
-    hyperdvrp.store.StoreNotFoundError
+    hyperdvrp.experiments._store.StoreNotFoundError
         If ``store`` does not exist.
     NotEnoughInstancesError
         If none of ``instances`` has runs of both algorithms at ``budget``.
@@ -533,7 +533,7 @@ def _summary(t3: Table3, figures: list[str]) -> str:
         "HH_i = min(MEMSO avg, 2MPSO avg) for 'every choice right'. This is the paper's convention: its "
         "'2MPSO outperforms MEMSO by 2.22% on average' is mean((MEMSO − 2MPSO) / 2MPSO) over Table 3. "
         "The paper's text truncates the first three to one decimal; no formula tried reproduces its two "
-        "figures on bests exactly (see `hyperdvrp.table3`).",
+        "figures on bests exactly (see `hyperdvrp.experiments._table3`).",
         "",
     ]
     lines += [render_table(_improvement_rows(t3), IMPROVEMENT_COLUMNS, "md", missing="n/a")]

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..instance import Instance
-from ..simulation import SimulationConfig, reveal_slices
-from ..schedule import Schedule
+from ..core._instance import Instance
+from ..core._simulation import SimulationConfig, reveal_slices
+from ..core._schedule import Schedule
 
 
 def plot_routes(instance: Instance, schedule: Schedule, config: SimulationConfig, ax=None, title: str | None = None):

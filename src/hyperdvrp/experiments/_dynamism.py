@@ -17,8 +17,8 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from .report import Column, render_table
-from .store import ResultsStore
+from ._report import Column, render_table
+from ._store import ResultsStore
 
 __all__ = ["CUTOFFS", "DynamismCell", "dynamism_cells", "dynamism_table", "write_dynamism"]
 
@@ -88,7 +88,7 @@ def _sums(cells: Sequence[DynamismCell]) -> dict[str, dict[float, float]]:
 
 def write_dynamism(cells: Sequence[DynamismCell], out: str | Path) -> list[Path]:
     """Write ``dynamism.md`` (the table and the sums) and ``dynamism.png`` (distance against cut-off)."""
-    from .plotting.dynamism import plot_dynamism
+    from ..plotting._dynamism import plot_dynamism
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

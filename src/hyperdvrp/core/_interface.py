@@ -22,8 +22,8 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from .errors import HyperdvrpError
-from .limits import MAX_SLICES
+from ._errors import HyperdvrpError
+from ._limits import MAX_SLICES
 
 __all__ = [
     "EPS",

@@ -7,11 +7,11 @@ from numbers import Real
 from pathlib import Path
 from typing import Callable
 
-from .algorithms import ALGORITHMS, Algorithm, algorithm_class
-from .instance import Instance, load_instance
-from .limits import check_budget, check_seed, check_slices
-from .simulation import Result, SimulationConfig, simulate
-from .validate import check_schedule
+from ._registry import ALGORITHMS, Algorithm, algorithm_class
+from ..core._instance import Instance, load_instance
+from ..core._limits import check_budget, check_seed, check_slices
+from ..core._simulation import Result, SimulationConfig, simulate
+from ..core._validate import check_schedule
 
 __all__ = ["default_config", "solve"]
 
@@ -86,7 +86,7 @@ def solve(
         An :class:`Instance`, a shipped benchmark name (``"c50"``) or a file path.
     algorithm
         A registry name (``"greedy"``, ``"2mpso"``, ``"memso"``, ``"hgs"``), an
-        :class:`~hyperdvrp.interface.Algorithm` subclass (made with
+        :class:`~hyperdvrp.core._interface.Algorithm` subclass (made with
         ``params``) or an instance of one.
     seed
         Seed of the run, a non-negative integer; the same seed gives the same result.
@@ -102,7 +102,7 @@ def solve(
     TypeError, ValueError
         For an argument of the wrong kind or out of range (``algorithm=None``,
         ``config={}``, ``budget=True``, ``seed=-1``), with a sentence.
-    hyperdvrp.validate.InfeasibleScheduleError
+    hyperdvrp.core._validate.InfeasibleScheduleError
         If the executed schedule breaks any rule; a result is never infeasible.
     """
     if not isinstance(instance, (Instance, str, Path)):

@@ -10,13 +10,13 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from .errors import HyperdvrpError
-from .instance import Instance
-from .schedule import Schedule
-from .schedule_checks import finite_violations
+from ._errors import HyperdvrpError
+from ._instance import Instance
+from ._schedule import Schedule
+from ._schedule_checks import finite_violations
 
 if TYPE_CHECKING:
-    from .simulation import SimulationConfig
+    from ._simulation import SimulationConfig
 
 __all__ = ["validate", "check_schedule", "InfeasibleScheduleError"]
 

@@ -3,9 +3,9 @@
 A request beyond one of these would not fail: it would run for days or
 exhaust the memory before saying anything.  Each limit is a plain constant,
 checked by the command line and by the API functions that plan work
-(:func:`hyperdvrp.solve`, :func:`hyperdvrp.experiment.plan_grid`); each
+(:func:`hyperdvrp.solve`, :func:`hyperdvrp.experiments._runner.plan_grid`); each
 message says how to get round it.  The number of visits has its own limit,
-:func:`hyperdvrp.instance.max_visits`, since it depends on the memory.
+:func:`hyperdvrp.core._instance.max_visits`, since it depends on the memory.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import math
 from numbers import Integral, Real
 from typing import Any
 
-from .errors import HyperdvrpError
+from ._errors import HyperdvrpError
 
 __all__ = [
     "LimitError",

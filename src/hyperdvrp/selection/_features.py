@@ -2,7 +2,7 @@
 
 The hyper-heuristic picks MEMSO or 2MPSO *before* the day starts, so the only
 information it can use is the set of requests known at ``t = 0`` (those left
-over from the previous day, see :func:`hyperdvrp.simulation.known_at_start`).
+over from the previous day, see :func:`hyperdvrp.core._simulation.known_at_start`).
 This module turns that set into the paper's twelve numbers:
 
 ``mu_x, sd_x, skew_x, mu_y, sd_y, skew_y``
@@ -49,9 +49,9 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 from scipy.stats import skew
 
-from .errors import HyperdvrpError
-from .instance import BENCHMARKS, Instance, load_instance
-from .simulation import known_at_start
+from ..core._errors import HyperdvrpError
+from ..core._instance import BENCHMARKS, Instance, load_instance
+from ..core._simulation import known_at_start
 
 __all__ = [
     "CONVENTIONS",
@@ -333,8 +333,8 @@ def compute_features(
     Parameters
     ----------
     instance
-        An :class:`~hyperdvrp.instance.Instance` or a name/path for
-        :func:`~hyperdvrp.instance.load_instance`.
+        An :class:`~hyperdvrp.core._instance.Instance` or a name/path for
+        :func:`~hyperdvrp.core._instance.load_instance`.
     cutoff
         Cut-off time as a fraction of the day: requests with
         ``a_i > cutoff * T`` (or ``a_i == 0``) are the ones known in the morning.
@@ -386,7 +386,7 @@ def feature_table(
 
     Every instance uses the same ``random_state``, so one instance's features
     do not depend on which other instances are in the table or in which order.
-    The mapping has the shape :func:`hyperdvrp.reference.paper_table2` returns,
+    The mapping has the shape :func:`hyperdvrp.core._reference.paper_table2` returns,
     so it can be passed straight to :func:`hyperdvrp.selection.fit_model`.
     """
     table: dict[str, dict[str, float]] = {}

@@ -1,7 +1,7 @@
 """Plan-level route operations shared by the algorithms: insertion, 2-OPT, repair.
 
 These run once per slice (not per fitness evaluation), so they are plain
-Python over the compiled kernels of :mod:`hyperdvrp.kernels`.  A plan's
+Python over the compiled kernels of :mod:`hyperdvrp.algorithms._kernels`.  A plan's
 routes are lists of request ids; route ``i < len(snapshot.vehicles)`` starts
 where vehicle ``i`` is free, the others at the depot at ``snapshot.time``.
 """
@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernels import cheapest_insertion, insert_at, path_length, two_opt
-from .interface import Snapshot
+from ._kernels import cheapest_insertion, insert_at, path_length, two_opt
+from ..core._interface import Snapshot
 
 __all__ = ["extend_plan", "plan_feasible", "make_feasible", "carry_over", "seed_routes", "routes_needed", "route_origin", "route_cost", "route_feasible", "insert_cheapest", "improve", "repair", "plan_cost"]
 

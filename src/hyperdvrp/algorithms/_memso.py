@@ -7,7 +7,7 @@ each of the ``n`` free requests (revealed, not committed).  Slots
 ``0..len(snapshot.vehicles)-1`` are the vehicles that already have committed
 stops, in the snapshot's order, so a vehicle keeps its slot from slice to
 slice; the other slots are new vehicles waiting at the depot.  The discrete
-mode of the shared :class:`hyperdvrp.pso.Swarm` (``modulus=m``) moves the
+mode of the shared :class:`hyperdvrp.algorithms._pso.Swarm` (``modulus=m``) moves the
 particles: integer velocity, position ``(x + v) mod m``.
 
 Decoding and fitness
@@ -35,7 +35,7 @@ iterations the best particle of each swarm replaces the worst of the next one
 adapted (the adaptive memory): every particle's personal best keeps the slots
 of the requests that are still free, committed requests leave the vector,
 each depot slot whose route got committed becomes that vehicle's slot (the
-alignment of :func:`hyperdvrp.routing.carry_over`), a share ``noise`` of the
+alignment of :func:`hyperdvrp.algorithms._routing.carry_over`), a share ``noise`` of the
 entries of every particle but the best is redrawn, and every new request is
 inserted greedily (cheapest feasible slot) into every particle by the first
 decoding of the slice.
@@ -117,10 +117,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ..kernels import cheapest_insertion, insert_at, path_length, two_opt
-from ..pso import PSOParameters, Swarm
-from ..interface import EPS, Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
-from ..routing import extend_plan, make_feasible
+from ._kernels import cheapest_insertion, insert_at, path_length, two_opt
+from ._pso import PSOParameters, Swarm
+from ..core._interface import EPS, Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
+from ._routing import extend_plan, make_feasible
 
 __all__ = ["MEMSO", "MEMSOParameters", "decode", "evaluate_swarm", "multi_swarm", "migrate"]
 
@@ -366,7 +366,7 @@ class MEMSO(Algorithm):
     ----------
     repairs
         How many plans of the current day the safety net
-        (:func:`hyperdvrp.routing.repair`) had to fix; the decoder builds
+        (:func:`hyperdvrp.algorithms._routing.repair`) had to fix; the decoder builds
         feasible routes, so this stays 0 unless a request fits in no route.
     """
 

@@ -2,7 +2,7 @@
 
 When the capacity bound asks for more routes than the plan has, the new
 routes are first seeded with spread-out requests (see
-:func:`hyperdvrp.routing.seed_routes`); the rest are inserted farthest first.
+:func:`hyperdvrp.algorithms._routing.seed_routes`); the rest are inserted farthest first.
 
 Deterministic and fast; it spends no fitness evaluations.  It is the floor any
 metaheuristic must beat and a quick way to a feasible plan.
@@ -10,8 +10,8 @@ metaheuristic must beat and a quick way to a feasible plan.
 
 from __future__ import annotations
 
-from ..interface import Algorithm, Plan, Snapshot
-from ..routing import extend_plan
+from ..core._interface import Algorithm, Plan, Snapshot
+from ._routing import extend_plan
 
 
 class Greedy(Algorithm):

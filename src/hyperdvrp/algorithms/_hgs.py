@@ -25,8 +25,8 @@ import math
 import time
 from dataclasses import dataclass
 
-from ..interface import Algorithm, Plan, Snapshot
-from ..routing import extend_plan, make_feasible, route_origin
+from ..core._interface import Algorithm, Plan, Snapshot
+from ._routing import extend_plan, make_feasible, route_origin
 
 
 @dataclass(frozen=True)

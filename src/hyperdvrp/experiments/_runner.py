@@ -45,14 +45,14 @@ from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING, Any
 
-from . import __version__
-from .algorithms import make_algorithm
-from .errors import HyperdvrpError, path_is_dir, printable, shorten
-from .instance import BENCHMARKS, Instance, instance_key, load_key
-from .simulation import SimulationConfig
-from .limits import MAX_CONNECT_TIMEOUT, MAX_GRID_RUNS, MAX_RUNS_PER_CELL, check_budget, check_seed, check_slices
-from .solver import default_config, solve
-from .store import (
+from .. import __version__
+from ..algorithms._registry import make_algorithm
+from ..core._errors import HyperdvrpError, path_is_dir, printable, shorten
+from ..core._instance import BENCHMARKS, Instance, instance_key, load_key
+from ..core._simulation import SimulationConfig
+from ..core._limits import MAX_CONNECT_TIMEOUT, MAX_GRID_RUNS, MAX_RUNS_PER_CELL, check_budget, check_seed, check_slices
+from ..algorithms._solve import default_config, solve
+from ._store import (
     ResultsStore,
     RunKey,
     RunRecord,
@@ -216,9 +216,9 @@ def plan_grid(
     Parameters
     ----------
     instances
-        Shipped benchmark names (:data:`hyperdvrp.instance.BENCHMARKS`) or
+        Shipped benchmark names (:data:`hyperdvrp.core._instance.BENCHMARKS`) or
         paths of instance files; a file's runs are stored under its absolute
-        path (:func:`hyperdvrp.instance.instance_key`), which workers read, so
+        path (:func:`hyperdvrp.core._instance.instance_key`), which workers read, so
         on a cluster every worker must see the file at that path.
     algorithms
         Registry names (:data:`hyperdvrp.algorithms.ALGORITHMS`).
@@ -237,13 +237,13 @@ def plan_grid(
 
     Raises
     ------
-    hyperdvrp.instance.UnknownInstanceError, hyperdvrp.algorithms.UnknownAlgorithmError
+    hyperdvrp.core._instance.UnknownInstanceError, hyperdvrp.algorithms.UnknownAlgorithmError
         For a name that is neither a file nor shipped, or not registered.
-    hyperdvrp.instance.InstanceFormatError
+    hyperdvrp.core._instance.InstanceFormatError
         For an instance file that cannot be read.
     ExperimentError
         For an empty grid or a bad number of runs.
-    hyperdvrp.simulation.ConfigError
+    hyperdvrp.core._simulation.ConfigError
         For a simulation setting out of range.
     """
     if isinstance(instances, str) or isinstance(algorithms, str):
@@ -637,19 +637,19 @@ def run_experiment(
     ExperimentReport
         Counts and failures.  A run the store cannot take (read-only, locked,
         full) is retried once, then kept in the store's side file
-        (:func:`hyperdvrp.store.side_file_path`), which the next call
+        (:func:`hyperdvrp.experiments._store.side_file_path`), which the next call
         imports first; the report says where it is.
 
     Raises
     ------
-    hyperdvrp.store.NotAResultsStoreError
+    hyperdvrp.experiments._store.NotAResultsStoreError
         If ``store`` is some other file; checked before anything else, and
         nothing is written to it.
     SchedulerError
         If the scheduler cannot be reached; the store is not created then.
     ExperimentError
         For a bad ``workers`` or if a local worker process dies.
-    hyperdvrp.store.StoreError
+    hyperdvrp.experiments._store.StoreError
         If the store's folder does not exist, or the store is damaged.
     ExperimentInterrupted
         On Ctrl-C (a ``KeyboardInterrupt``): the workers are stopped, every

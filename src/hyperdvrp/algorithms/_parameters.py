@@ -16,8 +16,8 @@ from collections.abc import Iterable
 from dataclasses import MISSING, dataclass, fields
 from typing import Any
 
-from ..errors import HyperdvrpError
-from . import algorithm_class
+from ..core._errors import HyperdvrpError
+from ._registry import algorithm_class
 
 __all__ = ["ParameterError", "ParameterSpec", "parameter_specs", "parse_params", "split_assignment"]
 

@@ -4,7 +4,7 @@ Every comparison with NaN is false, so a validator that only compares
 (``arrival < ready``) passes a NaN arrival.  :func:`finite_violations` is the
 pure, instance-free first step of validation: every time, load and distance
 of a schedule must be a finite, non-negative number, and every request id an
-integer.  :func:`hyperdvrp.validate.validate` is meant to call it first and
+integer.  :func:`hyperdvrp.core._validate.validate` is meant to call it first and
 report what it finds with its other violations.
 """
 
@@ -37,7 +37,7 @@ def finite_violations(schedule: Any) -> list[str]:
     Parameters
     ----------
     schedule
-        A :class:`hyperdvrp.schedule.Schedule` (anything with ``routes`` of
+        A :class:`hyperdvrp.core._schedule.Schedule` (anything with ``routes`` of
         objects with ``depart``, ``return_time``, ``load``, ``distance`` and
         ``stops`` of ``request``, ``arrival``, ``start``; and, if it has one,
         ``rejected`` entries with a ``request`` and a ``time``).

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import HyperdvrpError, LocatedError, path_exists, path_is_file, printable, shorten
+from ._errors import HyperdvrpError, LocatedError, path_exists, path_is_file, printable, shorten
 
 __all__ = [
     "Instance",
@@ -216,7 +216,7 @@ class Instance:
     @cached_property
     def distances(self) -> np.ndarray:
         """``(N+1, N+1)`` Euclidean distance matrix; travel time equals distance."""
-        from .kernels import distance_matrix
+        from ._distances import distance_matrix
 
         d = distance_matrix(np.ascontiguousarray(self.coords, dtype=np.float64))
         d.setflags(write=False)

@@ -2,7 +2,7 @@
 
 The paper (Section 4, Fig. 1) runs one algorithm per working day: the
 features of the requests known at the start of the day
-(:func:`hyperdvrp.features.compute_features`) go into the step-AIC OLS model
+(:func:`hyperdvrp.selection._features.compute_features`) go into the step-AIC OLS model
 of ``avg(MEMSO) / avg(2MPSO)`` (:mod:`hyperdvrp.selection`), the algorithm
 predicted to be better produces the plan, and the other one may run too (at
 night) so that the model, refitted on every stored result, learns from the
@@ -14,7 +14,7 @@ day.  :class:`HyperHeuristic` is that loop, scikit-learn style::
 
 Where the training data comes from
 ----------------------------------
-The results store (:mod:`hyperdvrp.store`) holds one row per run.  A model
+The results store (:mod:`hyperdvrp.experiments._store`) holds one row per run.  A model
 compares like with like, so :func:`training_data` takes one configuration per
 algorithm at one budget: the published settings (what ``experiment run`` and
 ``hh solve --train`` use) when the store has them, otherwise the only
@@ -24,7 +24,7 @@ Welch's t-test (the significance of the difference); instances with runs of
 only one algorithm are left out.
 
 Features are computed in one of two conventions
-(:data:`hyperdvrp.features.CONVENTIONS`): ``"morning"`` uses only what is
+(:data:`hyperdvrp.selection._features.CONVENTIONS`): ``"morning"`` uses only what is
 known at ``t = 0`` (or a declared service area) and is the default, since a
 choice for a day that is not over must not read the rest of it;
 ``"paper"`` scales by the whole day's locations, as the paper's Table 2, and
@@ -34,7 +34,7 @@ fitted in and is applied to features of that convention only.
 The store keys runs by instance *name*; the model needs the instance's
 features, so the name must lead back to the requests.  A shipped benchmark
 is stored under its name (``"c50"``); any other file under its absolute path
-(:func:`hyperdvrp.instance.instance_key`), which :func:`hyperdvrp.instance.load_instance` reads
+(:func:`hyperdvrp.core._instance.instance_key`), which :func:`hyperdvrp.core._instance.load_instance` reads
 back.  The features of training instances and of the instance to solve are
 computed by the same function with the same settings, as they must be for
 the model to apply.
@@ -54,13 +54,13 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
-from .algorithms import make_algorithm
-from .errors import HyperdvrpError
-from .experiment import RunSpec, execute_run
-from .features import CONVENTIONS, DEFAULT_N_REFS, compute_features, day_features
-from .instance import BENCHMARKS, Instance, instance_key, load_instance
-from .schedule import Schedule
-from .selection import (
+from ..algorithms._registry import make_algorithm
+from ..core._errors import HyperdvrpError
+from ._runner import RunSpec, execute_run
+from ..selection._features import CONVENTIONS, DEFAULT_N_REFS, compute_features, day_features
+from ..core._instance import BENCHMARKS, Instance, instance_key, load_instance
+from ..core._schedule import Schedule
+from ..selection._selection import (
     MEMSO,
     PAPER_MODEL_FEATURES,
     TWOMPSO,
@@ -69,9 +69,9 @@ from .selection import (
     paper_features,
     paper_results,
 )
-from .simulation import Result, SimulationConfig
-from .solver import default_config
-from .store import ResultsStore, RunKey, RunRecord, StoreNotFoundError, check_store, config_hash
+from ..core._simulation import Result, SimulationConfig
+from ..algorithms._solve import default_config
+from ._store import ResultsStore, RunKey, RunRecord, StoreNotFoundError, check_store, config_hash
 
 __all__ = [
     "PAPER_BUDGET",
@@ -113,7 +113,7 @@ class NotEnoughInstancesError(HyperdvrpError):
 def published_spec(key: str, algorithm: str, seed: int, budget: int) -> RunSpec:
     """The run of ``algorithm`` at its published settings and ``budget``, as ``experiment run`` plans it.
 
-    The same cell :func:`hyperdvrp.experiment.plan_grid` builds (default
+    The same cell :func:`hyperdvrp.experiments._runner.plan_grid` builds (default
     parameters, default simulation settings with the budget replaced), so a
     run trained by the hyper-heuristic and a run of the experiment grid share
     one configuration hash and are samples of one distribution.  Unlike
@@ -271,7 +271,7 @@ def computed_features(
 ) -> tuple[dict[str, dict[str, float]], dict[str, str]]:
     """Features of stored instances, keyed as the store keys them.
 
-    Unlike :func:`hyperdvrp.features.feature_table` (keyed by the instance's
+    Unlike :func:`hyperdvrp.selection._features.feature_table` (keyed by the instance's
     own name), a key here may be a file path.  A key whose file cannot be
     read any more, or whose features are undefined (fewer than two requests
     known in the morning), cannot be a training point: it is returned among
@@ -486,7 +486,7 @@ class HyperHeuristic:
     ) -> Choice:
         """Choose for a day that has just begun, from the depot and the requests known now.
 
-        The features are the morning convention's (:func:`hyperdvrp.features.day_features`),
+        The features are the morning convention's (:func:`hyperdvrp.selection._features.day_features`),
         in the frame of ``area`` if the day declares one; the model must have
         been fitted in the morning convention.
         """
@@ -515,7 +515,7 @@ class HyperHeuristic:
     ) -> Solution:
         """Choose, run the chosen algorithm, and with ``train`` run the other too and store both.
 
-        The runs are the experiment runner's (:func:`hyperdvrp.experiment.execute_run`
+        The runs are the experiment runner's (:func:`hyperdvrp.experiments._runner.execute_run`
         on :func:`published_spec` at :attr:`budget`), so trained runs are
         ordinary store records: ``experiment summary`` and the next
         :meth:`fit` see them like any other.  The model is not refitted here;

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from ..dynamism import DynamismCell
+    from ..experiments._dynamism import DynamismCell
 
 
 def plot_dynamism(cells: Sequence["DynamismCell"]) -> "Figure":

@@ -58,7 +58,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any, Iterable, NamedTuple
 
-from .errors import HyperdvrpError, path_exists, path_is_dir, shorten
+from ..core._errors import HyperdvrpError, path_exists, path_is_dir, shorten
 
 __all__ = [
     "DEFAULT_STORE",

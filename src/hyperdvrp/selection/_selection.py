@@ -56,7 +56,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import HyperdvrpError, LocatedError
+from ..core._errors import HyperdvrpError, LocatedError
 
 __all__ = [
     "PAPER_MODEL_FEATURES",
@@ -487,7 +487,7 @@ def fit_model(
     Parameters
     ----------
     features_table
-        ``{instance: {feature: value}}`` (e.g. :func:`hyperdvrp.features.feature_table`
+        ``{instance: {feature: value}}`` (e.g. :func:`hyperdvrp.selection._features.feature_table`
         or :func:`paper_features`).  Instances without results are ignored.
     results_table
         ``{instance: {"memso_avg", "twompso_avg", ...}}``; validated with
@@ -502,7 +502,7 @@ def fit_model(
         Train on these instances only (in this order); default all with results.
     convention
         The convention ``features_table`` was computed in
-        (:data:`hyperdvrp.features.CONVENTIONS`); the model is applied only
+        (:data:`hyperdvrp.selection._features.CONVENTIONS`); the model is applied only
         to features of the same convention.
 
     Returns
@@ -768,7 +768,7 @@ def paper_results() -> dict[str, dict[str, object]]:
     The table prints no per-run values, so a t-test cannot be redone; the
     ``significant`` flags are the paper's own (see :data:`PAPER_NOT_SIGNIFICANT`).
     """
-    from .reference import paper_table3
+    from ..core._reference import paper_table3
 
     return {
         name: {
@@ -782,7 +782,7 @@ def paper_results() -> dict[str, dict[str, object]]:
 
 def paper_features() -> dict[str, dict[str, float]]:
     """The paper's Table 2 (two-decimal features: the ten model candidates)."""
-    from .reference import paper_table2
+    from ..core._reference import paper_table2
 
     return {name: dict(row) for name, row in paper_table2().items()}
 
