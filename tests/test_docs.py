@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from cli_helpers import run_cli
+from helpers import run_cli
 from hyperdvrp.cli import COMMANDS
 
 ROOT = Path(__file__).resolve().parent.parent

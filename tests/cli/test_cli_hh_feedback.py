@@ -1,6 +1,6 @@
 """hh solve says what it runs before it runs it, and refuses a store it could not write before the runs."""
 
-from cli_helpers import one_line_error, run_cli
+from helpers import one_line_error, run_cli
 
 BUDGET = 2_000
 

@@ -2,7 +2,7 @@ import json
 
 import pytest
 
-from cli_helpers import one_line_error, run_cli
+from helpers import one_line_error, run_cli
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,7 @@ from contextlib import contextmanager
 
 import pytest
 
-from cli_helpers import one_line_error, run_cli
+from helpers import one_line_error, run_cli
 from hyperdvrp.experiments import SchedulerError, probe_scheduler
 
 TIMEOUT = 1.5

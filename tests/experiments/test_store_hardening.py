@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from cli_helpers import one_line_error, run_cli
+from helpers import one_line_error, run_cli
 from hyperdvrp.experiments import ExperimentInterrupted, plan_grid, run_experiment
 from hyperdvrp.experiments import (
     ResultsStore,
@@ -19,7 +19,7 @@ from hyperdvrp.experiments import (
     read_side_file,
     side_file_path,
 )
-from test_store import record
+from helpers import record
 
 GREEDY = ["--algorithms", "greedy", "--budget", "0", "--workers", "1", "--no-progress"]
 

@@ -22,7 +22,7 @@ from hyperdvrp.core import paper_table3, static_bks
 from hyperdvrp.experiments import Column, render_table, summary_rows
 from hyperdvrp.experiments import ResultsStore, RunKey, StoreNotFoundError
 
-from test_store import record, snapshot
+from helpers import record, snapshot
 
 GREEDY = ["--algorithms", "greedy", "--no-progress"]
 

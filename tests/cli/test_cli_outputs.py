@@ -5,7 +5,7 @@ import time
 
 import pytest
 
-from cli_helpers import one_line_error, run_cli
+from helpers import one_line_error, run_cli
 from hyperdvrp.core._instance import shipped_path
 
 

@@ -13,7 +13,7 @@ from hyperdvrp.cli.experiment import grid_params
 from hyperdvrp.experiments import plan_grid
 from hyperdvrp.experiments import ResultsStore
 
-from cli_helpers import one_line_error, run_cli
+from helpers import one_line_error, run_cli
 
 
 @pytest.mark.parametrize("name", sorted(ALGORITHMS))

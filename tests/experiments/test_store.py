@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import sqlite3
 from dataclasses import replace
-from pathlib import Path
 
 import pytest
+from helpers import record, snapshot
 
 from hyperdvrp.experiments import execute_run, plan_grid
 from hyperdvrp.core import Schedule
@@ -16,37 +16,9 @@ from hyperdvrp.experiments import (
     NotAResultsStoreError,
     ResultsStore,
     RunKey,
-    RunRecord,
     StoreNotFoundError,
     config_hash,
 )
-
-
-def record(instance="c50", algorithm="memso", seed=1, total=600.0, budget=1000, params=None) -> RunRecord:
-    """A synthetic row: the store does not care where the numbers come from."""
-    simulation = {"slices": 25, "cutoff": 0.5, "advance": 0.0, "budget": budget, "dispatch": "late"}
-    params = params or {}
-    return RunRecord(
-        instance=instance,
-        algorithm=algorithm,
-        config_hash=config_hash(simulation, params),
-        seed=seed,
-        simulation=simulation,
-        params=params,
-        total_distance=total,
-        vehicles=5,
-        evaluations=budget,
-        wall_time_s=0.5,
-        routes=[],
-        version="0.1.0",
-        started_at="2024-01-01T00:00:00.000+00:00",
-        finished_at="2024-01-01T00:00:00.500+00:00",
-        host="test",
-    )
-
-
-def snapshot(path: Path) -> tuple[bytes, int]:
-    return path.read_bytes(), path.stat().st_mtime_ns
 
 
 def test_round_trip_of_a_real_run(tmp_path):

@@ -17,10 +17,9 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import replace
 
-import numpy as np
 import pytest
+from helpers import twin
 
 from hyperdvrp.algorithms import ALGORITHMS, make_algorithm
 from hyperdvrp.core import Instance, load_instance
@@ -80,24 +79,6 @@ def _probe_hgs(monkeypatch, counter: Counter) -> None:
 
 #: name -> installs counters on the functions whose calls are the algorithm's evaluations
 PROBES: dict[str, Callable] = {"greedy": _probe_none, "2mpso": _probe_2mpso, "memso": _probe_memso, "hgs": _probe_hgs}
-
-
-def twin(instance: Instance, t: float, seed: int = 7) -> Instance:
-    """``instance`` with every request arriving after ``t`` (and before the cut-off) moved and resized.
-
-    The new locations lie up to three times the day's extent away, so a scale
-    taken from the whole day's locations would change; the new demands are
-    drawn anew within the capacity.
-    """
-    rng = np.random.default_rng(seed)
-    late = (instance.available > t) & (instance.available <= 0.5 * instance.day_length)
-    late[0] = False
-    coords = instance.coords.copy()
-    lo, hi = coords.min(axis=0), coords.max(axis=0)
-    coords[late] = lo + rng.uniform(-1.0, 3.0, size=(late.sum(), 2)) * (hi - lo)
-    demand = instance.demand.copy()
-    demand[late] = rng.integers(1, int(instance.capacity) // 2, size=late.sum())
-    return replace(instance, coords=coords, demand=demand)
 
 
 def morning_plans(instance: Instance, name: str, t: float, seed: int = 3) -> list[tuple[float, list[list[int]], int]]:

@@ -8,7 +8,7 @@ from dataclasses import replace
 
 import pytest
 from scipy.stats import ttest_ind
-from synthetic_store import fill, paper_like_runs, records
+from helpers import fill, paper_like_runs, records, twin
 
 from hyperdvrp.core import HyperdvrpError
 from hyperdvrp.experiments import plan_grid
@@ -25,7 +25,7 @@ from hyperdvrp.core import known_at_start
 from hyperdvrp.selection import fit_model, paper_features, paper_results
 from hyperdvrp.algorithms import solve
 from hyperdvrp.experiments import ResultsStore
-from cli_helpers import one_line_error, run_cli
+from helpers import one_line_error, run_cli
 
 BUDGET = 2000  # evaluations per run of the tests that solve: a fraction of a second each
 
@@ -274,8 +274,6 @@ def test_the_morning_choice_does_not_read_later_requests():
     In the paper's convention the whole day's frame moves with them, so its
     features change (the issue's c100 prediction flipped from 0.981 to 1.037).
     """
-    from test_algorithm_contract import twin
-
     day = load_instance("c100")
     other = twin(day, 0.25 * day.day_length)
     hh = HyperHeuristic().fit()

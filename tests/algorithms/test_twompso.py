@@ -12,7 +12,7 @@ from hyperdvrp.core import BENCHMARKS, load_instance
 from hyperdvrp.core import simulate
 from hyperdvrp.algorithms import default_config, solve
 from hyperdvrp.core import validate
-from sim_helpers import simulate_algorithm
+from helpers import simulate_algorithm
 
 
 def _run(name: str, budget: int, seed: int = 1, **params):

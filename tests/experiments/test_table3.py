@@ -7,7 +7,7 @@ import math
 
 import pytest
 from scipy.stats import ttest_ind
-from synthetic_store import fill, paper_like_runs
+from helpers import fill, paper_like_runs
 
 from hyperdvrp.core import BENCHMARKS
 from hyperdvrp.core import paper_table3
@@ -19,7 +19,7 @@ from hyperdvrp.experiments import (
     improvement,
     improvements,
 )
-from cli_helpers import one_line_error, run_cli
+from helpers import one_line_error, run_cli
 
 BUDGET = 2000
 

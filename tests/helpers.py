@@ -1,0 +1,126 @@
+"""What the tests share: simulating with an algorithm, running the CLI in-process, and made-up results stores.
+
+The stores are filled with made-up runs, so that tests need not solve 21 x 2 x 20 days: each
+instance gets runs of MEMSO and 2MPSO around the paper's Table 3 averages (``avg - spread, avg,
+avg + spread``, spread 1% of the average), as proper :class:`~hyperdvrp.experiments.RunRecord`
+rows of the published configurations at the budget: exactly what ``experiment run`` would store,
+minus the schedules' content.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from hyperdvrp import __version__
+from hyperdvrp.algorithms import default_config, make_algorithm
+from hyperdvrp.cli import main
+from hyperdvrp.core import Instance, load_instance, paper_table3, simulate
+from hyperdvrp.experiments import ResultsStore, RunRecord, config_hash, published_spec
+
+
+def simulate_algorithm(algorithm: str, name: str, budget: int, seed: int = 1, **params):
+    """``(instance, config, algorithm, result)``, so a test can read the algorithm's counters afterwards."""
+    inst = load_instance(name)
+    cfg = default_config(algorithm, budget=budget)
+    algo = make_algorithm(algorithm, **params)
+    return inst, cfg, algo, simulate(inst, algo, cfg, seed=seed)
+
+
+def run_cli(capsys, argv):
+    """``(exit status, stdout, stderr)`` of ``hyperdvrp ARGV``."""
+    rc = main(argv)
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def one_line_error(rc, err):
+    """Assert a user error (status 2, one ``hyperdvrp: error:`` line) and return that line."""
+    assert rc == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("hyperdvrp: error: ")
+    return lines[0]
+
+
+def record(instance="c50", algorithm="memso", seed=1, total=600.0, budget=1000, params=None) -> RunRecord:
+    """A synthetic row: the store does not care where the numbers come from."""
+    simulation = {"slices": 25, "cutoff": 0.5, "advance": 0.0, "budget": budget, "dispatch": "late"}
+    params = params or {}
+    return RunRecord(
+        instance=instance,
+        algorithm=algorithm,
+        config_hash=config_hash(simulation, params),
+        seed=seed,
+        simulation=simulation,
+        params=params,
+        total_distance=total,
+        vehicles=5,
+        evaluations=budget,
+        wall_time_s=0.5,
+        routes=[],
+        version="0.1.0",
+        started_at="2024-01-01T00:00:00.000+00:00",
+        finished_at="2024-01-01T00:00:00.500+00:00",
+        host="test",
+    )
+
+
+def snapshot(path: Path) -> tuple[bytes, int]:
+    """A file's bytes and modification time, to show that a command left it alone."""
+    return path.read_bytes(), path.stat().st_mtime_ns
+
+
+PREFIX = {"memso": "memso", "2mpso": "twompso"}
+
+
+def records(instance: str, algorithm: str, runs: list[float], budget: int, seed_start: int = 1) -> list[RunRecord]:
+    """Records of ``algorithm`` on ``instance`` with these totals, at the published settings."""
+    spec = published_spec(instance, algorithm, seed_start, budget)
+    return [
+        RunRecord(
+            instance=instance, algorithm=algorithm, config_hash=spec.config_hash, seed=seed_start + k,
+            simulation=spec.config.to_dict(), params=spec.params, total_distance=total, vehicles=1,
+            evaluations=budget, wall_time_s=0.01, routes=[], version=__version__,
+            started_at="2024-01-01T00:00:00.000+00:00", finished_at="2024-01-01T00:00:01.000+00:00",
+            host="test",
+        )
+        for k, total in enumerate(runs)
+    ]
+
+
+def paper_like_runs(instance: str, algorithm: str, n: int = 3) -> list[float]:
+    """``n`` totals centred on the paper's average, 1% apart: the mean is the paper's."""
+    avg = paper_table3()[instance][f"{PREFIX[algorithm]}_avg"]
+    half = (n - 1) / 2
+    return [avg * (1 + 0.01 * (k - half)) for k in range(n)]
+
+
+def fill(path: Path, instances, budget: int = 10**6, algorithms=("memso", "2mpso")) -> Path:
+    """A store at ``path`` with paper-like runs of ``algorithms`` on ``instances``."""
+    with ResultsStore(path) as store:
+        for inst in instances:
+            for alg in algorithms:
+                for rec in records(inst, alg, paper_like_runs(inst, alg), budget):
+                    store.add(rec)
+    return path
+
+
+def twin(instance: Instance, t: float, seed: int = 7) -> Instance:
+    """``instance`` with every request arriving after ``t`` (and before the cut-off) moved and resized.
+
+    The new locations lie up to three times the day's extent away, so a scale
+    taken from the whole day's locations would change; the new demands are
+    drawn anew within the capacity.
+    """
+    rng = np.random.default_rng(seed)
+    late = (instance.available > t) & (instance.available <= 0.5 * instance.day_length)
+    late[0] = False
+    coords = instance.coords.copy()
+    lo, hi = coords.min(axis=0), coords.max(axis=0)
+    coords[late] = lo + rng.uniform(-1.0, 3.0, size=(late.sum(), 2)) * (hi - lo)
+    demand = instance.demand.copy()
+    demand[late] = rng.integers(1, int(instance.capacity) // 2, size=late.sum())
+    return replace(instance, coords=coords, demand=demand)
