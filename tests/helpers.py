@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from hyperdvrp import __version__
-from hyperdvrp.algorithms import default_config, make_algorithm
+from hyperdvrp.algorithms import column, default_config, make_algorithm
 from hyperdvrp.cli import main
 from hyperdvrp.core import Instance, load_instance, paper_table3, simulate
 from hyperdvrp.experiments import ResultsStore, RunRecord, config_hash, published_spec
@@ -73,9 +73,6 @@ def snapshot(path: Path) -> tuple[bytes, int]:
     return path.read_bytes(), path.stat().st_mtime_ns
 
 
-PREFIX = {"memso": "memso", "2mpso": "twompso"}
-
-
 def records(instance: str, algorithm: str, runs: list[float], budget: int, seed_start: int = 1) -> list[RunRecord]:
     """Records of ``algorithm`` on ``instance`` with these totals, at the published settings."""
     spec = published_spec(instance, algorithm, seed_start, budget)
@@ -93,7 +90,7 @@ def records(instance: str, algorithm: str, runs: list[float], budget: int, seed_
 
 def paper_like_runs(instance: str, algorithm: str, n: int = 3) -> list[float]:
     """``n`` totals centred on the paper's average, 1% apart: the mean is the paper's."""
-    avg = paper_table3()[instance][f"{PREFIX[algorithm]}_avg"]
+    avg = paper_table3()[instance][f"{column(algorithm)}_avg"]
     half = (n - 1) / 2
     return [avg * (1 + 0.01 * (k - half)) for k in range(n)]
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import importlib
 
 from ._parameters import ParameterError, ParameterSpec, parameter_specs, parse_params, split_assignment
-from ._registry import ALGORITHMS, Algorithm, UnknownAlgorithmError, algorithm_class, make_algorithm
+from ._registry import ALGORITHMS, Algorithm, UnknownAlgorithmError, algorithm_class, column, label, make_algorithm
 from ._solve import default_config, solve
 
 #: class name -> module, for the classes loaded on first use
@@ -38,7 +38,9 @@ __all__ = [
     "TwoMPSOParameters",
     "UnknownAlgorithmError",
     "algorithm_class",
+    "column",
     "default_config",
+    "label",
     "make_algorithm",
     "parameter_specs",
     "parse_params",

@@ -54,6 +54,7 @@ class HGS(Algorithm):
     """Rolling-horizon re-optimization with PyVRP's HGS, warm-started every slice."""
 
     name = "hgs"
+    label = "HGS"
     parameters_class = HGSParameters
 
     def start(self, day, config, rng) -> None:

@@ -371,6 +371,7 @@ class MEMSO(Algorithm):
     """
 
     name = "memso"
+    label = "MEMSO"
     config_defaults = {"slices": 25, "cutoff": 0.5, "advance": 0.0, "dispatch": "late"}
     parameters_class = MEMSOParameters
 

@@ -7,7 +7,7 @@ import importlib
 from ..core._errors import HyperdvrpError
 from ..core._interface import Algorithm
 
-__all__ = ["Algorithm", "ALGORITHMS", "UnknownAlgorithmError", "algorithm_class", "make_algorithm"]
+__all__ = ["Algorithm", "ALGORITHMS", "UnknownAlgorithmError", "algorithm_class", "column", "label", "make_algorithm"]
 
 #: name -> "module:Class"; modules are imported only when the algorithm is used
 ALGORITHMS: dict[str, str] = {
@@ -29,6 +29,16 @@ def algorithm_class(name: str) -> type[Algorithm]:
         raise UnknownAlgorithmError(f"unknown algorithm {name!r}; choose from {', '.join(ALGORITHMS)}")
     module, cls = ALGORITHMS[key].split(":")
     return getattr(importlib.import_module(module), cls)
+
+
+def label(name: str) -> str:
+    """How tables and figures name the algorithm registered as ``name`` (``"2mpso"`` -> ``"2MPSO"``)."""
+    return algorithm_class(name).label
+
+
+def column(name: str) -> str:
+    """The prefix of the columns of ``name`` in results tables (``"2mpso"`` -> ``"twompso"``)."""
+    return algorithm_class(name).column
 
 
 def make_algorithm(name: str, **params) -> Algorithm:

@@ -405,7 +405,7 @@ def run_solve(args: argparse.Namespace) -> int:
 def _working(hh: HyperHeuristic, args: argparse.Namespace) -> Iterator[None]:
     """Say what runs before the runs start, with a spinner on a terminal: a --train solve is two runs."""
     choice = hh.choose(args.instance, args.area)
-    other = "2mpso" if choice.algorithm == "memso" else "memso"
+    other = choice.other
     what = f"running {choice.algorithm} (the choice, predicted ratio {choice.prediction:.3f}) at budget {args.budget}"
     if args.train:
         what += f", then {other} (--train); both runs are stored"

@@ -255,10 +255,21 @@ class Algorithm(ABC):
 
     #: registry name (``"greedy"``, ``"2mpso"``, ``"memso"``)
     name: ClassVar[str]
+    #: the name in tables and figures, as the papers write it (``"2MPSO"``); the registry name if not set
+    label: ClassVar[str]
+    #: the prefix of the algorithm's columns in results tables (``twompso_avg``); the registry name if not set
+    column: ClassVar[str]
     #: simulation settings this algorithm was published with (override SimulationConfig defaults)
     config_defaults: ClassVar[dict] = {}
     #: frozen dataclass of the algorithm's parameters (``None``: it has none)
     parameters_class: ClassVar[type | None] = None
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        name = cls.__dict__.get("name")
+        if isinstance(name, str):
+            cls.label = cls.__dict__.get("label", name)
+            cls.column = cls.__dict__.get("column", name)
 
     def __init__(self, **params: Any) -> None:
         """Keep ``params`` as :attr:`parameters`, an instance of :attr:`parameters_class`.

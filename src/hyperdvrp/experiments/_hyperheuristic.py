@@ -54,16 +54,15 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
-from ..algorithms._registry import make_algorithm
+from ..algorithms._registry import column, label, make_algorithm
 from ..core._errors import HyperdvrpError
 from ._runner import RunSpec, execute_run
 from ..selection._features import CONVENTIONS, DEFAULT_N_REFS, compute_features, day_features
 from ..core._instance import BENCHMARKS, Instance, instance_key, load_instance
 from ..core._schedule import Schedule
 from ..selection._selection import (
-    MEMSO,
+    CHOICES,
     PAPER_MODEL_FEATURES,
-    TWOMPSO,
     FittedModel,
     fit_model,
     paper_features,
@@ -93,10 +92,7 @@ __all__ = [
 PAPER_BUDGET = 1_000_000
 
 #: registry name -> the label :mod:`hyperdvrp.selection` and the paper's tables use
-LABELS: dict[str, str] = {"memso": MEMSO, "2mpso": TWOMPSO}
-
-#: registry name -> the prefix of its columns in a results table (``memso_avg``, ``twompso_avg``)
-_PREFIX: dict[str, str] = {"memso": "memso", "2mpso": "twompso"}
+LABELS: dict[str, str] = {a: label(a) for a in CHOICES}
 
 #: instances a fit needs: the full model's coefficients (10 variables + intercept) plus one residual df
 MIN_FIT = len(PAPER_MODEL_FEATURES) + 2
@@ -241,7 +237,7 @@ def training_data(store: ResultsStore, budget: int = PAPER_BUDGET) -> TrainingDa
     # the paper's table order, then other files by path
     both = sorted((inst for inst in memso if inst in twompso), key=_table_order)
     results = {
-        inst: {f"{_PREFIX['memso']}_runs": memso[inst], f"{_PREFIX['2mpso']}_runs": twompso[inst]}
+        inst: {f"{column('memso')}_runs": memso[inst], f"{column('2mpso')}_runs": twompso[inst]}
         for inst in both
     }
     one_sided = tuple(sorted(set(memso) ^ set(twompso)))
@@ -317,6 +313,11 @@ class Choice:
     model_source: str
     selected: tuple[str, ...]
     features: dict[str, float]
+
+    @property
+    def other(self) -> str:
+        """The registry name of the algorithm not chosen (``--train`` runs it too)."""
+        return CHOICES[1] if self.algorithm == CHOICES[0] else CHOICES[0]
 
     def to_dict(self) -> dict[str, object]:
         """The ``"hyper_heuristic"`` part of ``hh solve``'s JSON (undefined features as ``null``)."""
@@ -507,7 +508,7 @@ class HyperHeuristic:
                 "(fewer than two requests known in the morning)"
             )
         prediction = float(model.predict(row))
-        algorithm = "memso" if prediction < 1.0 else "2mpso"
+        algorithm = CHOICES[0] if prediction < 1.0 else CHOICES[1]
         return Choice(name, algorithm, prediction, str(self.model_source_), tuple(model.selected), row)
 
     def solve(
@@ -543,7 +544,7 @@ class HyperHeuristic:
         result = _as_result(chosen, choice.instance)
         if not train:
             return Solution(choice, result)
-        other_alg = "2mpso" if choice.algorithm == "memso" else "memso"
+        other_alg = choice.other
         other = execute_run(published_spec(key, other_alg, seed, self.budget))
         with ResultsStore(self.store) as db:
             stored = tuple(rec.key for rec in (chosen, other) if db.add(rec))

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from ..algorithms._registry import ALGORITHMS, UnknownAlgorithmError, make_algorithm
+from ..algorithms._registry import ALGORITHMS, UnknownAlgorithmError, column, make_algorithm
 from ..core._instance import BENCHMARKS
 from ..core._reference import paper_table3, static_bks
 from ..algorithms._solve import default_config
@@ -166,10 +166,6 @@ SUMMARY_COLUMNS: tuple[Column, ...] = (
     Column("gap_mean_percent", "gap mean [%]", ".2f", "r"),
 )
 
-#: algorithm name -> its prefix in :func:`hyperdvrp.core._reference.paper_table3`
-_PAPER_PREFIX = {"2mpso": "twompso", "memso": "memso"}
-
-
 def _order(name: str, known: Sequence[str]) -> tuple[int, str]:
     return (known.index(name) if name in known else len(known), name)
 
@@ -241,7 +237,7 @@ def summary_rows(runs: Iterable[RunRecord]) -> list[dict[str, Any]]:
     for (instance, algorithm, digest), cell in _cells(runs).items():
         totals = [r.total_distance for r in cell]
         mean = statistics.fmean(totals)
-        prefix = _PAPER_PREFIX.get(algorithm)
+        prefix = column(algorithm) if algorithm in ALGORITHMS else None  # the paper's columns, if any
         published = paper.get(instance, {}) if prefix else {}
         bound = bks.get(instance)
         rows.append(

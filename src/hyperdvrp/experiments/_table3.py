@@ -52,6 +52,7 @@ from typing import Any
 
 from ..core._errors import HyperdvrpError
 from ._runner import ExperimentReport, plan_grid, run_experiment
+from ..algorithms._registry import column, label
 from ..selection._features import CONVENTIONS, DEFAULT_N_REFS
 from ._hyperheuristic import (
     LABELS,
@@ -127,7 +128,8 @@ FILES: tuple[str, ...] = (
     "hh_predicted_vs_actual.png", "hh_gain.png",
 )
 
-_PREFIX = {MEMSO: "memso", TWOMPSO: "twompso"}
+#: label -> the prefix of its columns (``"2MPSO"`` -> ``twompso_avg``)
+_PREFIX = {label(a): column(a) for a in LABELS}
 
 
 # --------------------------------------------------------------------------- the Conclusions

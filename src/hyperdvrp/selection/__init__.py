@@ -14,6 +14,9 @@ from ._features import (
     gap_curve,
 )
 from ._selection import (
+    CHOICES,
+    MEMSO,
+    TWOMPSO,
     PAPER_MODEL_FEATURES,
     PAPER_NOT_SIGNIFICANT,
     PAPER_LISTING1_EXCLUDED,
@@ -34,6 +37,9 @@ from ._selection import (
 )
 
 __all__ = [
+    "CHOICES",
+    "MEMSO",
+    "TWOMPSO",
     "check_same_instances",
     "compute_features",
     "CONVENTIONS",

@@ -56,9 +56,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..algorithms._registry import column, label
 from ..core._errors import HyperdvrpError, LocatedError
 
 __all__ = [
+    "CHOICES",
+    "MEMSO",
+    "TWOMPSO",
     "PAPER_MODEL_FEATURES",
     "PAPER_NOT_SIGNIFICANT",
     "PAPER_LISTING1_EXCLUDED",
@@ -92,8 +96,10 @@ PAPER_NOT_SIGNIFICANT: frozenset[str] = frozenset({"c100", "c100b", "tai75a", "t
 #: Listing 1 is fitted on 20 instances (12 residual df, 8 coefficients): all but this one.
 PAPER_LISTING1_EXCLUDED = "tai150d"
 
-MEMSO = "MEMSO"
-TWOMPSO = "2MPSO"
+#: the registry names of the two algorithms the model chooses between: the first where the predicted
+#: ratio of their averages is below 1
+CHOICES: tuple[str, str] = ("memso", "2mpso")
+MEMSO, TWOMPSO = (label(a) for a in CHOICES)
 
 
 class TableFormatError(LocatedError):
@@ -740,7 +746,7 @@ def results_from_mapping(
     for name, entry in mapping.items():
         line = lines.get(name)
         e: dict[str, object] = {}
-        for alg in ("memso", "twompso"):
+        for alg in (column(a) for a in CHOICES):
             runs = entry.get(f"{alg}_runs")
             if runs is not None:
                 runs = [_finite(v, source, line, f"{name}: a {alg} run") for v in runs]

@@ -593,6 +593,8 @@ class TwoMPSO(Algorithm):
     """
 
     name = "2mpso"
+    label = "2MPSO"
+    column = "twompso"
     config_defaults = {"slices": 40, "advance": 0.04, "dispatch": "late"}
     parameters_class = TwoMPSOParameters
 
