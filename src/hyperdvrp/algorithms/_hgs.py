@@ -26,6 +26,7 @@ import time
 from dataclasses import dataclass
 
 from ..core._interface import Algorithm, Plan, Snapshot
+from ..core.constants import ROUNDING
 from ._routing import extend_plan, make_feasible, route_origin
 
 
@@ -102,7 +103,7 @@ class HGS(Algorithm):
                 starts[node] = model.add_depot(loc[node])
             model.add_vehicle_type(
                 num_available=1 if i < n_old else len(pending),
-                capacity=[int(math.floor(inst.capacity - load + 1e-9))],
+                capacity=[int(math.floor(inst.capacity - load + ROUNDING))],
                 start_depot=starts[node],
                 end_depot=depot,
                 tw_early=math.ceil(t * S),

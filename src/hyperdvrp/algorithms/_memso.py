@@ -119,7 +119,8 @@ from numba import njit
 
 from ._kernels import cheapest_insertion, insert_at, path_length, two_opt
 from ._pso import PSOParameters, Swarm
-from ..core._interface import EPS, Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
+from ..core.constants import ROUNDING, SLACK
+from ..core._interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
 from ._routing import extend_plan, make_feasible
 
 __all__ = ["MEMSO", "MEMSOParameters", "decode", "evaluate_swarm", "multi_swarm", "migrate"]
@@ -262,9 +263,9 @@ def decode(
             took = -1
             bpos = 0
             bdelta = np.inf
-            if v >= 0 and load[v] + d <= capacity + EPS:
+            if v >= 0 and load[v] + d <= capacity + SLACK:
                 pos, delta = cheapest_insertion(D, tours[v], sizes[v], 1, r)
-                if busy[v] + delta + sv <= day + EPS:
+                if busy[v] + delta + sv <= day + SLACK:
                     took, bpos, bdelta = v, pos, delta
                 elif sizes[v] > 2:
                     # too long as inserted: judge the route after 2-OPT, as it will end up
@@ -272,7 +273,7 @@ def decode(
                     backup[:n0] = tours[v, :n0]
                     sizes[v] = insert_at(tours[v], n0, pos, r)
                     saved = two_opt(D, tours[v], 1, sizes[v] - 2)
-                    if busy[v] + delta - saved + sv <= day + EPS:
+                    if busy[v] + delta - saved + sv <= day + SLACK:
                         load[v] += d
                         busy[v] += delta - saved + sv
                         continue
@@ -280,10 +281,10 @@ def decode(
                     sizes[v] = n0
             if took < 0:
                 for j in range(m):
-                    if load[j] + d > capacity + EPS:
+                    if load[j] + d > capacity + SLACK:
                         continue
                     pos, delta = cheapest_insertion(D, tours[j], sizes[j], 1, r)
-                    if delta < bdelta and busy[j] + delta + sv <= day + EPS:
+                    if delta < bdelta and busy[j] + delta + sv <= day + SLACK:
                         took, bpos, bdelta = j, pos, delta
             if took < 0:
                 took = over
@@ -439,7 +440,7 @@ class MEMSO(Algorithm):
         """Depot slots: the routes the capacity asks for beyond the vehicles' room, plus spares."""
         room = sum(max(0.0, self._capacity - v.load) for v in snapshot.vehicles)
         need = float(self._demand[snapshot.pending].sum()) - room
-        return int(np.ceil(max(0.0, need) / self._capacity - 1e-9)) + self.parameters.spare_slots
+        return int(np.ceil(max(0.0, need) / self._capacity - ROUNDING)) + self.parameters.spare_slots
 
     def _initial(self, snapshot: Snapshot, req: np.ndarray, size: int) -> tuple[np.ndarray, int]:
         """A first population: copies of the greedy construction.

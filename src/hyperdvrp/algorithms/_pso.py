@@ -22,6 +22,8 @@ from typing import Callable
 
 import numpy as np
 
+from ..core.constants import MIN_SPAN
+
 __all__ = ["PSOParameters", "Swarm", "minimize"]
 
 
@@ -113,7 +115,7 @@ class Swarm:
         else:
             lo = np.broadcast_to(np.asarray(x.min(axis=0) if lower is None else lower, dtype=np.float64), (d,))
             hi = np.broadcast_to(np.asarray(x.max(axis=0) if upper is None else upper, dtype=np.float64), (d,))
-        span = np.maximum(hi - lo, 1e-12)
+        span = np.maximum(hi - lo, MIN_SPAN)
         self.vmax = None if params.velocity_clamp is None else params.velocity_clamp * span
         if velocities is not None:
             v = np.array(velocities, dtype=np.float64)

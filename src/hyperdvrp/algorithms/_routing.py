@@ -12,6 +12,7 @@ import numpy as np
 
 from ._kernels import cheapest_insertion, insert_at, path_length, two_opt
 from ..core._interface import Snapshot
+from ..core.constants import ROUNDING, SLACK
 
 __all__ = ["extend_plan", "plan_feasible", "make_feasible", "carry_over", "seed_routes", "routes_needed", "route_origin", "route_cost", "route_feasible", "insert_cheapest", "improve", "repair", "plan_cost"]
 
@@ -48,7 +49,7 @@ def route_feasible(snapshot: Snapshot, i: int, route: list[int]) -> bool:
     _, t, load = route_origin(snapshot, i)
     load += float(day.demand[route].sum())
     back = t + route_cost(snapshot, i, route) + float(day.service[route].sum())
-    return load <= day.capacity + 1e-9 and back <= day.day_length + 1e-9
+    return load <= day.capacity + SLACK and back <= day.day_length + SLACK
 
 
 def insert_cheapest(snapshot: Snapshot, routes: list[list[int]], requests) -> list[list[int]]:
@@ -73,10 +74,10 @@ def insert_cheapest(snapshot: Snapshot, routes: list[list[int]], requests) -> li
         d, s = float(day.demand[req]), float(day.service[req])
         best, bi, bpos = np.inf, -1, -1
         for i in range(len(out)):
-            if loads[i] + d > Q + 1e-9:
+            if loads[i] + d > Q + SLACK:
                 continue
             pos, delta = cheapest_insertion(D, tours[i], sizes[i], 1, req)
-            if delta < best and busy[i] + delta + s <= T + 1e-9:
+            if delta < best and busy[i] + delta + s <= T + SLACK:
                 best, bi, bpos = delta, i, pos
         if bi < 0:
             out.append([])
@@ -151,7 +152,7 @@ def routes_needed(snapshot: Snapshot, routes: list[list[int]]) -> int:
     """
     day = snapshot.day
     total = float(snapshot.start_loads().sum()) + float(day.demand[snapshot.pending].sum())
-    return max(0, int(np.ceil(total / day.capacity - 1e-9)) - len(routes))
+    return max(0, int(np.ceil(total / day.capacity - ROUNDING)) - len(routes))
 
 
 def seed_routes(snapshot: Snapshot, routes: list[list[int]], requests, k: int) -> tuple[list[list[int]], list[int]]:
@@ -169,7 +170,7 @@ def seed_routes(snapshot: Snapshot, routes: list[list[int]], requests, k: int) -
     out = [list(r) for r in routes]
     anchors = [0] + [r for route in out for r in route]
     # only a request a vehicle leaving the depot now can serve alone may seed a route
-    alone = snapshot.time + 2 * D[0] + day.service <= day.day_length + 1e-9
+    alone = snapshot.time + 2 * D[0] + day.service <= day.day_length + SLACK
     for _ in range(k):
         seeds = [r for r in left if alone[r]]
         if not seeds:

@@ -22,15 +22,12 @@ from typing import Any
 from ..core._errors import HyperdvrpError, path_is_file, printable, shorten
 from ..core._instance import load_instance
 from ..core._schedule import Rejection, Route, Schedule, Stop
+from ..core.constants import VALIDATION_TOLERANCE
 from ..core._schedule_checks import finite_violations
 from ..core._simulation import SimulationConfig
 from ..core._validate import validate
 
 __all__ = ["register", "run", "read_schedule_json", "ScheduleFormatError"]
-
-#: absolute slack between the reported total and the sum of the route distances
-_TOTAL_TOLERANCE = 1e-6
-
 
 class ScheduleFormatError(HyperdvrpError, ValueError):
     """A schedule file that is not the documented JSON; the message names the file and the field."""
@@ -165,7 +162,7 @@ def check(instance_name: str, schedule_path: str) -> tuple[list[str], Schedule]:
     total = data.get("total_distance")
     if isinstance(total, Real) and not isinstance(total, bool):
         recomputed = sum(float(r.distance) for r in schedule.routes)
-        if not (math.isfinite(float(total)) and abs(float(total) - recomputed) <= _TOTAL_TOLERANCE * max(1.0, recomputed)):
+        if not (math.isfinite(float(total)) and abs(float(total) - recomputed) <= VALIDATION_TOLERANCE * max(1.0, recomputed)):
             violations.append(f"total_distance {float(total):g} is not the sum of the route distances {recomputed:g}")
     return list(dict.fromkeys(violations)), schedule  # validate() may report the finite checks too
 

@@ -23,10 +23,10 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 
 from ._errors import HyperdvrpError
+from .constants import MIN_EXTENT
 from ._limits import MAX_SLICES
 
 __all__ = [
-    "EPS",
     "Dispatch",
     "ConfigError",
     "SimulationConfig",
@@ -36,9 +36,6 @@ __all__ = [
     "Plan",
     "Algorithm",
 ]
-
-#: slack for floating-point comparisons of times and loads
-EPS = 1e-9
 
 Dispatch = Literal["early", "late"]
 
@@ -150,8 +147,8 @@ class KnownDay:
         return self.coords.shape[0] - 1
 
     def extent(self) -> float:
-        """Largest side of the bounding box of the depot and the revealed requests (at least 1e-9)."""
-        return max(float(np.ptp(self.coords, axis=0).max()), EPS)
+        """Largest side of the bounding box of the depot and the revealed requests (at least ``MIN_EXTENT``)."""
+        return max(float(np.ptp(self.coords, axis=0).max()), MIN_EXTENT)
 
 
 @dataclass(frozen=True)

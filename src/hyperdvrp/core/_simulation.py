@@ -41,7 +41,8 @@ import numpy as np
 
 from ._errors import HyperdvrpError
 from ._instance import Instance
-from ._interface import EPS, Algorithm, ConfigError, KnownDay, Plan, SimulationConfig, Snapshot, VehicleState
+from .constants import SLACK
+from ._interface import Algorithm, ConfigError, KnownDay, Plan, SimulationConfig, Snapshot, VehicleState
 from ._schedule import Rejection, Route, Schedule, Stop
 
 __all__ = [
@@ -308,18 +309,18 @@ class DaySimulation:
 
     def _refusal(self, req: Request, t: float) -> str:
         """Why ``req`` cannot be served from the state at ``t`` ('' if it can); updates the witness."""
-        if req.demand > self.capacity + EPS:
+        if req.demand > self.capacity + SLACK:
             return REASON_CAPACITY.format(demand=req.demand, capacity=self.capacity)
         T = self.day_length
         depot = self._coords[0]
         alone = t + 2 * math.hypot(req.x - depot[0], req.y - depot[1]) + req.service
-        if alone <= T + EPS:
+        if alone <= T + SLACK:
             self._witness.append([req])
             return ""
         best: tuple[float, int, int] | None = None
         for k, route in enumerate(self._witness):
             node, ready, load = self._witness_origin(k, t)
-            if load + sum(self._stop_demand(r) for r in route) + req.demand > self.capacity + EPS:
+            if load + sum(self._stop_demand(r) for r in route) + req.demand > self.capacity + SLACK:
                 continue
             points = [self._point(node)] + [self._point(r) for r in route] + [depot]
             busy = ready + sum(self._stop_service(r) for r in route)
@@ -328,7 +329,7 @@ class DaySimulation:
             p = (req.x, req.y)
             for pos in range(len(legs)):
                 delta = math.dist(points[pos], p) + math.dist(p, points[pos + 1]) - legs[pos]
-                if busy + length + delta + req.service <= T + EPS and (best is None or delta < best[0]):
+                if busy + length + delta + req.service <= T + SLACK and (best is None or delta < best[0]):
                     best = (delta, k, pos)
         if best is None:
             return REASON_LATE.format(day=T)
@@ -569,7 +570,7 @@ def _check_plan(snapshot: Snapshot, plan: object, name: str) -> list[list[int]]:
             origin = (0, snapshot.time, 0.0)
         back = _route_end(origin, route, day.distances, day.service)
         load = origin[2] + float(day.demand[route].sum())
-        if load > day.capacity + EPS or back > day.day_length + EPS:
+        if load > day.capacity + SLACK or back > day.day_length + SLACK:
             raise PlanError(
                 f"{where}: route {i} is infeasible "
                 f"(load {load:g} of {day.capacity:g}, back at {back:g} of {day.day_length:g})"

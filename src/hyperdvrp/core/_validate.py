@@ -11,6 +11,7 @@ import math
 from typing import TYPE_CHECKING
 
 from ._errors import HyperdvrpError
+from .constants import VALIDATION_TOLERANCE
 from ._instance import Instance
 from ._schedule import Schedule
 from ._schedule_checks import finite_violations
@@ -19,10 +20,6 @@ if TYPE_CHECKING:
     from ._simulation import SimulationConfig
 
 __all__ = ["validate", "check_schedule", "InfeasibleScheduleError"]
-
-#: absolute slack for floating-point time and distance comparisons
-TOLERANCE = 1e-6
-
 
 class InfeasibleScheduleError(HyperdvrpError):
     """A schedule breaks a rule of the problem; ``violations`` lists each breach."""
@@ -57,7 +54,7 @@ def validate(instance: Instance, schedule: Schedule, config: "SimulationConfig")
     seen: dict[int, int] = {}
     for k, route in enumerate(schedule.routes):
         tag = f"route {k}"
-        if route.depart < -TOLERANCE:
+        if route.depart < -VALIDATION_TOLERANCE:
             out.append(f"{tag} leaves the depot at {route.depart:g}, before the day starts")
         prev, ready, load, length = 0, route.depart, 0.0, 0.0
         for stop in route.stops:
@@ -70,32 +67,32 @@ def validate(instance: Instance, schedule: Schedule, config: "SimulationConfig")
             seen[r] = k
             leg = dist(prev, r)
             leave = stop.arrival - leg
-            if leave < ready - TOLERANCE:
+            if leave < ready - VALIDATION_TOLERANCE:
                 out.append(
                     f"{tag} arrives at request {r} at {stop.arrival:g}, but cannot leave its previous "
                     f"location before {ready:g} (travel {leg:g})"
                 )
             reveal = _reveal_time(float(instance.available[r]), day, config.slices, config.cutoff)
-            if leave < reveal - TOLERANCE:
+            if leave < reveal - VALIDATION_TOLERANCE:
                 out.append(f"{tag} leaves toward request {r} at {leave:g}, before it is revealed at {reveal:g}")
-            if stop.start < stop.arrival - TOLERANCE:
+            if stop.start < stop.arrival - VALIDATION_TOLERANCE:
                 out.append(f"{tag} starts serving request {r} at {stop.start:g}, before arriving at {stop.arrival:g}")
             load += float(instance.demand[r])
             length += leg
             prev, ready = r, stop.start + float(instance.service[r])
         leg = dist(prev, 0)
         length += leg
-        if route.stops and route.return_time < ready + leg - TOLERANCE:
+        if route.stops and route.return_time < ready + leg - VALIDATION_TOLERANCE:
             out.append(f"{tag} is back at {route.return_time:g}, but cannot be back before {ready + leg:g}")
-        if route.return_time > day + TOLERANCE:
+        if route.return_time > day + VALIDATION_TOLERANCE:
             out.append(f"{tag} returns at {route.return_time:g}, after the day ends at {day:g}")
-        if load > instance.capacity + TOLERANCE:
+        if load > instance.capacity + VALIDATION_TOLERANCE:
             out.append(f"{tag} carries {load:g}, more than the capacity {instance.capacity:g}")
-        if abs(route.load - load) > TOLERANCE:
+        if abs(route.load - load) > VALIDATION_TOLERANCE:
             out.append(f"{tag} reports load {route.load:g}, but its requests total {load:g}")
         if not route.stops:
             length = 0.0
-        if abs(route.distance - length) > TOLERANCE * max(1.0, length):
+        if abs(route.distance - length) > VALIDATION_TOLERANCE * max(1.0, length):
             out.append(f"{tag} reports distance {route.distance:g}, recomputed {length:g}")
     rejected = _check_rejections(instance, schedule, config, seen, out)
     missing = sorted(set(range(1, instance.n_requests + 1)) - set(seen) - rejected)
@@ -129,12 +126,12 @@ def _check_rejections(
         if r in served:
             out.append(f"request {r} is both rejected and served (route {served[r]})")
         reveal = _reveal_time(float(instance.available[r]), day, config.slices, config.cutoff)
-        if abs(rej.time - reveal) > TOLERANCE:
+        if abs(rej.time - reveal) > VALIDATION_TOLERANCE:
             out.append(f"request {r} is rejected at {rej.time:g}, but it is revealed at {reveal:g}")
-        if float(instance.demand[r]) > instance.capacity + TOLERANCE:
+        if float(instance.demand[r]) > instance.capacity + VALIDATION_TOLERANCE:
             continue
         alone = reveal + 2 * math.hypot(xy[r][0] - xy[0][0], xy[r][1] - xy[0][1]) + float(instance.service[r])
-        if alone <= day - TOLERANCE:
+        if alone <= day - VALIDATION_TOLERANCE:
             out.append(
                 f"request {r} is rejected, but a vehicle leaving the depot at its reveal time {reveal:g} "
                 f"could serve it and be back at {alone:g}, before the day ends at {day:g}"

@@ -52,6 +52,7 @@ from scipy.stats import skew
 from ..core._errors import HyperdvrpError
 from ..core._instance import BENCHMARKS, Instance, load_instance
 from ..core._simulation import known_at_start
+from ..core.constants import ROUNDING
 
 __all__ = [
     "CONVENTIONS",
@@ -307,7 +308,7 @@ def _table2(
     for prefix, values in (("x", xy[:, 0]), ("y", xy[:, 1]), ("s", load)):
         out[f"mu_{prefix}"], out[f"sd_{prefix}"], out[f"skew_{prefix}"] = _moments(values)
     # a tolerance so that a total of exactly c loads is c vehicles, not c + 1
-    out["m_v"] = int(math.ceil(float(demand.sum()) / capacity - 1e-9))
+    out["m_v"] = int(math.ceil(float(demand.sum()) / capacity - ROUNDING))
     if xy.shape[0] >= 2:
         k_gap = gap_statistic(xy, k_max=k_max, n_refs=n_refs, random_state=random_state)
         out["k_gap"] = int(k_gap)

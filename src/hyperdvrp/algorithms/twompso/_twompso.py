@@ -140,6 +140,7 @@ from scipy.optimize import linear_sum_assignment
 from ...core._interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
 from .._kernels import cheapest_insertion, insert_at, path_length, two_opt
 from .._pso import PSOParameters, Swarm
+from ...core.constants import MIN_IMPROVEMENT, SLACK
 from .._routing import extend_plan, make_feasible, route_cost, routes_needed
 
 __all__ = ["TwoMPSOParameters", "TwoMPSO", "capacitated_clustering"]
@@ -341,7 +342,7 @@ def _decode(x, D, xy, req, order, start, ready, load0, demand, service, Q, T, k,
         assign[a] = v1
         regret[a] = np.sqrt(b2) - np.sqrt(b1)
         room[v1] -= demand[r]
-        overflow = overflow or room[v1] < -1e-9
+        overflow = overflow or room[v1] < -SLACK
     if roomy and overflow:
         # some vehicle is over capacity: redo the division by regret (if none is, it gives the same)
         for j in range(m):
@@ -349,10 +350,10 @@ def _decode(x, D, xy, req, order, start, ready, load0, demand, service, Q, T, k,
         for o in np.argsort(-regret):
             r = req[o]
             j = assign[o]
-            if room[j] < demand[r] - 1e-9:
+            if room[j] < demand[r] - SLACK:
                 best = np.inf
                 for v in range(m):
-                    if room[v] >= demand[r] - 1e-9:
+                    if room[v] >= demand[r] - SLACK:
                         for c in range(v * k, v * k + k):
                             dx = x[2 * c] - xy[r, 0]
                             dy = x[2 * c + 1] - xy[r, 1]
@@ -390,11 +391,11 @@ def _decode(x, D, xy, req, order, start, ready, load0, demand, service, Q, T, k,
             lengths[j] = path_length(D, tours[j], s)
             cache[keys[j]] = lengths[j]
         total += lengths[j]
-        if room[j] < -1e-9:
+        if room[j] < -SLACK:
             total -= pen_q * room[j]
             feasible = False
         back = ready[j] + lengths[j] + busy[j]
-        if back > T + 1e-9:
+        if back > T + SLACK:
             total += pen_t * (back - T)
             feasible = False
     return total, feasible
@@ -672,7 +673,7 @@ class TwoMPSO(Algorithm):
         best_x, best_f, used = self._phase1(args, [carry, base, cc], budget1)
         base_cost = _plan_length(snapshot, [baseline[i] for i in open_v], open_v, base_fresh)
         used += 1
-        if best_f < base_cost - 1e-9:
+        if best_f < base_cost - MIN_IMPROVEMENT:
             slot_routes = self._decode(best_x, args, m)
             centres = best_x.reshape(m, p.clusters, 2)
         else:
@@ -743,7 +744,7 @@ class TwoMPSO(Algorithm):
         for i, v in enumerate(snapshot.vehicles):
             t = max(v.free_at, snapshot.time)
             back = t + D[v.position, req] + self._service[req] + D[req, 0]
-            if baseline[i] or np.any((back <= T + 1e-9) & (v.load + self._demand[req] <= Q + 1e-9)):
+            if baseline[i] or np.any((back <= T + SLACK) & (v.load + self._demand[req] <= Q + SLACK)):
                 out.append(i)
         return out
 
@@ -873,6 +874,6 @@ class TwoMPSO(Algorithm):
             used += spent
             budget -= spent
             x, fx = swarm.best()
-            if fx < f0[0] - 1e-9:
+            if fx < f0[0] - MIN_IMPROVEMENT:
                 out[j] = nodes[np.argsort(x)].tolist()
         return out, used
