@@ -13,29 +13,18 @@ from ._parameters import ParameterError, ParameterSpec, parameter_specs, parse_p
 from ._registry import ALGORITHMS, Algorithm, UnknownAlgorithmError, algorithm_class, column, label, make_algorithm
 from ._solve import default_config, solve
 
-#: class name -> module, for the classes loaded on first use
-_LAZY = {
-    "Greedy": "._greedy",
-    "HGS": "._hgs",
-    "HGSParameters": "._hgs",
-    "MEMSO": "._memso",
-    "MEMSOParameters": "._memso",
-    "TwoMPSO": ".twompso",
-    "TwoMPSOParameters": ".twompso",
-}
+#: class name -> module, for the registered classes, loaded on first use
+_LAZY = {path.split(":")[1]: path.split(":")[0] for path in ALGORITHMS.values()}
 
 __all__ = [
     "ALGORITHMS",
     "Algorithm",
     "Greedy",
     "HGS",
-    "HGSParameters",
     "MEMSO",
-    "MEMSOParameters",
     "ParameterError",
     "ParameterSpec",
     "TwoMPSO",
-    "TwoMPSOParameters",
     "UnknownAlgorithmError",
     "algorithm_class",
     "column",
@@ -51,5 +40,5 @@ __all__ = [
 
 def __getattr__(name: str) -> object:
     if name in _LAZY:
-        return getattr(importlib.import_module(_LAZY[name], __name__), name)
+        return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
