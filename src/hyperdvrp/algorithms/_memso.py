@@ -40,74 +40,8 @@ entries of every particle but the best is redrawn, and every new request is
 inserted greedily (cheapest feasible slot) into every particle by the first
 decoding of the slice.
 
-Dispatch policy and advance commitment
---------------------------------------
-``config_defaults`` picks ``dispatch="late"`` (a vehicle waits at the depot
-while its route still fits in the day) and ``advance=0``.  Measured with the
-final parameters at 10^6 evaluations, seeds 1-4, on c50, f71, tai75d,
-tai100a, tai100b, tai150b, as the mean of ``ours/paper MEMSO avg - 1``:
-late, ``advance=0``: +0.48 %; early dispatch (as in Khouadjia's code):
-+6.32 % (c50 +11 %, f71 +14 %, tai100b +7 %); late with ``advance=0.02``:
-+0.27 %.  Early dispatch sends every route of the first plan on the road at
-``t = 0``, filled with the requests known in the morning, so the requests of
-the day need extra vehicles from the depot.  The two advance settings are
-alike within the noise of four seeds (about ±0.5 %), and a commitment ahead
-of time can only take freedom away from the optimizer, so none is made.
-
-Departures from the paper
--------------------------
-Measured during development, each on top of the previous ones, on the static
-problem of the whole instance (all requests known at ``t = 0``, 2·10^5
-evaluations, gap to PyVRP's HGS; c50, c100, tai75d, tai150b and f71 or a
-subset) and on the dynamic problem (10^6 evaluations, mean of ``ours/paper
-MEMSO avg - 1`` over six hard instances and 2-8 seeds).
-
-* **Fallback of a route that cannot take a request.**  The published decoder
-  tries the next vehicle; here the request goes to the cheapest feasible
-  route.  The next vehicle is an arbitrary one, so that repair scattered
-  requests: static gap 6.35 % → 5.02 %, dynamic +7.5 % → +3.2 %.
-* **Turbulence and zero inertia.**  In ``Z_m`` a vehicle id is a label, so
-  ``pbest - x`` has no geometric meaning: with the textbook coefficients
-  (``w = 0.63``) the particles jumped to near-random assignments (mean fitness
-  1.5-2 times the best), all personal bests became one solution after about
-  1000 iterations and the swarm stalled.  The velocity update is kept as
-  published, with ``w = 0`` (a particle moves only toward the bests it sees),
-  and each particle gets one nearest-neighbour relocation per step: static
-  gap 4.35 % → 2.90 %, dynamic +3.2 % → -0.1 %.  Other coefficients
-  (``c1, c2`` from 0.5 to 2.2, ``P = 1``, clamp 0.2) and swarm shapes
-  (2×20, 4×20, 8×5) were within the noise.
-* **Time-tight routes judged after 2-OPT** (see Decoding).  Without it a
-  vehicle that left the depot as late as it could lost requests of its own
-  plan at the next slice: c100b 924 → 856 (mean of 4 seeds), six instances
-  +1.3 % → +0.1 %.
-* **Noise between slices.**  A redraw of ``noise = 5 %`` of the entries
-  restores some diversity in the adapted population, whose personal bests
-  have all converged to one solution: +1.28 % (none) → +0.15 % (5 %), 10 %:
-  +0.77 % (8 seeds).
-* **Lamarckian positions.**  The slot that took a request is written back,
-  so personal and neighbourhood bests are the assignments that were scored.
-* **Number of slots ``m``.**  Not the fleet size (50 in the files), but the
-  vehicles with committed stops plus the depot routes the capacity still asks
-  for plus ``spare_slots``: with 50 slots almost every random move opens a
-  vehicle.  ``spare_slots = 0`` was much worse (+11 %), 1-3 alike.
-* **First population.**  Copies of the greedy construction (cheapest
-  insertion, 2-OPT) with ``noise`` of their entries redrawn, rather than
-  random vectors (random: +3.5 % against +1.6 %).
-* **One process.**  The swarms run in one process, stepped together by one
-  vectorized PSO whose random neighbourhood is cut to each swarm; the
-  published algorithm's parallel deployment is not reproduced.  Each particle
-  restarts every slice from its adapted personal best with zero velocity.
-* **Not kept:** Or-opt after 2-OPT in the decoder (static 4.35 % → 5.05 %,
-  slower), swap moves in the turbulence, a capacity reserve for the requests
-  still to come (15 % of the capacity before the cut-off: +1.6 % → +5.9 %),
-  a relocation restricted to neighbours in another route.
-* **Budget.**  Every decoding counts: the adaptation of the population at
-  the start of a slice spends one evaluation per particle.  An iteration that
-  would overrun the slice budget is not started, so up to
-  ``swarms*particles - 1`` evaluations of a slice stay unused, as do the
-  slices with nothing to plan (about 4 % of 10^6 in all).  A slice budget
-  below the population size evaluates only the first particles; a budget of
-  0 falls back to the greedy construction.
+Measurements: how the simulation defaults were chosen, and each departure from the paper
+with what it gained, are in ``docs/algorithms/memso.md``.
 """
 
 from __future__ import annotations
