@@ -39,7 +39,7 @@ from ..experiments._hyperheuristic import (
     training_data,
 )
 from ..core._instance import resolve_instance
-from ..selection._selection import (
+from ..selection import (
     PAPER_MODEL_FEATURES,
     TableFormatError,
     check_same_instances,

@@ -60,7 +60,7 @@ from ._runner import RunSpec, execute_run
 from ..selection._features import CONVENTIONS, DEFAULT_N_REFS, compute_features, day_features
 from ..core._instance import BENCHMARKS, Instance, instance_key, load_instance
 from ..core._schedule import Schedule
-from ..selection._selection import (
+from ..selection import (
     CHOICES,
     PAPER_MODEL_FEATURES,
     FittedModel,

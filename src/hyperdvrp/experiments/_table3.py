@@ -67,7 +67,7 @@ from ._hyperheuristic import (
 from ..core._instance import BENCHMARKS
 from ..core._reference import paper_table2, paper_table3
 from ._report import Column, render_table
-from ..selection._selection import (
+from ..selection import (
     MEMSO,
     PAPER_LISTING1_EXCLUDED,
     PAPER_MODEL_FEATURES,

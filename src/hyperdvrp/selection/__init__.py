@@ -1,46 +1,45 @@
 """The choice of algorithm: features of the morning's requests, step-wise AIC, the model and leave-one-out.
+
+:mod:`._features` computes the features, :mod:`._tables` reads the results and
+features tables, :mod:`._stepwise` selects the variables as R's ``step()``,
+:mod:`._model` fits the model (with :mod:`._summary`'s R-style printout), and
+:mod:`._loo` runs the paper's leave-one-out experiment.
 """
 
 from ._features import (
     CONVENTIONS,
-    FEATURES,
-    MOMENTS,
     DEFAULT_K_MAX,
     DEFAULT_N_REFS,
+    FEATURES,
+    MOMENTS,
     compute_features,
     day_features,
     feature_table,
-    gap_statistic,
     gap_curve,
+    gap_statistic,
 )
-from ._selection import (
+from ._loo import LooResult, LooRow, gain_percent, leave_one_out
+from ._model import FittedModel, fit_model
+from ._stepwise import StepRecord, step_aic
+from ._tables import (
     CHOICES,
     MEMSO,
-    TWOMPSO,
+    PAPER_LISTING1_EXCLUDED,
     PAPER_MODEL_FEATURES,
     PAPER_NOT_SIGNIFICANT,
-    PAPER_LISTING1_EXCLUDED,
+    TWOMPSO,
     TableFormatError,
-    FittedModel,
-    LooRow,
-    LooResult,
-    step_aic,
-    fit_model,
-    leave_one_out,
-    gain_percent,
-    results_from_mapping,
-    paper_results,
-    paper_features,
-    read_results_csv,
-    read_features_csv,
     check_same_instances,
+    paper_features,
+    paper_results,
+    read_features_csv,
+    read_results_csv,
+    results_from_mapping,
 )
 
 __all__ = [
-    "CHOICES",
-    "MEMSO",
-    "TWOMPSO",
     "check_same_instances",
+    "CHOICES",
     "compute_features",
     "CONVENTIONS",
     "day_features",
@@ -56,6 +55,7 @@ __all__ = [
     "leave_one_out",
     "LooResult",
     "LooRow",
+    "MEMSO",
     "MOMENTS",
     "paper_features",
     "PAPER_LISTING1_EXCLUDED",
@@ -66,5 +66,7 @@ __all__ = [
     "read_results_csv",
     "results_from_mapping",
     "step_aic",
+    "StepRecord",
     "TableFormatError",
+    "TWOMPSO",
 ]

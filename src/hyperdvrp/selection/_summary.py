@@ -1,0 +1,102 @@
+"""Numbers printed the way R prints them, for the model's ``summary()``."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+
+
+__all__ = []
+
+
+def _r_format(values: Sequence[float], digits: int) -> list[str]:
+    """Format numbers together the way R's ``format(x, digits=)`` does.
+
+    Each number needs at most ``digits`` significant digits (trailing zeros
+    dropped); the column uses the most decimals any element needs, in fixed
+    notation unless scientific is narrower.
+    """
+    vals = [float(v) for v in values]
+    finite = [v for v in vals if math.isfinite(v)]
+    if not finite:
+        return ["NA" if math.isnan(v) else ("Inf" if v > 0 else "-Inf") for v in vals]
+    rgt = 0  # decimals in fixed notation
+    left = 1
+    sig_max = 1
+    exp_wide = False
+    neg = any(v < 0 for v in finite)
+    for v in finite:
+        if v == 0.0:
+            continue
+        mant = f"{abs(v):.{digits - 1}e}"
+        m, e = mant.split("e")
+        kp = int(e)
+        nsig = len(m.replace(".", "").rstrip("0")) or 1
+        sig_max = max(sig_max, nsig)
+        rgt = max(rgt, nsig - kp - 1)
+        left = max(left, kp + 1)
+        exp_wide = exp_wide or abs(kp) >= 100
+    fixed_width = neg + left + (1 if rgt > 0 else 0) + rgt
+    sci_width = neg + (sig_max + 1 if sig_max > 1 else sig_max) + (5 if exp_wide else 4)
+    out = []
+    for v in vals:
+        if not math.isfinite(v):
+            out.append("NA" if math.isnan(v) else ("Inf" if v > 0 else "-Inf"))
+        elif fixed_width <= sci_width:
+            out.append(f"{v:.{rgt}f}")
+        else:
+            s = f"{v:.{sig_max - 1}e}"
+            m, e = s.split("e")
+            out.append(f"{m}e{int(e):+03d}")
+    return out
+
+
+def _format_pvalues(pv: Sequence[float], digits: int) -> list[str]:
+    """R's ``format.pval``.
+
+    p-values with exponent >= -3 (or -4 when ``digits > 1``) are formatted
+    together in one group, the smaller ones together in another (so usually
+    in scientific notation), and those below machine epsilon as ``< 2e-16``.
+    """
+    eps = float(np.finfo(float).eps)
+    out = [""] * len(pv)
+    ok = [i for i, p in enumerate(pv) if math.isfinite(p) and p >= eps]
+
+    def expo(p: float) -> int:
+        return math.floor(math.log10(p))
+
+    fixed = [i for i in ok if expo(pv[i]) >= -3 or (expo(pv[i]) == -4 and digits > 1)]
+    sci = [i for i in ok if i not in fixed]
+    for group in (fixed, sci):
+        if group:
+            for i, s in zip(group, _r_format([pv[i] for i in group], digits)):
+                out[i] = s
+    width = max((len(out[i]) for i in ok), default=0)
+    eps_s = f"{eps:.0e}"  # R: format(eps, digits = 1) = "2e-16"
+    sep = "" if (max(1, digits - 2) == 1 and width <= 6 and ok) else " "
+    for i, p in enumerate(pv):
+        if math.isnan(p):
+            out[i] = "NA"
+        elif p < eps:
+            out[i] = f"<{sep}{eps_s}"
+    return out
+
+
+def _stars(p: float) -> str:
+    if p < 0.001:
+        return "***"
+    if p < 0.01:
+        return "**"
+    if p < 0.05:
+        return "*"
+    if p < 0.1:
+        return "."
+    return " "
+
+
+def _format_g(x: float, digits: int) -> str:
+    """R's ``formatC(x, digits=)``: C's ``%.{digits}g``."""
+    return f"{x:.{digits}g}"
