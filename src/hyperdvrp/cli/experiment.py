@@ -265,7 +265,8 @@ def _stored_name(name: str) -> str:
 
 def summary(args: argparse.Namespace) -> int:
     """Print the summary table; with ``--plot``, draw the figure too."""
-    from ..experiments._report import SUMMARY_COLUMNS, plot_gaps, render_table, summary_rows
+    from ..experiments._report import SUMMARY_COLUMNS, gap_series, render_table, summary_rows
+    from ..plotting import plot_gaps
 
     plot = Outputs([args.store]).figure("--plot", args.plot)
     with ResultsStore(args.store, create=False) as store:
@@ -284,7 +285,7 @@ def summary(args: argparse.Namespace) -> int:
     sys.stdout.write("\n".join(printable(line) for line in table.split("\n")))  # file names may hold escapes
     if plot:
         try:
-            plot_gaps(runs, plot.path)
+            plot_gaps(*gap_series(runs), plot.path)
         except OSError as exc:
             raise HyperdvrpError(f"cannot write {plot}: {exc.strerror or exc}") from None
         note = " (replaced the previous one)" if plot.replaces else ""
@@ -295,6 +296,7 @@ def summary(args: argparse.Namespace) -> int:
 def table3(args: argparse.Namespace) -> int:
     """Run the missing runs (unless ``--no-run``), then write the tables, the summary and the figures."""
     from ..experiments import _table3 as t3
+    from ..experiments._table3_render import write
 
     if args.scheduler is not None:
         check_scheduler_address(args.scheduler)
@@ -330,7 +332,7 @@ def table3(args: argparse.Namespace) -> int:
     result = t3.build(args.store, instances, args.budget, random_state=args.seed)
     for text in result.notes:
         print(f"hyperdvrp: note: {text}", file=sys.stderr)
-    for path in t3.write(result, out):
+    for path in write(result, out):
         print(f"wrote {path}")
     loo = result.loo
     if loo is not None:

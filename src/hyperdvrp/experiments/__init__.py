@@ -1,5 +1,4 @@
-"""The experiments: the results store, the runner, the hyper-heuristic at work, reports, Table 3 and dynamism.
-"""
+"""The experiments: the results store, the runner, the hyper-heuristic at work, reports, Table 3 and dynamism."""
 
 from ._store import (
     DEFAULT_STORE,
@@ -41,7 +40,7 @@ from ._report import (
     summary_rows,
     changed_settings,
     gap_percent,
-    plot_gaps,
+    gap_series,
 )
 from ._hyperheuristic import (
     PAPER_BUDGET,
@@ -62,20 +61,26 @@ from ._table3 import (
     PAPER_CONCLUSIONS,
     PAPER_ACCURACY,
     MEASURES,
-    FILES,
-    TABLE2_COLUMNS,
-    TABLE3_COLUMNS,
     Improvements,
     Table3,
     improvement,
     improvements,
     run_missing,
     build,
-    write,
-    plot_predictions,
-    plot_gains,
 )
-from ._dynamism import CUTOFFS, DynamismCell, dynamism_cells, dynamism_table, write_dynamism
+from ._table3_render import (
+    FILES,
+    TABLE2_COLUMNS,
+    TABLE3_COLUMNS,
+    write,
+)
+from ._dynamism import (
+    CUTOFFS,
+    DynamismCell,
+    dynamism_cells,
+    dynamism_table,
+    write_dynamism,
+)
 
 __all__ = [
     "append_side_file",
@@ -102,6 +107,7 @@ __all__ = [
     "FILES",
     "FORMATS",
     "gap_percent",
+    "gap_series",
     "HyperHeuristic",
     "improvement",
     "Improvements",
@@ -118,9 +124,6 @@ __all__ = [
     "PAPER_CONCLUSIONS",
     "PAPER_RUNS",
     "plan_grid",
-    "plot_gains",
-    "plot_gaps",
-    "plot_predictions",
     "probe_scheduler",
     "published_spec",
     "read_side_file",

@@ -15,7 +15,6 @@ import io
 import statistics
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Literal
 
 from ..algorithms._registry import ALGORITHMS, UnknownAlgorithmError, column, make_algorithm
@@ -33,7 +32,7 @@ __all__ = [
     "summary_rows",
     "changed_settings",
     "gap_percent",
-    "plot_gaps",
+    "gap_series",
 ]
 
 #: table formats :func:`render_table` writes
@@ -262,20 +261,15 @@ def summary_rows(runs: Iterable[RunRecord]) -> list[dict[str, Any]]:
     return rows
 
 
-def plot_gaps(runs: Iterable[RunRecord], path: str | Path) -> None:
-    """Draw, per instance, a box plot of each algorithm's gaps to the static best-known value.
+def gap_series(runs: Iterable[RunRecord]) -> tuple[list[str], dict[str, dict[str, list[float]]]]:
+    """The gaps to the static best-known value, per series and instance, for :func:`~hyperdvrp.plotting.plot_gaps`.
 
-    One box per ``(algorithm, configuration)`` series, side by side within
-    an instance; a series is labelled by its algorithm, plus the settings
-    that set it apart (:func:`changed_settings`, or the configuration hash)
-    when the algorithm appears with several.  Instances
-    without a static bound are left out.  Drawn on a bare
-    :class:`matplotlib.figure.Figure` (Agg canvas), so no GUI backend or
-    global pyplot state is involved; the format follows ``path``'s suffix.
+    Returns the instances in table order and ``{series label: {instance:
+    gaps in percent}}``.  A series is an ``(algorithm, configuration)``; it
+    is labelled by its algorithm, plus the settings that set it apart
+    (:func:`changed_settings`, or the configuration hash) when the algorithm
+    appears with several.  Instances without a static bound are left out.
     """
-    from matplotlib.figure import Figure
-    from matplotlib.patches import Patch
-
     bks = static_bks()
     cells = {k: v for k, v in _cells(runs).items() if k[0] in bks}
     if not cells:
@@ -286,35 +280,12 @@ def plot_gaps(runs: Iterable[RunRecord], path: str | Path) -> None:
     for alg, _ in series:
         configs_of[alg] = configs_of.get(alg, 0) + 1
     first = {(k[1], k[2]): v[0] for k, v in cells.items()}
-    labels = [alg if configs_of[alg] == 1 else f"{alg} [{_series_label(first[alg, digest], digest)}]"
-              for alg, digest in series]
-
-    width = 0.8 / len(series)
-    fig = Figure(figsize=(max(6.0, 0.3 * len(instances) * len(series) + 2.0), 4.5), layout="constrained")
-    ax = fig.add_subplot()
-    colours = [f"C{i % 10}" for i in range(len(series))]
-    for j, (alg, digest) in enumerate(series):
-        data, positions = [], []
-        for i, inst in enumerate(instances):
-            cell = cells.get((inst, alg, digest))
-            if cell:
-                data.append([gap_percent(r.total_distance, bks[inst]) for r in cell])
-                positions.append(i + (j - (len(series) - 1) / 2) * width)
-        boxes = ax.boxplot(
-            data,
-            positions=positions,
-            widths=width * 0.9,
-            patch_artist=True,
-            manage_ticks=False,
-            medianprops={"color": "black"},
-            flierprops={"markersize": 3},
-        )
-        for box in boxes["boxes"]:
-            box.set_facecolor(colours[j])
-            box.set_alpha(0.7)
-    ax.axhline(0.0, color="grey", linewidth=0.8)
-    ax.set_xticks(range(len(instances)), instances, rotation=45, ha="right")
-    ax.set_xlim(-0.6, len(instances) - 0.4)
-    ax.set_ylabel("gap to static best-known value [%]")
-    ax.legend(handles=[Patch(facecolor=c, alpha=0.7, label=l) for c, l in zip(colours, labels)])
-    fig.savefig(path, dpi=150)
+    gaps: dict[str, dict[str, list[float]]] = {}
+    for alg, digest in series:
+        name = alg if configs_of[alg] == 1 else f"{alg} [{_series_label(first[alg, digest], digest)}]"
+        gaps[name] = {
+            inst: [gap_percent(r.total_distance, bks[inst]) for r in cells[inst, alg, digest]]
+            for inst in instances
+            if cells.get((inst, alg, digest))
+        }
+    return instances, gaps

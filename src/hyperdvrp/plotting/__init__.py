@@ -1,6 +1,9 @@
-"""Figures, one per module: routes of a schedule, and the experiments' figures."""
+"""Figures, one per module: they draw data the layers below compute, and import nothing above ``core``."""
 
 from ._dynamism import plot_dynamism
+from ._gaps import plot_gaps
+from ._gains import plot_gains
+from ._predictions import plot_predictions
 from ._routes import plot_routes
 
-__all__ = ["plot_dynamism", "plot_routes"]
+__all__ = ["plot_dynamism", "plot_gains", "plot_gaps", "plot_predictions", "plot_routes"]

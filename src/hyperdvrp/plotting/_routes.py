@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
 
 from ..core._instance import Instance
 from ..core._simulation import SimulationConfig, reveal_slices
