@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import math
 
 from ..core._errors import HyperdvrpError
 from ..selection._features import CONVENTIONS, DEFAULT_K_MAX, DEFAULT_N_REFS, FEATURES, feature_table
 from ..core._instance import BENCHMARKS, load_instance
+from ..experiments._report import Column, render_table
 
 #: features printed as integers
 _INTEGER = ("m_v", "k_gap")
@@ -106,19 +105,10 @@ def _cell(name: str, value: float, precise: bool) -> str:
 
 
 def render(table: dict[str, dict[str, float]], fmt: str) -> str:
-    """The table as Markdown (two decimals) or CSV (full precision)."""
-    header = ["instance", *FEATURES]
-    if fmt == "csv":
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(header)
-        for name, row in table.items():
-            w.writerow([name, *(_cell(f, row[f], True) for f in FEATURES)])
-        return buf.getvalue().rstrip("\n")
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join(["---"] + ["---:"] * len(FEATURES)) + "|"]
-    for name, row in table.items():
-        lines.append("| " + " | ".join([name, *(_cell(f, row[f], False) for f in FEATURES)]) + " |")
-    return "\n".join(lines)
+    """The table as Markdown (two decimals) or CSV (full precision), by the report's renderer."""
+    columns = [Column("instance", "instance"), *(Column(f, f, "", "r") for f in FEATURES)]
+    rows = [{"instance": name, **{f: _cell(f, row[f], fmt == "csv") for f in FEATURES}} for name, row in table.items()]
+    return render_table(rows, columns, fmt).rstrip("\n")
 
 
 def run(args: argparse.Namespace) -> int:
