@@ -27,28 +27,19 @@ from dataclasses import dataclass
 
 from ..core._interface import Algorithm, Plan, Snapshot
 from ..core.constants import ROUNDING
+from ._param_validation import Interval, check_ranges, param
 from ._routing import extend_plan, make_feasible, route_origin
 
 
 @dataclass(frozen=True)
 class HGSParameters:
-    """Parameters of the rolling-horizon HGS baseline.
+    """Parameters of the rolling-horizon HGS baseline; each field says what it is."""
 
-    Parameters
-    ----------
-    iterations
-        Most HGS iterations per time slice (fewer if the slice budget is smaller).
-    scale
-        Factor turning distances and times into PyVRP's integers.
-    """
-
-    iterations: int = 500
-    scale: int = 1000
+    iterations: int = param(500, "most HGS iterations per time slice (fewer if the slice budget is smaller)", Interval(1))
+    scale: int = param(1000, "factor turning distances and times into PyVRP's integers", Interval(1))
 
     def __post_init__(self) -> None:
-        for name in ("iterations", "scale"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"{name} must be at least 1, got {getattr(self, name)}")
+        check_ranges(self)
 
 
 class HGS(Algorithm):

@@ -52,6 +52,7 @@ import numpy as np
 from numba import njit
 
 from ._kernels import cheapest_insertion, insert_at, path_length, two_opt
+from ._param_validation import Interval, check_ranges, param
 from ._pso import PSOParameters, Swarm
 from ..core.constants import ROUNDING, SLACK
 from ..core._interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
@@ -62,61 +63,33 @@ __all__ = ["MEMSO", "MEMSOParameters", "decode", "evaluate_swarm", "multi_swarm"
 
 @dataclass(frozen=True)
 class MEMSOParameters:
-    """Parameters of MEMSO; the defaults are the ones measured in the module docstring.
+    """Parameters of MEMSO; each field says what it is, and ``docs/algorithms/memso.md`` how it was set."""
 
-    Parameters
-    ----------
-    swarms
-        Number of cooperating swarms.
-    particles
-        Particles per swarm.
-    inertia
-        ``w``: share of the previous velocity kept (0: see "Departures from the paper").
-    c1, c2
-        Attraction to the particle's own best and to its neighbourhood's best.
-    neighbourhood
-        ``P``: probability that a particle sees another one of its swarm.
-    velocity_clamp
-        Largest velocity per dimension, as a fraction of ``m``.
-    migration_period
-        Iterations between two ring migrations.
-    turbulence
-        Expected nearest-neighbour relocations per particle and step (its
-        integer part always, one more with the fractional part's probability).
-    neighbours
-        How many nearest free requests a relocation chooses from.
-    spare_slots
-        Depot slots beyond the capacity estimate of the routes still needed.
-    noise
-        Share of the entries of every particle but the best redrawn at random
-        at the start of each slice: around the greedy construction in the
-        first slice, around the adapted personal bests later.
-    """
-
-    swarms: int = 4
-    particles: int = 10
-    inertia: float = 0.0
-    c1: float = 2.2
-    c2: float = 0.6
-    neighbourhood: float = 0.5
-    velocity_clamp: float = 0.5
-    migration_period: int = 10
-    turbulence: float = 1.0
-    neighbours: int = 5
-    spare_slots: int = 1
-    noise: float = 0.05
+    swarms: int = param(4, "number of cooperating swarms", Interval(1))
+    particles: int = param(10, "particles per swarm", Interval(1))
+    inertia: float = param(0.0, "w: share of the previous velocity kept (0: see docs/algorithms/memso.md)")
+    c1: float = param(2.2, "attraction to the particle's own best")
+    c2: float = param(0.6, "attraction to its neighbourhood's best")
+    neighbourhood: float = param(0.5, "P: probability that a particle sees another one of its swarm", Interval(0, 1))
+    velocity_clamp: float = param(0.5, "largest velocity per dimension, as a fraction of m", Interval(0, None, "neither"))
+    migration_period: int = param(10, "iterations between two ring migrations", Interval(1))
+    turbulence: float = param(
+        1.0,
+        "expected nearest-neighbour relocations per particle and step (its integer part always, one more with "
+        "the fractional part's probability)",
+        Interval(0),
+    )
+    neighbours: int = param(5, "how many nearest free requests a relocation chooses from", Interval(1))
+    spare_slots: int = param(1, "depot slots beyond the capacity estimate of the routes still needed", Interval(0))
+    noise: float = param(
+        0.05,
+        "share of the entries of every particle but the best redrawn at random at the start of each slice: "
+        "around the greedy construction in the first slice, around the adapted personal bests later",
+        Interval(0, 1),
+    )
 
     def __post_init__(self) -> None:
-        for name in ("swarms", "particles", "migration_period", "neighbours"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"{name} must be at least 1, got {getattr(self, name)}")
-        if self.spare_slots < 0:
-            raise ValueError(f"spare_slots must be non-negative, got {self.spare_slots}")
-        if self.turbulence < 0:
-            raise ValueError(f"turbulence must be non-negative, got {self.turbulence}")
-        if not 0.0 <= self.noise <= 1.0:
-            raise ValueError(f"noise must be in [0, 1], got {self.noise}")
-        self.pso()  # validates the PSO coefficients
+        check_ranges(self)
 
     def pso(self) -> PSOParameters:
         """The velocity-update coefficients shared by every swarm."""

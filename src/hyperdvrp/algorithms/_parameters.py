@@ -1,11 +1,11 @@
 """An algorithm's parameters as the command line sees them: listed, described, parsed from text.
 
 Every algorithm keeps its parameters in a frozen dataclass
-(:attr:`~hyperdvrp.algorithms.base.Algorithm.parameters_class`) whose
-numpy-style docstring documents each field.  This module reads the fields'
-types and defaults from the dataclass and their descriptions from its
-docstring, so ``hyperdvrp algorithms`` and ``--param NAME=VALUE`` never
-drift from the code.
+(:attr:`~hyperdvrp.core.Algorithm.parameters_class`) whose fields declare
+their range and help text (:func:`~._param_validation.param`).  This module
+reads the types and defaults from the dataclass and the rest from the
+fields' metadata, so ``hyperdvrp algorithms`` and ``--param NAME=VALUE``
+never drift from the code, and the dataclass alone checks the values.
 """
 
 from __future__ import annotations
@@ -31,46 +31,13 @@ class ParameterError(HyperdvrpError, ValueError):
 
 @dataclass(frozen=True)
 class ParameterSpec:
-    """One parameter: its name, its type as the user types it, its default, what it does."""
+    """One parameter: its name, its type as the user types it, its default, what it does, what it takes."""
 
     name: str
     type: str
     default: Any
     description: str
-
-
-def _docstring_sections(doc: str) -> dict[str, str]:
-    """``{field: description}`` from the ``Parameters`` section of a numpy-style docstring.
-
-    A heading line may name several fields (``c1, c2``); they share the text.
-    """
-    lines = (doc or "").expandtabs().splitlines()
-    out: dict[str, str] = {}
-    try:
-        start = next(i for i, line in enumerate(lines[:-1])
-                     if line.strip() == "Parameters" and set(lines[i + 1].strip()) == {"-"})
-    except StopIteration:
-        return out
-    indent = len(lines[start]) - len(lines[start].lstrip())
-    names: list[str] = []
-    for line in lines[start + 2:]:
-        if not line.strip():
-            continue
-        depth = len(line) - len(line.lstrip())
-        if depth < indent:
-            break
-        if depth == indent:
-            if set(line.strip()) == {"-"}:  # the next section's underline: its heading was read as names
-                for name in names:
-                    out.pop(name, None)
-                break
-            names = [n.strip() for n in line.split(",")]
-            for name in names:
-                out[name] = ""
-        else:
-            for name in names:
-                out[name] = f"{out[name]} {line.strip()}".strip()
-    return out
+    range: str = ""
 
 
 def _base_type(hint: Any) -> tuple[type, bool]:
@@ -109,12 +76,12 @@ def parameter_specs(name: str) -> list[ParameterSpec]:
     cls, hints = _hints(name)
     if cls is None:
         return []
-    docs = _docstring_sections(cls.__doc__ or "")
     specs = []
     for f in fields(cls):
         default = f.default if f.default is not MISSING else f.default_factory()  # type: ignore[misc]
-        text = docs.get(f.name, "").replace("``", "").replace("*", "")  # reST markup reads badly in a terminal
-        specs.append(ParameterSpec(f.name, _type_label(hints[f.name]), default, text))
+        interval = f.metadata.get("range")
+        specs.append(ParameterSpec(f.name, _type_label(hints[f.name]), default, f.metadata.get("help", ""),
+                                   "" if interval is None else str(interval)))
     return specs
 
 

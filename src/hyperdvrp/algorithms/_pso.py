@@ -23,40 +23,28 @@ from typing import Callable
 import numpy as np
 
 from ..core.constants import MIN_SPAN
+from ._param_validation import Interval, check_ranges, param
 
 __all__ = ["PSOParameters", "Swarm", "minimize"]
 
 
 @dataclass(frozen=True)
 class PSOParameters:
-    """Coefficients of the velocity update.
+    """Coefficients of the velocity update; each field says what it is."""
 
-    Parameters
-    ----------
-    inertia
-        ``w``, the share of the previous velocity kept.
-    c1
-        Attraction to the particle's own best position.
-    c2
-        Attraction to the best position in its neighbourhood.
-    neighbourhood
-        ``P``, the probability that a particle sees another one.
-    velocity_clamp
-        Largest speed per dimension, as a fraction of that dimension's range
-        (``upper - lower``); ``None`` leaves velocities unbounded.
-    """
-
-    inertia: float = 0.63
-    c1: float = 2.2
-    c2: float = 0.6
-    neighbourhood: float = 0.5
-    velocity_clamp: float | None = 0.5
+    inertia: float = param(0.63, "w, the share of the previous velocity kept")
+    c1: float = param(2.2, "attraction to the particle's own best position")
+    c2: float = param(0.6, "attraction to the best position in its neighbourhood")
+    neighbourhood: float = param(0.5, "P, the probability that a particle sees another one", Interval(0, 1))
+    velocity_clamp: float | None = param(
+        0.5,
+        "largest speed per dimension, as a fraction of that dimension's range (upper - lower); "
+        "None leaves velocities unbounded",
+        Interval(0, None, "neither"),
+    )
 
     def __post_init__(self) -> None:
-        if not 0.0 <= self.neighbourhood <= 1.0:
-            raise ValueError(f"neighbourhood probability must be in [0, 1], got {self.neighbourhood}")
-        if self.velocity_clamp is not None and self.velocity_clamp <= 0:
-            raise ValueError(f"velocity_clamp must be positive or None, got {self.velocity_clamp}")
+        check_ranges(self)
 
 
 class Swarm:

@@ -33,7 +33,7 @@ def describe(name: str) -> dict:
         "summary": cls.__doc__.strip().splitlines()[0] if cls.__doc__ else "",
         "simulation": default_config(name).to_dict(),
         "parameters": [
-            {"name": s.name, "type": s.type, "default": s.default, "description": s.description}
+            {"name": s.name, "type": s.type, "default": s.default, "range": s.range, "description": s.description}
             for s in parameter_specs(name)
         ],
     }
@@ -56,10 +56,10 @@ def run(args: argparse.Namespace) -> int:
             console.print("  no parameters\n")
             continue
         table = Table(show_edge=False, pad_edge=False, box=None)
-        for col in ("parameter", "type", "default", "what it does"):
+        for col in ("parameter", "type", "default", "range", "what it does"):
             table.add_column(col, overflow="fold")
         for prm in algo["parameters"]:
-            table.add_row(prm["name"], prm["type"], str(prm["default"]), prm["description"])
+            table.add_row(prm["name"], prm["type"], str(prm["default"]), prm["range"], prm["description"])
         console.print(table)
         console.print()
     return 0

@@ -63,6 +63,7 @@ from scipy.optimize import linear_sum_assignment
 
 from ...core._interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
 from ...core.constants import MIN_IMPROVEMENT, SLACK
+from .._param_validation import Interval, check_ranges, param
 from .._pso import PSOParameters, Swarm
 from .._routing import extend_plan, make_feasible, route_cost, routes_needed
 from ._clustering import _angle_order, _chunk_means, capacitated_clustering
@@ -73,80 +74,49 @@ __all__ = ["TwoMPSOParameters", "TwoMPSO"]
 
 @dataclass(frozen=True)
 class TwoMPSOParameters:
-    """Parameters of 2MPSO; defaults follow the 2MPSO papers where they say.
+    """Parameters of 2MPSO; each field says what it is, and ``docs/algorithms/twompso.md`` how it was set."""
 
-    The papers' values are kept where they exist (``k = 2``, ``w = 0.63``,
-    ``c1 = 2.2``, ``c2 = 0.6``, ``P = 0.5``, 20-40 particles); the others were
-    set on c50, c100, c120, f71, tai75b, tai100a and tai150b (three seeds at
-    10^6 evaluations), where 20 or 40 particles, ``k`` of 1 or 3, 0 or 2
-    spare vehicles, half the spread or penalties of 10 all changed the sum
-    of the means by less than its noise (about 1%).
-
-    Parameters
-    ----------
-    particles
-        Phase 1 swarm size.
-    clusters
-        ``k``, cluster centres per vehicle.
-    inertia, c1, c2, neighbourhood
-        PSO coefficients ``w``, ``c1``, ``c2`` and the probability ``P`` that
-        a particle sees another, for both phases.
-    velocity_clamp
-        Largest phase 1 step per coordinate, as a fraction of the extent of
-        the instance's coordinates (0.1 converged too early: 6,950 against
-        6,862 for 0.3 on six instances).
-    spread
-        Standard deviation of the perturbations that fill the initial swarm
-        (and of its initial velocities), as a fraction of that extent.
-    spare_vehicles
-        Empty slots added to ``m̂`` beyond the vehicles the greedy plan uses.
-    route_particles
-        Swarm size of each phase 2 (route) swarm.
-    route_share
-        Share of each slice's budget spent in phase 2.
-    capacity_aware
-        Assign requests by regret to the nearest centre *with room*; false is
-        the papers' plain nearest centre (capacity left to the penalty).
-    or_opt
-        Improve phase 1 routes by Or-opt as well as 2-OPT.
-    capacity_penalty
-        Penalty per unit of load over capacity, in units of the mean
-        depot-request-depot round trip per capacity: overloading a vehicle by
-        a full truckload costs this many dedicated trips.
-    time_penalty
-        Penalty per time unit of returning after the end of the day (travel
-        time equals distance, so this many distance units).
-    """
-
-    particles: int = 30
-    clusters: int = 2
-    inertia: float = 0.63
-    c1: float = 2.2
-    c2: float = 0.6
-    neighbourhood: float = 0.5
-    velocity_clamp: float = 0.3
-    spread: float = 0.1
-    spare_vehicles: int = 1
-    route_particles: int = 10
-    route_share: float = 0.05
-    capacity_aware: bool = True
-    or_opt: bool = True
-    capacity_penalty: float = 3.0
-    time_penalty: float = 3.0
+    particles: int = param(30, "phase 1 swarm size", Interval(2))
+    clusters: int = param(2, "k, cluster centres per vehicle", Interval(1))
+    inertia: float = param(0.63, "PSO coefficient w, for both phases")
+    c1: float = param(2.2, "PSO coefficient c1 (attraction to the own best), for both phases")
+    c2: float = param(0.6, "PSO coefficient c2 (attraction to the neighbourhood's best), for both phases")
+    neighbourhood: float = param(0.5, "P, the probability that a particle sees another, for both phases", Interval(0, 1))
+    velocity_clamp: float = param(
+        0.3,
+        "largest phase 1 step per coordinate, as a fraction of the extent of the instance's coordinates",
+        Interval(0, None, "neither"),
+    )
+    spread: float = param(
+        0.1,
+        "standard deviation of the perturbations that fill the initial swarm (and of its initial velocities), "
+        "as a fraction of that extent",
+        Interval(0),
+    )
+    spare_vehicles: int = param(1, "empty slots added to m-hat beyond the vehicles the greedy plan uses", Interval(0))
+    route_particles: int = param(10, "swarm size of each phase 2 (route) swarm", Interval(2))
+    route_share: float = param(0.05, "share of each slice's budget spent in phase 2", Interval(0, 1, "left"))
+    capacity_aware: bool = param(
+        True,
+        "assign requests by regret to the nearest centre with room; false is the papers' plain nearest centre "
+        "(capacity left to the penalty)",
+    )
+    or_opt: bool = param(True, "improve phase 1 routes by Or-opt as well as 2-OPT")
+    capacity_penalty: float = param(
+        3.0,
+        "penalty per unit of load over capacity, in units of the mean depot-request-depot round trip per "
+        "capacity: overloading a vehicle by a full truckload costs this many dedicated trips",
+        Interval(0),
+    )
+    time_penalty: float = param(
+        3.0,
+        "penalty per time unit of returning after the end of the day (travel time equals distance, so this "
+        "many distance units)",
+        Interval(0),
+    )
 
     def __post_init__(self) -> None:
-        if self.particles < 2:
-            raise ValueError(f"particles must be at least 2, got {self.particles}")
-        if self.clusters < 1:
-            raise ValueError(f"clusters must be at least 1, got {self.clusters}")
-        if self.route_particles < 2:
-            raise ValueError(f"route_particles must be at least 2, got {self.route_particles}")
-        if not 0.0 <= self.route_share < 1.0:
-            raise ValueError(f"route_share must be in [0, 1), got {self.route_share}")
-        if self.spare_vehicles < 0:
-            raise ValueError(f"spare_vehicles must be non-negative, got {self.spare_vehicles}")
-        if min(self.capacity_penalty, self.time_penalty, self.spread) < 0:
-            raise ValueError("penalties and spread must be non-negative")
+        check_ranges(self)
 
     def pso(self, velocity_clamp: float | None) -> PSOParameters:
         return PSOParameters(self.inertia, self.c1, self.c2, self.neighbourhood, velocity_clamp)
