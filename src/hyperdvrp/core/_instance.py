@@ -397,25 +397,8 @@ def _check_day(
         )
 
 
-def read_instance(path: str | Path, name: str | None = None) -> Instance:
-    """Read a Kilby/VRPTEST ``.vrp`` file with dynamic availability times.
-
-    The format is described in ``docs/format.md``.  The file is parsed into
-    headers and rows, each value is checked (with its line), then the
-    :class:`Instance` is built, which checks the data once more as a whole.
-
-    Raises
-    ------
-    InstanceFormatError
-        For any malformed content, naming the file, line and problem (never
-        quoting the file's text).
-    UnknownInstanceError
-        If ``path`` does not exist.
-    """
-    path = Path(path)
-    parsed = _parse(path, _read_text(path))
-    headers, rows, section_line = parsed.headers, parsed.rows, parsed.section_line
-
+def _check_headers(path: Path, headers: dict[str, tuple[int, str]]) -> tuple[dict[str, int], float]:
+    """Check: the required headers are there and hold sensible counts; returns the counts and the capacity."""
     for key in _REQUIRED_HEADERS:
         if key not in headers:
             raise InstanceFormatError(path, None, f"missing header {key}; {_expected_format()}")
@@ -441,7 +424,12 @@ def read_instance(path: str | Path, name: str | None = None) -> Instance:
     if capacity <= 0:
         raise InstanceFormatError(path, cap_line, f"CAPACITIES must be positive, got {capacity:g}")
     counts = {"NUM_VISITS": n_visits, "NUM_LOCATIONS": n_locations, "NUM_DEPOTS": n_depots}
+    return counts, capacity
 
+
+def _check_sections(path: Path, parsed: _Parsed, counts: dict[str, int]) -> None:
+    """Check: every section is there, with as many rows as its count header says, each of the right width."""
+    rows, section_line = parsed.rows, parsed.section_line
     for key, (ncols, count_key) in _SECTIONS.items():
         if key not in rows:
             raise InstanceFormatError(path, None, f"missing section {key}; {_expected_format()}")
@@ -457,6 +445,17 @@ def read_instance(path: str | Path, name: str | None = None) -> Instance:
                 raise InstanceFormatError(
                     path, lineno, f"section {key}: expected {ncols} fields, got {len(tokens)}"
                 )
+
+
+def _build_arrays(
+    path: Path, parsed: _Parsed, counts: dict[str, int], capacity: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+    """Build: the arrays of the depot and the visits from the checked rows, each value checked with its line.
+
+    Returns ``(coords, demand, service, available, day_length)``.
+    """
+    rows, section_line = parsed.rows, parsed.section_line
+    n_visits, n_locations = counts["NUM_VISITS"], counts["NUM_LOCATIONS"]
 
     def keyed(key: str, id_range: range, what: str) -> dict[int, tuple[int, list[str]]]:
         out: dict[int, tuple[int, list[str]]] = {}
@@ -530,7 +529,30 @@ def read_instance(path: str | Path, name: str | None = None) -> Instance:
     if not np.isfinite(coords).all() or np.abs(coords).max() > 1e150:
         raise InstanceFormatError(path, None, "coordinates are too large for distances to be finite")
     _check_day(path, coords, service, day_close, demand, capacity)
+    return coords, demand, service, available, day_close
 
+
+def read_instance(path: str | Path, name: str | None = None) -> Instance:
+    """Read a Kilby/VRPTEST ``.vrp`` file with dynamic availability times.
+
+    The format is described in ``docs/format.md``.  The file is parsed into
+    headers and rows, each value is checked (with its line), then the
+    :class:`Instance` is built, which checks the data once more as a whole.
+
+    Raises
+    ------
+    InstanceFormatError
+        For any malformed content, naming the file, line and problem (never
+        quoting the file's text).
+    UnknownInstanceError
+        If ``path`` does not exist.
+    """
+    path = Path(path)
+    parsed = _parse(path, _read_text(path))
+    counts, capacity = _check_headers(path, parsed.headers)
+    _check_sections(path, parsed, counts)
+    coords, demand, service, available, day_close = _build_arrays(path, parsed, counts, capacity)
+    headers = parsed.headers
     if name is None:
         name = printable(headers["NAME"][1]) if "NAME" in headers and headers["NAME"][1] else path.stem
     try:
