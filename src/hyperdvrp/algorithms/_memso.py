@@ -140,6 +140,9 @@ def decode(
         rows from ``m`` on are overflow routes from the depot, the unused ones
         of size 2.
 
+    Kept whole: it is the compiled loop of every evaluation, and its work arrays serve both its
+    phases (insertion with the fallback route, then 2-OPT); compiled helpers would pass them all.
+
     Returns
     -------
     float

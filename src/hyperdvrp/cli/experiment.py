@@ -73,7 +73,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.set_defaults(func=lambda args: parser.print_help() or 0)
     sub = parser.add_subparsers(dest="experiment_command", metavar="ACTION")
+    _register_run(sub)
+    _register_summary(sub)
+    _register_table3(sub)
 
+
+def _register_run(sub: argparse._SubParsersAction) -> None:
+    """experiment run: the grid, where it runs, the store."""
     p = sub.add_parser(
         "run",
         help="run the runs of a grid that the store does not hold yet",
@@ -120,6 +126,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
+
+def _register_summary(sub: argparse._SubParsersAction) -> None:
+    """experiment summary: which runs, in which format, the gap plot."""
     s = sub.add_parser(
         "summary",
         help="statistics of the stored runs next to the paper's values",
@@ -141,6 +150,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="also draw the gaps to the static best-known value, per instance and algorithm")
     s.set_defaults(func=summary)
 
+
+def _register_table3(sub: argparse._SubParsersAction) -> None:
+    """experiment table3: the paper's grid, the store, where the tables go."""
     t = sub.add_parser(
         "table3",
         help="the paper's whole experiment: run what is missing, write Tables 2 and 3, accuracy, figures",

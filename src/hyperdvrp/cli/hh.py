@@ -237,7 +237,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         ),
     )
     hsub = p.add_subparsers(dest="hh_command", metavar="{model,loo,solve}", required=True)
+    _register_model(hsub)
+    _register_loo(hsub)
+    _register_solve(hsub)
 
+
+def _register_model(hsub: argparse._SubParsersAction) -> None:
+    """hh model: the tables it is fitted on and what it prints."""
     m = hsub.add_parser(
         "model",
         help="fit on all instances and print the model like R's summary(lm)",
@@ -256,6 +262,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     m.set_defaults(func=run_model)
 
+
+def _register_loo(hsub: argparse._SubParsersAction) -> None:
+    """hh loo: the leave-one-out experiment on a pair of tables."""
     lo = hsub.add_parser(
         "loo",
         help="leave-one-out experiment (the paper's Table 3)",
@@ -277,6 +286,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     lo.set_defaults(func=run_loo)
 
+
+def _register_solve(hsub: argparse._SubParsersAction) -> None:
+    """hh solve: the instance, the model's source, training, the outputs."""
     so = hsub.add_parser(
         "solve",
         help="choose MEMSO or 2MPSO for an instance, run it; with --train run both and store them",

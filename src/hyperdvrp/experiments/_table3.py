@@ -64,13 +64,14 @@ from ._hyperheuristic import (
     training_data,
 )
 from ..core._instance import BENCHMARKS
-from ..core._reference import paper_table2, paper_table3
+from ..core._reference import paper_table3
 from ..selection import (
     MEMSO,
     PAPER_NOT_SIGNIFICANT,
     TWOMPSO,
     FittedModel,
     LooResult,
+    LooRow,
     fit_model,
     leave_one_out,
 )
@@ -269,6 +270,31 @@ def _welch(a: Sequence[float], b: Sequence[float]) -> float | None:
     return p if math.isfinite(p) else None
 
 
+def _row(k: str, result: Mapping[str, Any], paper: Mapping[str, Any], lr: LooRow | None, alpha: float) -> dict[str, Any]:
+    """Table 3's row of instance ``k``: our runs' statistics, the paper's, and the leave-one-out's choice."""
+    m, t = result["memso_runs"], result["twompso_runs"]
+    p = _welch(m, t)
+    row: dict[str, Any] = {
+        "instance": k,
+        "twompso_min": min(t),
+        "twompso_avg": statistics.fmean(t),
+        "memso_min": min(m),
+        "memso_avg": statistics.fmean(m),
+        "runs": f"{len(t)}/{len(m)}",
+        "p_value": p,
+        "significant": None if p is None else p < alpha,
+        "paper_significant": (k not in PAPER_NOT_SIGNIFICANT) if paper else None,
+        "ratio": statistics.fmean(m) / statistics.fmean(t),
+        **{f"paper_{c}": paper.get(c) for c in ("twompso_min", "twompso_avg", "memso_min", "memso_avg")},
+        "paper_chosen": paper.get("chosen"),
+        "paper_correct": paper.get("correct"),
+        "paper_gain": paper.get("gain_percent"),
+    }
+    if lr is not None:
+        row.update(prediction=lr.prediction, chosen=lr.chosen, correct=lr.correct, gain=lr.gain)
+    return row
+
+
 def build(
     store: str | Path,
     instances: Iterable[str] = BENCHMARKS,
@@ -330,33 +356,9 @@ def build(
             f"{len(keys)} here: the hyper-heuristic's columns, the accuracy, the improvements "
             "and the figures are left out"
         )
-    paper3, paper2 = paper_table3(), paper_table2()
+    paper3 = paper_table3()
     loo_rows = {r.instance: r for r in loo.rows} if loo else {}
-    rows = []
-    for k in keys:
-        m, t = results[k]["memso_runs"], results[k]["twompso_runs"]
-        p = _welch(m, t)
-        paper = paper3.get(k, {})
-        row: dict[str, Any] = {
-            "instance": k,
-            "twompso_min": min(t),
-            "twompso_avg": statistics.fmean(t),
-            "memso_min": min(m),
-            "memso_avg": statistics.fmean(m),
-            "runs": f"{len(t)}/{len(m)}",
-            "p_value": p,
-            "significant": None if p is None else p < alpha,
-            "paper_significant": (k not in PAPER_NOT_SIGNIFICANT) if paper else None,
-            "ratio": statistics.fmean(m) / statistics.fmean(t),
-            **{f"paper_{c}": paper.get(c) for c in ("twompso_min", "twompso_avg", "memso_min", "memso_avg")},
-            "paper_chosen": paper.get("chosen"),
-            "paper_correct": paper.get("correct"),
-            "paper_gain": paper.get("gain_percent"),
-        }
-        lr = loo_rows.get(k)
-        if lr is not None:
-            row.update(prediction=lr.prediction, chosen=lr.chosen, correct=lr.correct, gain=lr.gain)
-        rows.append(row)
+    rows = [_row(k, results[k], paper3.get(k, {}), loo_rows.get(k), alpha) for k in keys]
     conventions: dict[str, tuple[LooResult, Improvements]] = {}
     for c, (feats, _) in by_convention.items():
         if loo is None or any(k not in feats for k in keys):

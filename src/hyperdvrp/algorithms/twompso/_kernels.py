@@ -80,6 +80,9 @@ def _decode(x, D, xy, req, order, start, ready, load0, demand, service, Q, T, k,
             oropt, zobrist, cache, assign, regret, room, busy, keys, lengths, tours, sizes):
     """Decode one particle into routes; return its fitness and feasibility.
 
+    Kept whole: it is the compiled inner loop of every evaluation, and its scratch arrays and the memo
+    serve all its phases (assignment, insertion, 2-OPT, Or-opt); compiled helpers would pass them all.
+
     ``x`` holds ``m*k`` centres as ``(x0, y0, x1, y1, ...)``; centre ``c``
     belongs to slot ``c // k``.  Each request goes to the vehicle of its
     nearest centre; with ``roomy`` the requests are taken in decreasing order
