@@ -28,4 +28,3 @@ class Greedy(Algorithm):
         routes = extend_plan(snapshot, self._plan, self._vehicles)
         self._plan, self._vehicles = routes, len(snapshot.vehicles)
         return Plan(routes=routes, evaluations=0)
-

@@ -35,7 +35,9 @@ from ._routing import extend_plan, make_feasible, route_origin
 class HGSParameters:
     """Parameters of the rolling-horizon HGS baseline; each field says what it is."""
 
-    iterations: int = param(500, "most HGS iterations per time slice (fewer if the slice budget is smaller)", Interval(1))
+    iterations: int = param(
+        500, "most HGS iterations per time slice (fewer if the slice budget is smaller)", Interval(1)
+    )
     scale: int = param(1000, "factor turning distances and times into PyVRP's integers", Interval(1))
 
     def __post_init__(self) -> None:
@@ -106,11 +108,7 @@ class HGS(Algorithm):
         data = model.data()
         initial = pyvrp.Solution(
             data,
-            [
-                pyvrp.Route(data, [clients[r] for r in route], min(i, n_old))
-                for i, route in enumerate(warm)
-                if route
-            ],
+            [pyvrp.Route(data, [clients[r] for r in route], min(i, n_old)) for i, route in enumerate(warm) if route],
         )
         seed = int(self.rng.integers(2**31 - 1))
         stop = MaxIterations(iterations)

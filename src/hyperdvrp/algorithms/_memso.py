@@ -51,11 +51,11 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..core._interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
+from ..core.constants import ROUNDING, SLACK
 from ._kernels import cheapest_insertion, insert_at, path_length, two_opt
 from ._param_validation import Interval, check_ranges, param
 from ._pso import PSOParameters, Swarm
-from ..core.constants import ROUNDING, SLACK
-from ..core._interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
 from ._routing import extend_plan, make_feasible
 
 __all__ = ["MEMSO", "MEMSOParameters", "decode", "evaluate_swarm", "multi_swarm", "migrate"]
@@ -71,7 +71,9 @@ class MEMSOParameters:
     c1: float = param(2.2, "attraction to the particle's own best")
     c2: float = param(0.6, "attraction to its neighbourhood's best")
     neighbourhood: float = param(0.5, "P: probability that a particle sees another one of its swarm", Interval(0, 1))
-    velocity_clamp: float = param(0.5, "largest velocity per dimension, as a fraction of m", Interval(0, None, "neither"))
+    velocity_clamp: float = param(
+        0.5, "largest velocity per dimension, as a fraction of m", Interval(0, None, "neither")
+    )
     migration_period: int = param(10, "iterations between two ring migrations", Interval(1))
     turbulence: float = param(
         1.0,
@@ -236,11 +238,15 @@ def evaluate_swarm(
     sizes = np.empty(m + n, dtype=np.int64)
     out = np.empty(p)
     for k in range(p):
-        out[k] = decode(D, demand, service, capacity, day, now, req, start_node, start_time, start_load, X[k], tours, sizes)
+        out[k] = decode(
+            D, demand, service, capacity, day, now, req, start_node, start_time, start_load, X[k], tours, sizes
+        )
     return out
 
 
-def multi_swarm(X: np.ndarray, f: np.ndarray, swarms: int, params: PSOParameters, rng: np.random.Generator, m: int) -> Swarm:
+def multi_swarm(
+    X: np.ndarray, f: np.ndarray, swarms: int, params: PSOParameters, rng: np.random.Generator, m: int
+) -> Swarm:
     """``swarms`` discrete swarms of equal size held in one vectorized :class:`Swarm`.
 
     Particle ``k`` belongs to swarm ``k // (len(X) // swarms)``.  The random
@@ -360,7 +366,6 @@ class MEMSO(Algorithm):
         routes = extend_plan(snapshot, self._routes, self._vehicles)
         slot = {r: j for j, route in enumerate(routes) for r in route}
         n_new = max(len(routes) - len(snapshot.vehicles), self._new_slots(snapshot))
-        m = len(snapshot.vehicles) + n_new
         return np.tile(np.array([slot[r] for r in req.tolist()], dtype=np.int64), (size, 1)), n_new
 
     def _adapt(self, snapshot: Snapshot, req: np.ndarray) -> tuple[np.ndarray, int]:
@@ -438,7 +443,9 @@ class MEMSO(Algorithm):
         self.repairs += fixed
         return routes
 
-    def _remember(self, snapshot: Snapshot, X: np.ndarray | None, m: int, req: np.ndarray, routes: list[list[int]]) -> None:
+    def _remember(
+        self, snapshot: Snapshot, X: np.ndarray | None, m: int, req: np.ndarray, routes: list[list[int]]
+    ) -> None:
         self._memory = X
         self._memory_slots = m
         self._req = req

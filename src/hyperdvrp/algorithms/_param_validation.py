@@ -25,9 +25,13 @@ class Interval:
     closed: Literal["both", "left", "right", "neither"] = "both"
 
     def __contains__(self, value: float) -> bool:
-        if self.left is not None and (value < self.left or (value == self.left and self.closed in ("right", "neither"))):
+        if self.left is not None and (
+            value < self.left or (value == self.left and self.closed in ("right", "neither"))
+        ):
             return False
-        if self.right is not None and (value > self.right or (value == self.right and self.closed in ("left", "neither"))):
+        if self.right is not None and (
+            value > self.right or (value == self.right and self.closed in ("left", "neither"))
+        ):
             return False
         return True
 

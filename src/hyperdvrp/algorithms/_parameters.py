@@ -80,8 +80,15 @@ def parameter_specs(name: str) -> list[ParameterSpec]:
     for f in fields(cls):
         default = f.default if f.default is not MISSING else f.default_factory()  # type: ignore[misc]
         interval = f.metadata.get("range")
-        specs.append(ParameterSpec(f.name, _type_label(hints[f.name]), default, f.metadata.get("help", ""),
-                                   "" if interval is None else str(interval)))
+        specs.append(
+            ParameterSpec(
+                f.name,
+                _type_label(hints[f.name]),
+                default,
+                f.metadata.get("help", ""),
+                "" if interval is None else str(interval),
+            )
+        )
     return specs
 
 
@@ -137,8 +144,10 @@ def parse_params(name: str, items: Iterable[str]) -> dict[str, Any]:
         if cls is None:
             raise ParameterError(f"--param {item}: {name} takes no parameters")
         if key not in hints:
-            raise ParameterError(f"--param {item}: {name} has no parameter {key!r}; "
-                                 f"its parameters are {', '.join(f.name for f in fields(cls))}")
+            raise ParameterError(
+                f"--param {item}: {name} has no parameter {key!r}; "
+                f"its parameters are {', '.join(f.name for f in fields(cls))}"
+            )
         if key in values:
             raise ParameterError(f"--param {item}: {key} is given twice")
         values[key] = _convert(text, hints[key], f"--param {item}")

@@ -17,8 +17,8 @@ the whole swarm), :meth:`Swarm.tell` records the fitness.  Lower is better.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 

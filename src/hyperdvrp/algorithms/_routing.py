@@ -10,11 +10,25 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._kernels import cheapest_insertion, insert_at, path_length, two_opt
 from ..core._interface import Snapshot
 from ..core.constants import ROUNDING, SLACK
+from ._kernels import cheapest_insertion, insert_at, path_length, two_opt
 
-__all__ = ["extend_plan", "plan_feasible", "make_feasible", "carry_over", "seed_routes", "routes_needed", "route_origin", "route_cost", "route_feasible", "insert_cheapest", "improve", "repair", "plan_cost"]
+__all__ = [
+    "extend_plan",
+    "plan_feasible",
+    "make_feasible",
+    "carry_over",
+    "seed_routes",
+    "routes_needed",
+    "route_origin",
+    "route_cost",
+    "route_feasible",
+    "insert_cheapest",
+    "improve",
+    "repair",
+    "plan_cost",
+]
 
 
 def route_origin(snapshot: Snapshot, i: int) -> tuple[int, float, float]:

@@ -2,16 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import fields, replace
 from numbers import Real
 from pathlib import Path
-from typing import Callable
 
-from ._registry import ALGORITHMS, Algorithm, algorithm_class
 from ..core._instance import Instance, load_instance
 from ..core._limits import check_budget, check_seed, check_slices
 from ..core._simulation import Result, SimulationConfig, simulate
 from ..core._validate import check_schedule
+from ._registry import ALGORITHMS, Algorithm, algorithm_class
 
 __all__ = ["default_config", "solve"]
 
@@ -31,7 +31,7 @@ def default_config(algorithm: str, **overrides) -> SimulationConfig:
     return replace(base, **given) if given else base
 
 
-def _algorithm(algorithm: object, params: dict | None) -> "Algorithm":
+def _algorithm(algorithm: object, params: dict | None) -> Algorithm:
     """The algorithm object ``solve`` runs: from a registered name, an :class:`Algorithm` class or instance."""
     if params is not None and not isinstance(params, dict):
         raise TypeError(f"params must be a dict of the algorithm's parameters, got {type(params).__name__}")
@@ -41,8 +41,10 @@ def _algorithm(algorithm: object, params: dict | None) -> "Algorithm":
         return algorithm(**(params or {}))
     if isinstance(algorithm, Algorithm):
         if params:
-            raise ValueError("params are for a registered name or an Algorithm class; an Algorithm instance "
-                             "already has its parameters")
+            raise ValueError(
+                "params are for a registered name or an Algorithm class; an Algorithm instance "
+                "already has its parameters"
+            )
         return algorithm
     raise TypeError(
         f"algorithm must be a registered name ({', '.join(ALGORITHMS)}), an Algorithm subclass or an instance "
@@ -50,7 +52,7 @@ def _algorithm(algorithm: object, params: dict | None) -> "Algorithm":
     )
 
 
-def _config_for(algo: "Algorithm", overrides: dict) -> SimulationConfig:
+def _config_for(algo: Algorithm, overrides: dict) -> SimulationConfig:
     """The algorithm's published settings (its ``config_defaults``) with ``overrides``, checked."""
     names = {f.name for f in fields(SimulationConfig)}
     unknown = set(overrides) - names
@@ -70,7 +72,7 @@ def _config_for(algo: "Algorithm", overrides: dict) -> SimulationConfig:
 
 def solve(
     instance: Instance | str | Path,
-    algorithm: "str | Algorithm | type[Algorithm]" = "greedy",
+    algorithm: str | Algorithm | type[Algorithm] = "greedy",
     seed: int = 1,
     *,
     config: SimulationConfig | None = None,
@@ -108,8 +110,9 @@ def solve(
     if not isinstance(instance, (Instance, str, Path)):
         raise TypeError(f"instance must be an Instance, a benchmark name or a path, got {type(instance).__name__}")
     if config is not None and not isinstance(config, SimulationConfig):
-        raise TypeError(f"config must be a SimulationConfig (hyperdvrp.default_config makes one), "
-                        f"got {type(config).__name__}")
+        raise TypeError(
+            f"config must be a SimulationConfig (hyperdvrp.default_config makes one), got {type(config).__name__}"
+        )
     if config is not None and any(v is not None for v in overrides.values()):
         raise ValueError(f"give either config or settings ({', '.join(sorted(overrides))}), not both")
     if progress is not None and not callable(progress):

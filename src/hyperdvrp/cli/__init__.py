@@ -19,7 +19,6 @@ COMMANDS = ("instances", "algorithms", "solve", "validate", "features", "hh", "e
 
 def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
-
     from .common import Parser
 
     parser = Parser(

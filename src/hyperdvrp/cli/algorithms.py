@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..algorithms._registry import ALGORITHMS, algorithm_class
 from ..algorithms._parameters import parameter_specs
+from ..algorithms._registry import ALGORITHMS, algorithm_class
 from ..algorithms._solve import default_config
 
 
@@ -19,8 +19,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "type, its default and what it does. Any parameter can be set with --param NAME=VALUE in "
         "'hyperdvrp solve' and --param ALGORITHM.NAME=VALUE in 'hyperdvrp experiment run'.",
     )
-    p.add_argument("names", nargs="*", metavar="ALGORITHM", type=str.lower,
-                   help=f"algorithms to show, of {', '.join(ALGORITHMS)} (default: all)")
+    p.add_argument(
+        "names",
+        nargs="*",
+        metavar="ALGORITHM",
+        type=str.lower,
+        help=f"algorithms to show, of {', '.join(ALGORITHMS)} (default: all)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=run)
 

@@ -6,11 +6,11 @@ import argparse
 import json
 import math
 import os
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Iterator, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from ..core._errors import HyperdvrpError, path_exists, path_is_dir, printable, shorten
 from ..core._limits import MAX_CONNECT_TIMEOUT, MAX_SLICES, LimitError, as_count, check_budget, check_seed, check_slices
@@ -80,18 +80,29 @@ timeout_arg = _arg_type(_timeout, "seconds")
 def add_simulation_options(p: argparse.ArgumentParser) -> None:
     """``--seed --budget --slices --cutoff --advance --dispatch``; unset ones keep the algorithm's defaults."""
     g = p.add_argument_group("simulation (unset options keep the algorithm's published defaults)")
-    g.add_argument("--seed", type=seed_arg, default=1,
-                   help="random seed, a non-negative integer; the same seed gives the same result (default 1)")
-    g.add_argument("--budget", type=budget_arg,
-                   help="fitness evaluations for the whole day, split evenly over the slices; 1e6 is "
-                        "1000000 (default 1000000)")
-    g.add_argument("--slices", type=slices_arg,
-                   help=f"number of time slices n_ts, at most {MAX_SLICES} (2MPSO 40, MEMSO and greedy 25)")
+    g.add_argument(
+        "--seed",
+        type=seed_arg,
+        default=1,
+        help="random seed, a non-negative integer; the same seed gives the same result (default 1)",
+    )
+    g.add_argument(
+        "--budget",
+        type=budget_arg,
+        help="fitness evaluations for the whole day, split evenly over the slices; 1e6 is 1000000 (default 1000000)",
+    )
+    g.add_argument(
+        "--slices",
+        type=slices_arg,
+        help=f"number of time slices n_ts, at most {MAX_SLICES} (2MPSO 40, MEMSO and greedy 25)",
+    )
     g.add_argument("--cutoff", type=float, help="cut-off ratio T_co: no new requests after cutoff*T (default 0.5)")
     g.add_argument("--advance", type=float, help="advance-commitment ratio T_ac (2MPSO 0.04, others 0)")
-    g.add_argument("--dispatch", choices=("early", "late"),
-                   help="when a vehicle leaves the depot: as soon as it has stops (early) or as late as its "
-                        "route allows (late)")
+    g.add_argument(
+        "--dispatch",
+        choices=("early", "late"),
+        help="when a vehicle leaves the depot: as soon as it has stops (early) or as late as its route allows (late)",
+    )
 
 
 def simulation_overrides(args: argparse.Namespace) -> dict:
@@ -200,12 +211,15 @@ class Outputs:
             raise OutputError(f"{option} {shorten(text)}: directory {shorten(p.parent)} does not exist")
         for source in self.inputs:
             if _same_file(p, source):
-                raise OutputError(f"{option} {shorten(text)}: is an input of this command; it would be replaced "
-                                  "by the output, choose another name")
+                raise OutputError(
+                    f"{option} {shorten(text)}: is an input of this command; it would be replaced "
+                    "by the output, choose another name"
+                )
         for other in self.outputs:
             if _same_file(p, other.path):
-                raise OutputError(f"{option} {shorten(text)}: is also the file of {other.option}; give each "
-                                  "output its own name")
+                raise OutputError(
+                    f"{option} {shorten(text)}: is also the file of {other.option}; give each output its own name"
+                )
         return p
 
     def result(self, option: str, text: str | None) -> Output | None:
@@ -215,8 +229,10 @@ class Outputs:
         p = self._check(option, text)
         replaces = path_exists(p)
         if replaces and not _is_result_json(p):
-            raise OutputError(f"{option} {shorten(text)}: exists and is not a result of hyperdvrp; it is left "
-                              "as it is: remove it or choose another name")
+            raise OutputError(
+                f"{option} {shorten(text)}: exists and is not a result of hyperdvrp; it is left "
+                "as it is: remove it or choose another name"
+            )
         out = Output(option, p, "result", replaces)
         self.outputs.append(out)
         return out
@@ -229,16 +245,22 @@ class Outputs:
         fmt = p.suffix.lstrip(".").lower()
         formats = figure_formats()
         if not fmt:
-            raise OutputError(f"{option} {shorten(text)}: the file name needs a suffix that names the format, "
-                              f"like {shorten(text)}.png (one of .{', .'.join(sorted(formats))})")
+            raise OutputError(
+                f"{option} {shorten(text)}: the file name needs a suffix that names the format, "
+                f"like {shorten(text)}.png (one of .{', .'.join(sorted(formats))})"
+            )
         if fmt not in formats:
-            raise OutputError(f"{option} {shorten(text)}: .{printable(fmt)} is not a figure format; use one of "
-                              f".{', .'.join(sorted(formats))}")
+            raise OutputError(
+                f"{option} {shorten(text)}: .{printable(fmt)} is not a figure format; use one of "
+                f".{', .'.join(sorted(formats))}"
+            )
         p = self._check(option, text)
         replaces = path_exists(p)
         if replaces and not _is_figure(p, fmt):
-            raise OutputError(f"{option} {shorten(text)}: exists and is not a .{fmt} figure; it is left as it "
-                              "is: remove it or choose another name")
+            raise OutputError(
+                f"{option} {shorten(text)}: exists and is not a .{fmt} figure; it is left as it "
+                "is: remove it or choose another name"
+            )
         out = Output(option, p, f"figure:{fmt}", replaces)
         self.outputs.append(out)
         return out
@@ -279,7 +301,7 @@ def write_json(path: Path | Output, data: object) -> None:
     _atomic_write(target, write)
 
 
-def save_figure(figure: "Figure", path: Path | Output, **kwargs: Any) -> None:
+def save_figure(figure: Figure, path: Path | Output, **kwargs: Any) -> None:
     """Save ``figure`` in the format of ``path``'s suffix, atomically."""
     target = path.path if isinstance(path, Output) else path
     fmt = target.suffix.lstrip(".").lower()
@@ -299,12 +321,26 @@ def progress_bar(
         yield lambda done, total: None
         return
     from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
 
     with Progress(
-        TextColumn("{task.description}", markup=False), BarColumn(), MofNCompleteColumn(), TextColumn(unit),
-        TextColumn("elapsed"), TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn(),
-        transient=True, console=Console(stderr=True),
+        TextColumn("{task.description}", markup=False),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn(unit),
+        TextColumn("elapsed"),
+        TimeElapsedColumn(),
+        TextColumn("left"),
+        TimeRemainingColumn(),
+        transient=True,
+        console=Console(stderr=True),
     ) as prog:
         task = prog.add_task(printable(label), total=total)
 

@@ -17,9 +17,9 @@ from pathlib import Path
 
 from ..algorithms._parameters import ParameterError, parse_params, split_assignment
 from ..core._errors import HyperdvrpError, printable
+from ..core._instance import BENCHMARKS, UnknownInstanceError, instance_key
 from ..core._limits import MAX_SLICES
 from ..experiments._hyperheuristic import MIN_LOO, PAPER_BUDGET
-from ..core._instance import BENCHMARKS, UnknownInstanceError, instance_key
 from ..experiments._store import DEFAULT_STORE, ResultsStore, StoreError, check_store
 from .common import Outputs, budget_arg, positive_int_arg, seed_arg, slices_arg, timeout_arg
 
@@ -37,7 +37,9 @@ def parse_runs(text: str) -> int | dict[str, int]:
             out[name.strip().lower()] = int(count)
         return out
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected N or ALGORITHM=N,... (like memso=30,2mpso=20), got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"expected N or ALGORITHM=N,... (like memso=30,2mpso=20), got {text!r}"
+        ) from None
 
 
 def _names(text: str) -> list[str]:
@@ -55,9 +57,11 @@ def grid_params(items: list[str], algorithms: list[str]) -> dict[str, dict]:
         algorithm, dot, _ = key.rpartition(".")
         if not dot:
             if len(algorithms) != 1:
-                raise ParameterError(f"--param {item}: name the algorithm, like "
-                                     f"{algorithms[0] if algorithms else '2mpso'}.{key}={value.strip()}, "
-                                     "when the grid has several")
+                raise ParameterError(
+                    f"--param {item}: name the algorithm, like "
+                    f"{algorithms[0] if algorithms else '2mpso'}.{key}={value.strip()}, "
+                    "when the grid has several"
+                )
             algorithm = algorithms[0]
         if algorithm not in algorithms:
             raise ParameterError(f"--param {item}: {algorithm} is not in the grid ({', '.join(algorithms)})")
@@ -90,39 +94,75 @@ def _register_run(sub: argparse._SubParsersAction) -> None:
             "again resumes it. Run k of a cell has seed SEED_START + k."
         ),
     )
-    p.add_argument("--instances", default="all", metavar="all|NAME|FILE,...",
-                   help="shipped benchmarks or instance files to run (default: all 21 benchmarks); a "
-                        "file's runs are stored under its absolute path")
-    p.add_argument("--algorithms", default="2mpso,memso", metavar="NAME,...",
-                   help="algorithms to run (default: 2mpso,memso)")
-    p.add_argument("--runs", type=parse_runs, default=None, metavar="N|ALG=N,...",
-                   help="runs per instance, for all algorithms or each (default: the paper's, "
-                        "2mpso=20 and memso=30; 30 for other algorithms)")
-    p.add_argument("--param", "-p", action="append", default=[], metavar="[ALGORITHM.]NAME=VALUE",
-                   help="set a parameter of one algorithm of the grid, e.g. --param 2mpso.particles=40 "
-                        "(repeatable; the algorithm may be left out when the grid has one; 'hyperdvrp "
-                        "algorithms' lists the parameters). Runs with other parameters are another "
-                        "configuration in the store, summarized apart")
-    p.add_argument("--seed-start", type=seed_arg, default=1, metavar="N",
-                   help="seed of run 0, a non-negative integer (default: 1)")
-    p.add_argument("--budget", type=budget_arg, metavar="N",
-                   help="fitness evaluations per run; 1e6 is 1000000 (default: the algorithm's)")
-    p.add_argument("--slices", type=slices_arg, metavar="N",
-                   help=f"number of time slices, at most {MAX_SLICES} (default: the algorithm's)")
+    p.add_argument(
+        "--instances",
+        default="all",
+        metavar="all|NAME|FILE,...",
+        help="shipped benchmarks or instance files to run (default: all 21 benchmarks); a "
+        "file's runs are stored under its absolute path",
+    )
+    p.add_argument(
+        "--algorithms", default="2mpso,memso", metavar="NAME,...", help="algorithms to run (default: 2mpso,memso)"
+    )
+    p.add_argument(
+        "--runs",
+        type=parse_runs,
+        default=None,
+        metavar="N|ALG=N,...",
+        help="runs per instance, for all algorithms or each (default: the paper's, "
+        "2mpso=20 and memso=30; 30 for other algorithms)",
+    )
+    p.add_argument(
+        "--param",
+        "-p",
+        action="append",
+        default=[],
+        metavar="[ALGORITHM.]NAME=VALUE",
+        help="set a parameter of one algorithm of the grid, e.g. --param 2mpso.particles=40 "
+        "(repeatable; the algorithm may be left out when the grid has one; 'hyperdvrp "
+        "algorithms' lists the parameters). Runs with other parameters are another "
+        "configuration in the store, summarized apart",
+    )
+    p.add_argument(
+        "--seed-start", type=seed_arg, default=1, metavar="N", help="seed of run 0, a non-negative integer (default: 1)"
+    )
+    p.add_argument(
+        "--budget",
+        type=budget_arg,
+        metavar="N",
+        help="fitness evaluations per run; 1e6 is 1000000 (default: the algorithm's)",
+    )
+    p.add_argument(
+        "--slices",
+        type=slices_arg,
+        metavar="N",
+        help=f"number of time slices, at most {MAX_SLICES} (default: the algorithm's)",
+    )
     p.add_argument("--cutoff", type=float, metavar="X", help="cut-off ratio (default: the algorithm's)")
     p.add_argument("--advance", type=float, metavar="X", help="advance-commitment ratio (default: the algorithm's)")
     p.add_argument("--dispatch", choices=("early", "late"), help="dispatch policy (default: the algorithm's)")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=positive_int_arg, metavar="N",
-                       help="local worker processes (default: one per core)")
-    where.add_argument("--scheduler", metavar="tcp://HOST:PORT",
-                       help="run on the Dask cluster of this scheduler instead of locally")
-    p.add_argument("--connect-timeout", type=timeout_arg, default=10.0, metavar="S",
-                   help="seconds to wait for the scheduler; whatever answers (or not) at the address is "
-                        "reported within them (default: 10)")
-    p.add_argument("--store", default=DEFAULT_STORE, metavar="PATH",
-                   help=f"results store, created if missing in an existing folder (default: {DEFAULT_STORE}); "
-                        "runs it cannot take are kept in PATH.unsaved.jsonl, imported by the next run")
+    where.add_argument(
+        "--workers", type=positive_int_arg, metavar="N", help="local worker processes (default: one per core)"
+    )
+    where.add_argument(
+        "--scheduler", metavar="tcp://HOST:PORT", help="run on the Dask cluster of this scheduler instead of locally"
+    )
+    p.add_argument(
+        "--connect-timeout",
+        type=timeout_arg,
+        default=10.0,
+        metavar="S",
+        help="seconds to wait for the scheduler; whatever answers (or not) at the address is "
+        "reported within them (default: 10)",
+    )
+    p.add_argument(
+        "--store",
+        default=DEFAULT_STORE,
+        metavar="PATH",
+        help=f"results store, created if missing in an existing folder (default: {DEFAULT_STORE}); "
+        "runs it cannot take are kept in PATH.unsaved.jsonl, imported by the next run",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -138,16 +178,25 @@ def _register_summary(sub: argparse._SubParsersAction) -> None:
             "best-known value and the gap of the mean to it."
         ),
     )
-    s.add_argument("--store", default=DEFAULT_STORE, metavar="PATH",
-                   help=f"results store (default: {DEFAULT_STORE})")
-    s.add_argument("--instances", default="all", metavar="all|NAME|FILE,...",
-                   help="only these instances (default: every stored one)")
-    s.add_argument("--algorithms", default="all", metavar="all|NAME,...",
-                   help="only these algorithms (default: every stored one)")
-    s.add_argument("--budget", type=budget_arg, metavar="N", help="only the runs of this budget (default: every budget)")
+    s.add_argument("--store", default=DEFAULT_STORE, metavar="PATH", help=f"results store (default: {DEFAULT_STORE})")
+    s.add_argument(
+        "--instances",
+        default="all",
+        metavar="all|NAME|FILE,...",
+        help="only these instances (default: every stored one)",
+    )
+    s.add_argument(
+        "--algorithms", default="all", metavar="all|NAME,...", help="only these algorithms (default: every stored one)"
+    )
+    s.add_argument(
+        "--budget", type=budget_arg, metavar="N", help="only the runs of this budget (default: every budget)"
+    )
     s.add_argument("--format", choices=("md", "csv", "latex"), default="md", help="table format (default: md)")
-    s.add_argument("--plot", metavar="FILE.png",
-                   help="also draw the gaps to the static best-known value, per instance and algorithm")
+    s.add_argument(
+        "--plot",
+        metavar="FILE.png",
+        help="also draw the gaps to the static best-known value, per instance and algorithm",
+    )
     s.set_defaults(func=summary)
 
 
@@ -168,24 +217,51 @@ def _register_table3(sub: argparse._SubParsersAction) -> None:
             "tables are written without the hyper-heuristic's columns."
         ),
     )
-    t.add_argument("--store", default=DEFAULT_STORE, metavar="PATH",
-                   help=f"results store, created if missing unless --no-run (default: {DEFAULT_STORE})")
-    t.add_argument("--instances", default="all", metavar="all|NAME,...",
-                   help="benchmarks of the grid and the tables (default: all 21)")
-    t.add_argument("--runs", type=parse_runs, default=None, metavar="N|ALG=N,...",
-                   help="runs per instance (default: the paper's, memso=30,2mpso=20)")
-    t.add_argument("--budget", type=budget_arg, default=PAPER_BUDGET, metavar="N",
-                   help=f"fitness evaluations per run; the tables use the runs of this budget (default: {PAPER_BUDGET})")
+    t.add_argument(
+        "--store",
+        default=DEFAULT_STORE,
+        metavar="PATH",
+        help=f"results store, created if missing unless --no-run (default: {DEFAULT_STORE})",
+    )
+    t.add_argument(
+        "--instances",
+        default="all",
+        metavar="all|NAME,...",
+        help="benchmarks of the grid and the tables (default: all 21)",
+    )
+    t.add_argument(
+        "--runs",
+        type=parse_runs,
+        default=None,
+        metavar="N|ALG=N,...",
+        help="runs per instance (default: the paper's, memso=30,2mpso=20)",
+    )
+    t.add_argument(
+        "--budget",
+        type=budget_arg,
+        default=PAPER_BUDGET,
+        metavar="N",
+        help=f"fitness evaluations per run; the tables use the runs of this budget (default: {PAPER_BUDGET})",
+    )
     where = t.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=positive_int_arg, metavar="N", help="local worker processes (default: one per core)")
-    where.add_argument("--scheduler", metavar="tcp://HOST:PORT",
-                       help="run on the Dask cluster of this scheduler instead of locally")
-    t.add_argument("--connect-timeout", type=timeout_arg, default=10.0, metavar="S",
-                   help="seconds to wait for the scheduler (default: 10)")
+    where.add_argument(
+        "--workers", type=positive_int_arg, metavar="N", help="local worker processes (default: one per core)"
+    )
+    where.add_argument(
+        "--scheduler", metavar="tcp://HOST:PORT", help="run on the Dask cluster of this scheduler instead of locally"
+    )
+    t.add_argument(
+        "--connect-timeout",
+        type=timeout_arg,
+        default=10.0,
+        metavar="S",
+        help="seconds to wait for the scheduler (default: 10)",
+    )
     t.add_argument("--out", default="docs", metavar="DIR", help="where to write the files (default: docs)")
     t.add_argument("--no-run", action="store_true", help="run nothing: write from what is stored")
-    t.add_argument("--seed", type=seed_arg, default=0, metavar="N",
-                   help="seed of the gap statistic for the features (default: 0)")
+    t.add_argument(
+        "--seed", type=seed_arg, default=0, metavar="N", help="seed of the gap statistic for the features (default: 0)"
+    )
     t.add_argument("--no-progress", action="store_true", help="no progress bar")
     t.set_defaults(func=table3)
 
@@ -221,16 +297,23 @@ def run(args: argparse.Namespace) -> int:
         )
     except ExperimentInterrupted as stop:
         done = stop.report
-        print(f"hyperdvrp: interrupted: {done.stored} runs stored by this command, "
-              f"{done.stored + done.skipped + done.duplicates} of {done.planned} planned now in "
-              f"{printable(args.store)}" + (f" ({done.unsaved} kept in {printable(done.side_file)})" if done.unsaved else "")
-              + "; run the same command again to resume", file=sys.stderr)
+        print(
+            f"hyperdvrp: interrupted: {done.stored} runs stored by this command, "
+            f"{done.stored + done.skipped + done.duplicates} of {done.planned} planned now in "
+            f"{printable(args.store)}"
+            + (f" ({done.unsaved} kept in {printable(done.side_file)})" if done.unsaved else "")
+            + "; run the same command again to resume",
+            file=sys.stderr,
+        )
         return 130
     print(printable(report.summary(args.store)))
     if report.unsaved:
-        print(f"hyperdvrp: note: {report.unsaved} finished runs could not be written to {printable(args.store)}; "
-              f"they are kept in {printable(report.side_file)}, which the next 'experiment run' on this store "
-              "imports", file=sys.stderr)
+        print(
+            f"hyperdvrp: note: {report.unsaved} finished runs could not be written to {printable(args.store)}; "
+            f"they are kept in {printable(report.side_file)}, which the next 'experiment run' on this store "
+            "imports",
+            file=sys.stderr,
+        )
     if report.failures and args.no_progress:
         for spec, why in report.failures:
             print(f"failed: {printable(spec)}: {printable(why)}", file=sys.stderr)
@@ -253,8 +336,9 @@ def _only(runs: list, field: str, text: str, store: str) -> list:
     stored = list(dict.fromkeys(getattr(r, field) for r in runs))
     absent = [n for n in wanted if n not in stored]
     if absent:
-        raise StoreError(f"--{field}s: the store {store} holds no runs of {', '.join(absent)}; "
-                         f"it holds {', '.join(stored)}")
+        raise StoreError(
+            f"--{field}s: the store {store} holds no runs of {', '.join(absent)}; it holds {', '.join(stored)}"
+        )
     return [r for r in runs if getattr(r, field) in wanted]
 
 
@@ -263,8 +347,10 @@ def check_scheduler_address(address: str) -> None:
     from ..experiments._runner import _check_address
 
     if _check_address(address, inproc=True) is None:
-        raise HyperdvrpError(f"--scheduler {printable(address)}: an inproc:// address names a scheduler inside "
-                             "another Python process; use the scheduler's tcp://HOST:PORT")
+        raise HyperdvrpError(
+            f"--scheduler {printable(address)}: an inproc:// address names a scheduler inside "
+            "another Python process; use the scheduler's tcp://HOST:PORT"
+        )
 
 
 def _stored_name(name: str) -> str:
@@ -286,11 +372,16 @@ def summary(args: argparse.Namespace) -> int:
         bad = store.bad_rows
     if bad:
         shown = ", ".join(f"{run_id} ({why})" for run_id, why in bad[:10]) + (" ..." if len(bad) > 10 else "")
-        print(f"hyperdvrp: note: {len(bad)} damaged rows of {printable(args.store)} are left out of the summary; "
-              f"run ids: {shown}", file=sys.stderr)
+        print(
+            f"hyperdvrp: note: {len(bad)} damaged rows of {printable(args.store)} are left out of the summary; "
+            f"run ids: {shown}",
+            file=sys.stderr,
+        )
     if not runs:
-        raise StoreError(f"the store {args.store} holds no runs yet"
-                         + (f" at budget {args.budget}" if args.budget is not None else ""))
+        raise StoreError(
+            f"the store {args.store} holds no runs yet"
+            + (f" at budget {args.budget}" if args.budget is not None else "")
+        )
     runs = _only(runs, "instance", args.instances, args.store)
     runs = _only(runs, "algorithm", args.algorithms, args.store)
     table = render_table(summary_rows(runs), SUMMARY_COLUMNS, args.format)
@@ -327,14 +418,23 @@ def table3(args: argparse.Namespace) -> int:
 
         try:
             report = t3.run_missing(
-                args.store, instances, args.runs, args.budget, workers=args.workers, scheduler=args.scheduler,
-                connect_timeout=args.connect_timeout, progress=not args.no_progress,
+                args.store,
+                instances,
+                args.runs,
+                args.budget,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                connect_timeout=args.connect_timeout,
+                progress=not args.no_progress,
             )
         except ExperimentInterrupted as stop:
             done = stop.report
-            print(f"hyperdvrp: interrupted: {done.stored} runs stored by this command, "
-                  f"{done.stored + done.skipped + done.duplicates} of {done.planned} planned now in "
-                  f"{printable(args.store)}; run the same command again to resume", file=sys.stderr)
+            print(
+                f"hyperdvrp: interrupted: {done.stored} runs stored by this command, "
+                f"{done.stored + done.skipped + done.duplicates} of {done.planned} planned now in "
+                f"{printable(args.store)}; run the same command again to resume",
+                file=sys.stderr,
+            )
             return 130
         failures = len(report.failures) + report.unsaved
         print(printable(report.summary(args.store)))

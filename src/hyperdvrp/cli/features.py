@@ -6,9 +6,9 @@ import argparse
 import math
 
 from ..core._errors import HyperdvrpError
-from ..selection._features import CONVENTIONS, DEFAULT_K_MAX, DEFAULT_N_REFS, FEATURES, feature_table
 from ..core._instance import BENCHMARKS, load_instance
 from ..experiments._report import Column, render_table
+from ..selection._features import CONVENTIONS, DEFAULT_K_MAX, DEFAULT_N_REFS, FEATURES, feature_table
 
 #: features printed as integers
 _INTEGER = ("m_v", "k_gap")
@@ -121,8 +121,12 @@ def run(args: argparse.Namespace) -> int:
     # load every instance first, so a bad name fails before any computation
     instances = [load_instance(name) for name in parse_instances(args.instances)]
     table = feature_table(
-        instances, cutoff=args.cutoff, random_state=args.seed, convention=args.convention,
-        k_max=args.k_max, n_refs=args.refs,
+        instances,
+        cutoff=args.cutoff,
+        random_state=args.seed,
+        convention=args.convention,
+        k_max=args.k_max,
+        n_refs=args.refs,
     )
     print(render(table, args.format))
     return 0

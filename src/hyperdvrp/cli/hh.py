@@ -25,8 +25,11 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..algorithms._solve import default_config
 from ..core._errors import HyperdvrpError, path_is_dir, printable
-from ..selection._features import CONVENTIONS
+from ..core._instance import resolve_instance
+from ..core._simulation import Result
+from ..core._validate import InfeasibleScheduleError
 from ..experiments._hyperheuristic import (
     LABELS,
     MIN_FIT,
@@ -38,7 +41,7 @@ from ..experiments._hyperheuristic import (
     computed_features,
     training_data,
 )
-from ..core._instance import resolve_instance
+from ..experiments._store import DEFAULT_STORE, ResultsStore, StoreNotFoundError, check_store
 from ..selection import (
     PAPER_MODEL_FEATURES,
     TableFormatError,
@@ -51,10 +54,7 @@ from ..selection import (
     read_results_csv,
     results_from_mapping,
 )
-from ..core._simulation import Result
-from ..algorithms._solve import default_config
-from ..experiments._store import DEFAULT_STORE, ResultsStore, StoreNotFoundError, check_store
-from ..core._validate import InfeasibleScheduleError
+from ..selection._features import CONVENTIONS
 from .common import Output, Outputs, budget_arg, save_figure, seed_arg, write_json
 
 _RESULTS_HELP = (
@@ -104,8 +104,7 @@ def load_results(args: argparse.Namespace, needed: int, purpose: str) -> Table:
     """Results from ``store``, ``paper`` or a CSV file; a store must hold ``needed`` instances."""
     spec = args.results
     if spec == "paper":
-        return Table(results_from_mapping(paper_results(), "the paper's Table 3"),
-                     "the paper's Table 3", {}, False)
+        return Table(results_from_mapping(paper_results(), "the paper's Table 3"), "the paper's Table 3", {}, False)
     if spec == "store":
         try:
             with ResultsStore(args.store, create=False) as store:
@@ -154,20 +153,32 @@ def load_tables(args: argparse.Namespace, needed: int, purpose: str) -> tuple[di
             )
     if features.is_file and results.is_file:
         check_same_instances(
-            features.rows, results.rows, features.source, results.source,
-            features.lines, results.lines,
+            features.rows,
+            results.rows,
+            features.source,
+            results.source,
+            features.lines,
+            results.lines,
         )
     elif results.is_file or not features.is_file:
         # results decide the instances; each needs features
         check_same_instances(
-            {k: v for k, v in features.rows.items() if k in results.rows}, results.rows,
-            features.source, results.source, features.lines, results.lines,
+            {k: v for k, v in features.rows.items() if k in results.rows},
+            results.rows,
+            features.source,
+            results.source,
+            features.lines,
+            results.lines,
         )
     else:
         # a features file with paper results: the file decides the instances
         check_same_instances(
-            features.rows, {k: v for k, v in results.rows.items() if k in features.rows},
-            features.source, results.source, features.lines, results.lines,
+            features.rows,
+            {k: v for k, v in results.rows.items() if k in features.rows},
+            features.source,
+            results.source,
+            features.lines,
+            results.lines,
         )
     names = [n for n in results.rows if n in features.rows]
     feats = {n: features.rows[n] for n in names}
@@ -183,7 +194,12 @@ def parse_area(text: str) -> tuple[float, float, float, float]:
         values = tuple(float(v) for v in parts)
     except ValueError:
         values = ()
-    if len(values) != 4 or not all(math.isfinite(v) for v in values) or values[2] <= values[0] or values[3] <= values[1]:
+    if (
+        len(values) != 4
+        or not all(math.isfinite(v) for v in values)
+        or values[2] <= values[0]
+        or values[3] <= values[1]
+    ):
         raise argparse.ArgumentTypeError(f"expected XMIN,YMIN,XMAX,YMAX with XMIN < XMAX and YMIN < YMAX, got {text!r}")
     return values  # type: ignore[return-value]
 
@@ -209,17 +225,25 @@ def _common(p: argparse.ArgumentParser) -> None:
         "direction is given) or 'both' (step(direction='both'): dropped terms may come back)",
     )
     p.add_argument(
-        "--seed", type=seed_arg, default=0, metavar="N",
+        "--seed",
+        type=seed_arg,
+        default=0,
+        metavar="N",
         help="seed of the gap statistic for --features computed (default 0)",
     )
     p.add_argument(
-        "--convention", choices=CONVENTIONS, default="morning",
+        "--convention",
+        choices=CONVENTIONS,
+        default="morning",
         help="how --features computed scales the coordinates: 'morning' (default; the bounding box of "
         "the depot and the requests known at t = 0, so nothing later enters) or 'paper' (the bounding "
         "box of all the day's locations, which reproduces the paper's Table 2 but reads the future)",
     )
     p.add_argument(
-        "--round-features", type=int, default=None, metavar="D",
+        "--round-features",
+        type=int,
+        default=None,
+        metavar="D",
         help="round every feature to D decimals before fitting (default: no rounding). The "
         "paper fitted its model on Table 2's two-decimal values (Listing 1 is reproduced only "
         "from those), so use 2 to do the same with computed or file features",
@@ -257,7 +281,9 @@ def _register_model(hsub: argparse._SubParsersAction) -> None:
     )
     _common(m)
     m.add_argument(
-        "--exclude", default="", metavar="NAME[,NAME...]",
+        "--exclude",
+        default="",
+        metavar="NAME[,NAME...]",
         help="leave these instances out of the fit (comma-separated)",
     )
     m.set_defaults(func=run_model)
@@ -280,7 +306,8 @@ def _register_loo(hsub: argparse._SubParsersAction) -> None:
     )
     _common(lo)
     lo.add_argument(
-        "--json", action="store_true",
+        "--json",
+        action="store_true",
         help='print {"rows": [{"instance", "prediction", "chosen", "correct", "significant", '
         '"gain"}, ...], "accuracy", "accuracy_significant"} instead of a table',
     )
@@ -306,29 +333,38 @@ def _register_solve(hsub: argparse._SubParsersAction) -> None:
     _store_options(
         so,
         f"results store to fit the model on and, with --train, to store the runs in (default: {DEFAULT_STORE})",
-        f"fitness evaluations per run; the model is fitted on the stored runs of this budget "
-        f"(default: {PAPER_BUDGET})",
+        f"fitness evaluations per run; the model is fitted on the stored runs of this budget (default: {PAPER_BUDGET})",
     )
     so.add_argument("--seed", type=seed_arg, default=1, metavar="N", help="seed of the run(s) (default 1)")
     so.add_argument(
-        "--area", type=parse_area, metavar="XMIN,YMIN,XMAX,YMAX",
+        "--area",
+        type=parse_area,
+        metavar="XMIN,YMIN,XMAX,YMAX",
         help="the day's service area: the morning features scale the coordinates to it instead of to "
         "the bounding box of the depot and the requests known at t = 0",
     )
     so.add_argument(
-        "--convention", choices=CONVENTIONS, default="morning",
+        "--convention",
+        choices=CONVENTIONS,
+        default="morning",
         help="features of the model and of the day: 'morning' (default; only what is known at t = 0) or "
         "'paper' (the whole day's locations, as the paper's Table 2: for reproducing the paper only, "
         "since it reads requests the morning does not know)",
     )
-    so.add_argument("--train", action="store_true",
-                    help="also run the other algorithm and store both runs in --store")
-    so.add_argument("--output", "-o", metavar="FILE.json",
-                    help="write the result as 'hyperdvrp solve --output' does, plus \"hyper_heuristic\": "
-                         "{chosen, prediction, model_source, selected, features}")
+    so.add_argument("--train", action="store_true", help="also run the other algorithm and store both runs in --store")
+    so.add_argument(
+        "--output",
+        "-o",
+        metavar="FILE.json",
+        help="write the result as 'hyperdvrp solve --output' does, plus \"hyper_heuristic\": "
+        "{chosen, prediction, model_source, selected, features}",
+    )
     so.add_argument("--plot", metavar="FILE.png", help="draw the routes of the plan")
-    so.add_argument("--json", action="store_true",
-                    help="print that JSON on standard output instead of the summary (notes stay on stderr)")
+    so.add_argument(
+        "--json",
+        action="store_true",
+        help="print that JSON on standard output instead of the summary (notes stay on stderr)",
+    )
     so.set_defaults(func=run_solve)
 
 
@@ -377,8 +413,10 @@ def run_solve(args: argparse.Namespace) -> int:
         with _working(hh, args):
             solution = hh.solve(args.instance, args.seed, train=args.train, area=args.area)
     except InfeasibleScheduleError as exc:
-        print(f"hyperdvrp: the chosen algorithm produced an infeasible schedule for {printable(args.instance)}:",
-              file=sys.stderr)
+        print(
+            f"hyperdvrp: the chosen algorithm produced an infeasible schedule for {printable(args.instance)}:",
+            file=sys.stderr,
+        )
         for v in exc.violations:
             print(f"  - {printable(v)}", file=sys.stderr)
         return 3
@@ -396,8 +434,10 @@ def run_solve(args: argparse.Namespace) -> int:
     print(f"model           {_model_line(hh)}")
     print(f"prediction      {choice.prediction:.4f} (avg MEMSO / avg 2MPSO; MEMSO below 1)")
     print(f"chosen          {choice.algorithm} (seed {result.seed})")
-    print(f"config          slices={cfg.slices} cutoff={cfg.cutoff} advance={cfg.advance} "
-          f"budget={cfg.budget} dispatch={cfg.dispatch}")
+    print(
+        f"config          slices={cfg.slices} cutoff={cfg.cutoff} advance={cfg.advance} "
+        f"budget={cfg.budget} dispatch={cfg.dispatch}"
+    )
     print(f"total distance  {result.total_distance:.2f}")
     print(f"vehicles        {result.vehicles}")
     print(f"evaluations     {result.evaluations}")
@@ -405,8 +445,10 @@ def run_solve(args: argparse.Namespace) -> int:
     print("schedule        valid (checked by the independent validator)")
     if args.train:
         other = solution.other
-        print(f"trained         {other.algorithm} too: {other.total_distance:.2f}; "
-              f"{len(solution.stored)} new run(s) stored in {printable(args.store)}")
+        print(
+            f"trained         {other.algorithm} too: {other.total_distance:.2f}; "
+            f"{len(solution.stored)} new run(s) stored in {printable(args.store)}"
+        )
     for out, what in ((output, "result"), (plot, "routes")):
         if out:
             print(out.line(what))
@@ -436,8 +478,10 @@ def _model_line(hh: HyperHeuristic) -> str:
     model = hh.model_
     formula = "ratio ~ " + (" + ".join(model.selected) or "1")
     if hh.model_source_ == "store":
-        return (f"fitted on the store ({len(model.instances)} instances, budget {hh.budget}, "
-                f"{model.convention} features): {formula}")
+        return (
+            f"fitted on the store ({len(model.instances)} instances, budget {hh.budget}, "
+            f"{model.convention} features): {formula}"
+        )
     if model.convention == "paper":
         return f"the paper's (fitted on Tables 2 and 3): {formula}"
     return f"fitted on the paper's Table 3 and the benchmarks' morning features: {formula}"
@@ -452,9 +496,11 @@ def _plot(instance: str, result: Result, path: Output, choice: Choice) -> None:
     from ..plotting import plot_routes
 
     ax = plot_routes(
-        load_instance(instance), result.schedule, result.config,
+        load_instance(instance),
+        result.schedule,
+        result.config,
         title=f"{choice.instance} · hyper-heuristic chose {choice.algorithm} "
-              f"(predicted ratio {choice.prediction:.3f}) · seed {result.seed}: "
-              f"{result.total_distance:.2f}, {result.vehicles} vehicles",
+        f"(predicted ratio {choice.prediction:.3f}) · seed {result.seed}: "
+        f"{result.total_distance:.2f}, {result.vehicles} vehicles",
     )
     save_figure(ax.figure, path, dpi=130, bbox_inches="tight")

@@ -50,11 +50,25 @@ def run(args: argparse.Namespace) -> int:
     from rich.table import Table
 
     table = Table(title="Shipped benchmarks")
-    for col, label in [("name", "name"), ("n", "n"), ("capacity", "capacity"), ("T", "T"),
-                       ("service", "service"), ("known_at_start", "known at start"), ("static_bks", "static BKS")]:
+    for col, label in [
+        ("name", "name"),
+        ("n", "n"),
+        ("capacity", "capacity"),
+        ("T", "T"),
+        ("service", "service"),
+        ("known_at_start", "known at start"),
+        ("static_bks", "static BKS"),
+    ]:
         table.add_column(label, justify="left" if col == "name" else "right")
     for r in data:
-        table.add_row(r["name"], str(r["n"]), f"{r['capacity']:g}", f"{r['T']:g}", f"{r['service']:g}",
-                      str(r["known_at_start"]), f"{r['static_bks']:.2f}")
+        table.add_row(
+            r["name"],
+            str(r["n"]),
+            f"{r['capacity']:g}",
+            f"{r['T']:g}",
+            f"{r['service']:g}",
+            str(r["known_at_start"]),
+            f"{r['static_bks']:.2f}",
+        )
     Console().print(table)
     return 0

@@ -7,12 +7,12 @@ import json
 import math
 import sys
 
-from ..algorithms._registry import ALGORITHMS
 from ..algorithms._parameters import parse_params
+from ..algorithms._registry import ALGORITHMS
+from ..algorithms._solve import default_config, solve
 from ..core._errors import printable
 from ..core._instance import Instance, load_instance, resolve_instance
 from ..core._simulation import Result, SimulationConfig
-from ..algorithms._solve import default_config, solve
 from ..core._validate import InfeasibleScheduleError
 from .common import Outputs, add_simulation_options, progress_bar, save_figure, simulation_overrides, write_json
 
@@ -27,24 +27,49 @@ def register(sub: argparse._SubParsersAction) -> None:
         "every vehicle's stops). The executed schedule is checked by an independent validator; an "
         "infeasible one is reported, never returned.",
     )
-    p.add_argument("instance", help="a shipped benchmark name (c50, tai75a, ...; see 'hyperdvrp instances'; "
-                                    "benchmark:c50 if a file of that name is in the folder) or a .vrp file "
-                                    "(docs/format.md)")
-    p.add_argument("--algorithm", "-a", default="greedy", choices=sorted(ALGORITHMS), type=str.lower,
-                   help="optimizer used at every time slice (default greedy)")
-    p.add_argument("--param", "-p", action="append", default=[], metavar="NAME=VALUE",
-                   help="set a parameter of the algorithm, e.g. --param particles=40 (repeatable; "
-                        "'hyperdvrp algorithms' lists them with their defaults)")
+    p.add_argument(
+        "instance",
+        help="a shipped benchmark name (c50, tai75a, ...; see 'hyperdvrp instances'; "
+        "benchmark:c50 if a file of that name is in the folder) or a .vrp file "
+        "(docs/format.md)",
+    )
+    p.add_argument(
+        "--algorithm",
+        "-a",
+        default="greedy",
+        choices=sorted(ALGORITHMS),
+        type=str.lower,
+        help="optimizer used at every time slice (default greedy)",
+    )
+    p.add_argument(
+        "--param",
+        "-p",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="set a parameter of the algorithm, e.g. --param particles=40 (repeatable; "
+        "'hyperdvrp algorithms' lists them with their defaults)",
+    )
     add_simulation_options(p)
-    p.add_argument("--output", "-o", metavar="FILE.json",
-                   help="write the result and schedule as JSON (replaces only an earlier result, never an input)")
-    p.add_argument("--plot", metavar="FILE.png",
-                   help="draw the routes (customers coloured by reveal time); the suffix names the format "
-                        "(.png, .pdf, .svg, ...)")
-    p.add_argument("--routes", action="store_true",
-                   help="also print every vehicle's stops: when it leaves for each, arrives, starts serving, "
-                        "and its load")
-    p.add_argument("--json", action="store_true", help="print the JSON result on standard output instead of the summary")
+    p.add_argument(
+        "--output",
+        "-o",
+        metavar="FILE.json",
+        help="write the result and schedule as JSON (replaces only an earlier result, never an input)",
+    )
+    p.add_argument(
+        "--plot",
+        metavar="FILE.png",
+        help="draw the routes (customers coloured by reveal time); the suffix names the format (.png, .pdf, .svg, ...)",
+    )
+    p.add_argument(
+        "--routes",
+        action="store_true",
+        help="also print every vehicle's stops: when it leaves for each, arrives, starts serving, and its load",
+    )
+    p.add_argument(
+        "--json", action="store_true", help="print the JSON result on standard output instead of the summary"
+    )
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar over the time slices")
     p.set_defaults(func=run)
 
@@ -60,11 +85,12 @@ def run(args: argparse.Namespace) -> int:
     show = not (args.no_progress or args.json) and sys.stderr.isatty()
     try:
         with progress_bar(f"{instance.name} · {args.algorithm}", config.slices, show) as update:
-            result = solve(instance, args.algorithm, seed=args.seed, config=config, params=params,
-                           progress=update)
+            result = solve(instance, args.algorithm, seed=args.seed, config=config, params=params, progress=update)
     except InfeasibleScheduleError as exc:
-        print(f"hyperdvrp: {args.algorithm} produced an infeasible schedule for {printable(instance.name)}:",
-              file=sys.stderr)
+        print(
+            f"hyperdvrp: {args.algorithm} produced an infeasible schedule for {printable(instance.name)}:",
+            file=sys.stderr,
+        )
         for v in exc.violations:
             print(f"  - {printable(v)}", file=sys.stderr)
         return 3
@@ -77,9 +103,13 @@ def run(args: argparse.Namespace) -> int:
         matplotlib.use("Agg")
         from ..plotting import plot_routes
 
-        ax = plot_routes(instance, result.schedule, config,
-                         title=f"{instance.name} · {args.algorithm} · seed {args.seed}: "
-                               f"{result.total_distance:.2f}, {result.vehicles} vehicles")
+        ax = plot_routes(
+            instance,
+            result.schedule,
+            config,
+            title=f"{instance.name} · {args.algorithm} · seed {args.seed}: "
+            f"{result.total_distance:.2f}, {result.vehicles} vehicles",
+        )
         save_figure(ax.figure, plot, dpi=130, bbox_inches="tight")
     if args.json:
         print(json.dumps(data, indent=2))
@@ -141,12 +171,23 @@ def route_rows(instance: Instance, result: Result) -> list[list[str]]:
             r = stop.request
             leg = math.hypot(xy[r][0] - xy[prev][0], xy[r][1] - xy[prev][1])
             load += float(instance.demand[r])
-            rows.append(["", str(k), str(r), f"{stop.arrival - leg:.2f}", f"{stop.arrival:.2f}",
-                         f"{stop.start:.2f}", f"{instance.demand[r]:g}", f"{load:g}"])
+            rows.append(
+                [
+                    "",
+                    str(k),
+                    str(r),
+                    f"{stop.arrival - leg:.2f}",
+                    f"{stop.arrival:.2f}",
+                    f"{stop.start:.2f}",
+                    f"{instance.demand[r]:g}",
+                    f"{load:g}",
+                ]
+            )
             prev = r
         leg = math.hypot(xy[0][0] - xy[prev][0], xy[0][1] - xy[prev][1])
-        rows.append(["", "", "depot", f"{route.return_time - leg:.2f}", f"{route.return_time:.2f}", "", "",
-                     f"{load:g}"])
+        rows.append(
+            ["", "", "depot", f"{route.return_time - leg:.2f}", f"{route.return_time:.2f}", "", "", f"{load:g}"]
+        )
     return rows
 
 
@@ -155,8 +196,10 @@ def print_routes(instance: Instance, result: Result) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title=f"Routes of {printable(instance.name)} (times in the file's units; capacity "
-                        f"{instance.capacity:g})", title_justify="left")
+    table = Table(
+        title=f"Routes of {printable(instance.name)} (times in the file's units; capacity {instance.capacity:g})",
+        title_justify="left",
+    )
     for header in ("vehicle", "stop", "request", "leaves", "arrives", "starts", "cargo", "load"):
         table.add_column(header, justify="right")
     for row in route_rows(instance, result):

@@ -22,12 +22,13 @@ from typing import Any
 from ..core._errors import HyperdvrpError, path_is_file, printable, shorten
 from ..core._instance import load_instance
 from ..core._schedule import Rejection, Route, Schedule, Stop
-from ..core.constants import VALIDATION_TOLERANCE
 from ..core._schedule_checks import finite_violations
 from ..core._simulation import SimulationConfig
 from ..core._validate import validate
+from ..core.constants import VALIDATION_TOLERANCE
 
 __all__ = ["register", "run", "read_schedule_json", "ScheduleFormatError"]
+
 
 class ScheduleFormatError(HyperdvrpError, ValueError):
     """A schedule file that is not the documented JSON; the message names the file and the field."""
@@ -72,8 +73,11 @@ def _request_id(value: Any) -> Any:
 def _config(data: dict, path: Path) -> SimulationConfig:
     cfg = data.get("config")
     if not isinstance(cfg, dict):
-        raise _fail(path, "the document", "has no 'config' object (the validator needs its slices and cutoff "
-                    "to know when each request was revealed)")
+        raise _fail(
+            path,
+            "the document",
+            "has no 'config' object (the validator needs its slices and cutoff to know when each request was revealed)",
+        )
     known = {f.name for f in fields(SimulationConfig)}
     missing = [k for k in ("slices", "cutoff") if k not in cfg]
     if missing:
@@ -113,8 +117,9 @@ def read_schedule_json(path: str | Path) -> tuple[Schedule, SimulationConfig, di
     try:
         text = path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError:
-        raise ScheduleFormatError(f"{shorten(path)}: not a UTF-8 text file; expected the schedule JSON "
-                                  "described in docs/format.md") from None
+        raise ScheduleFormatError(
+            f"{shorten(path)}: not a UTF-8 text file; expected the schedule JSON described in docs/format.md"
+        ) from None
     except OSError as exc:
         raise ScheduleFormatError(f"{shorten(path)}: {exc.strerror or exc}") from None
     try:
@@ -162,7 +167,10 @@ def check(instance_name: str, schedule_path: str) -> tuple[list[str], Schedule]:
     total = data.get("total_distance")
     if isinstance(total, Real) and not isinstance(total, bool):
         recomputed = sum(float(r.distance) for r in schedule.routes)
-        if not (math.isfinite(float(total)) and abs(float(total) - recomputed) <= VALIDATION_TOLERANCE * max(1.0, recomputed)):
+        if not (
+            math.isfinite(float(total))
+            and abs(float(total) - recomputed) <= VALIDATION_TOLERANCE * max(1.0, recomputed)
+        ):
             violations.append(f"total_distance {float(total):g} is not the sum of the route distances {recomputed:g}")
     return list(dict.fromkeys(violations)), schedule  # validate() may report the finite checks too
 
@@ -174,6 +182,7 @@ def run(args: argparse.Namespace) -> int:
             print(printable(v))
         return 3
     served = sum(len(r.stops) for r in schedule.routes)
-    print(f"valid: total distance {schedule.total_distance:.2f}, {schedule.vehicles} vehicles, "
-          f"{served} requests served")
+    print(
+        f"valid: total distance {schedule.total_distance:.2f}, {schedule.vehicles} vehicles, {served} requests served"
+    )
     return 0

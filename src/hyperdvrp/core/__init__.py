@@ -4,45 +4,45 @@ The layer at the bottom: it imports nothing else from hyperdvrp.
 """
 
 from ._errors import HyperdvrpError, LocatedError
-from ._limits import (
-    LimitError,
-    MAX_SLICES,
-    MAX_RUNS_PER_CELL,
-    MAX_GRID_RUNS,
-    MAX_BUDGET,
-    MAX_SEED,
-    MAX_CONNECT_TIMEOUT,
-)
 from ._instance import (
+    BENCHMARKS,
+    DEFAULT_MAX_VISITS,
+    AmbiguousInstanceError,
     Instance,
+    InstanceDataError,
     InstanceFormatError,
     UnknownInstanceError,
-    AmbiguousInstanceError,
-    InstanceDataError,
-    DEFAULT_MAX_VISITS,
-    resolve_instance,
-    BENCHMARKS,
-    read_instance,
-    load_instance,
     instance_key,
+    load_instance,
+    read_instance,
+    resolve_instance,
 )
-from ._schedule import Stop, Route, Rejection, Schedule
-from ._interface import Dispatch, ConfigError, SimulationConfig, KnownDay, VehicleState, Snapshot, Plan, Algorithm
+from ._interface import Algorithm, ConfigError, Dispatch, KnownDay, Plan, SimulationConfig, Snapshot, VehicleState
+from ._limits import (
+    MAX_BUDGET,
+    MAX_CONNECT_TIMEOUT,
+    MAX_GRID_RUNS,
+    MAX_RUNS_PER_CELL,
+    MAX_SEED,
+    MAX_SLICES,
+    LimitError,
+)
+from ._reference import paper_table2, paper_table3, static_bks
+from ._schedule import Rejection, Route, Schedule, Stop
 from ._simulation import (
-    PlanError,
-    DayClosedError,
-    Request,
     Admission,
     CommittedStop,
-    SliceReport,
-    Result,
+    DayClosedError,
     DaySimulation,
+    PlanError,
+    Request,
+    Result,
+    SliceReport,
     known_at_start,
     reveal_slices,
     simulate,
 )
-from ._validate import validate, check_schedule, InfeasibleScheduleError
-from ._reference import static_bks, paper_table2, paper_table3
+from ._validate import InfeasibleScheduleError, check_schedule, validate
 
 __all__ = [
     "Admission",

@@ -38,11 +38,27 @@ __all__ = [
 
 #: The 21 shipped benchmarks, in the order of the paper's tables.
 BENCHMARKS: tuple[str, ...] = (
-    "c50", "c75", "c100", "c100b", "c120", "c150", "c199",
-    "f71", "f134",
-    "tai75a", "tai75b", "tai75c", "tai75d",
-    "tai100a", "tai100b", "tai100c", "tai100d",
-    "tai150a", "tai150b", "tai150c", "tai150d",
+    "c50",
+    "c75",
+    "c100",
+    "c100b",
+    "c120",
+    "c150",
+    "c199",
+    "f71",
+    "f134",
+    "tai75a",
+    "tai75b",
+    "tai75c",
+    "tai75d",
+    "tai100a",
+    "tai100b",
+    "tai100c",
+    "tai100d",
+    "tai150a",
+    "tai150b",
+    "tai150c",
+    "tai150d",
 )
 
 
@@ -111,8 +127,11 @@ def _float_array(value: object, label: str, shape: tuple[int, ...] | None) -> np
         raise TypeError(f"{label} must be an array of numbers") from None
     if shape is not None and arr.shape != shape:
         raise InstanceDataError(f"{label} has shape {arr.shape}, expected {shape}")
-    bad: np.ndarray = (np.flatnonzero(~np.isfinite(arr).reshape(arr.shape[0], -1).all(axis=1)) if arr.size
-                       else np.zeros(0, dtype=np.int64))
+    bad: np.ndarray = (
+        np.flatnonzero(~np.isfinite(arr).reshape(arr.shape[0], -1).all(axis=1))
+        if arr.size
+        else np.zeros(0, dtype=np.int64)
+    )
     if len(bad):
         raise InstanceDataError(f"{label} of node {int(bad[0])} is not a finite number")
     return arr
@@ -248,10 +267,16 @@ _SECTIONS: dict[str, tuple[int, str | None]] = {
 _REQUIRED_HEADERS = ("NUM_VISITS", "NUM_LOCATIONS", "CAPACITIES")
 #: words that mark a file of another format (TSPLIB/CVRPLIB, Solomon): quoted, since they are not data
 _OTHER_FORMATS = {
-    "NODE_COORD_SECTION": "TSPLIB/CVRPLIB", "DEPOT_SECTION": "TSPLIB/CVRPLIB",
-    "EDGE_WEIGHT_SECTION": "TSPLIB/CVRPLIB", "DISPLAY_DATA_SECTION": "TSPLIB/CVRPLIB",
-    "TYPE": "TSPLIB/CVRPLIB", "DIMENSION": "TSPLIB/CVRPLIB", "EDGE_WEIGHT_TYPE": "TSPLIB/CVRPLIB",
-    "CAPACITY": "TSPLIB/CVRPLIB", "VEHICLE": "Solomon", "CUSTOMER": "Solomon",
+    "NODE_COORD_SECTION": "TSPLIB/CVRPLIB",
+    "DEPOT_SECTION": "TSPLIB/CVRPLIB",
+    "EDGE_WEIGHT_SECTION": "TSPLIB/CVRPLIB",
+    "DISPLAY_DATA_SECTION": "TSPLIB/CVRPLIB",
+    "TYPE": "TSPLIB/CVRPLIB",
+    "DIMENSION": "TSPLIB/CVRPLIB",
+    "EDGE_WEIGHT_TYPE": "TSPLIB/CVRPLIB",
+    "CAPACITY": "TSPLIB/CVRPLIB",
+    "VEHICLE": "Solomon",
+    "CUSTOMER": "Solomon",
 }
 
 
@@ -342,11 +367,14 @@ def _parse(path: Path, text: str) -> _Parsed:
                 raise _other_format(path, lineno, key)
             if key not in _SECTIONS:
                 raise InstanceFormatError(
-                    path, lineno, f"unknown section (the format's sections are {', '.join(_SECTIONS)}); "
-                    f"{_expected_format()}"
+                    path,
+                    lineno,
+                    f"unknown section (the format's sections are {', '.join(_SECTIONS)}); {_expected_format()}",
                 )
             if key in rows:
-                raise InstanceFormatError(path, lineno, f"section {key} is repeated (first on line {section_line[key]})")
+                raise InstanceFormatError(
+                    path, lineno, f"section {key} is repeated (first on line {section_line[key]})"
+                )
             rows[key] = []
             section_line[key] = lineno
             current = key
@@ -356,8 +384,9 @@ def _parse(path: Path, text: str) -> _Parsed:
             if first.rstrip(":") in _OTHER_FORMATS:
                 raise _other_format(path, lineno, first.rstrip(":"))
             raise InstanceFormatError(
-                path, lineno, f"a line that is neither a header, a section name nor a row of a section; "
-                f"{_expected_format()}"
+                path,
+                lineno,
+                f"a line that is neither a header, a section name nor a row of a section; {_expected_format()}",
             )
         rows[current].append((lineno, line.split()))
 
@@ -391,7 +420,8 @@ def _check_day(
     if np.all(trip > day):
         best = int(np.argmin(trip)) + 1
         raise InstanceFormatError(
-            path, None,
+            path,
+            None,
             f"no request can be served within the day [0, {day:g}]: even the nearest (visit {best}) needs "
             f"{trip[best - 1]:g} to drive there from the depot, be served and drive back",
         )
@@ -408,7 +438,9 @@ def _check_headers(path: Path, headers: dict[str, tuple[int, str]]) -> tuple[dic
     if "NUM_DEPOTS" in headers:
         n_depots = _integer(path, headers["NUM_DEPOTS"][0], headers["NUM_DEPOTS"][1], "NUM_DEPOTS")
         if n_depots != 1:
-            raise InstanceFormatError(path, headers["NUM_DEPOTS"][0], f"NUM_DEPOTS is {n_depots}; only one depot is supported")
+            raise InstanceFormatError(
+                path, headers["NUM_DEPOTS"][0], f"NUM_DEPOTS is {n_depots}; only one depot is supported"
+            )
     if n_visits < 1:
         raise InstanceFormatError(path, headers["NUM_VISITS"][0], "NUM_VISITS must be at least 1")
     too_many = visits_limit_problem(n_visits)
@@ -437,14 +469,10 @@ def _check_sections(path: Path, parsed: _Parsed, counts: dict[str, int]) -> None
         got = len(rows[key])
         if expected is not None and got != expected:
             at = rows[key][-1][0] if rows[key] else section_line[key]
-            raise InstanceFormatError(
-                path, at, f"section {key} has {got} rows, expected {expected} ({count_key})"
-            )
+            raise InstanceFormatError(path, at, f"section {key} has {got} rows, expected {expected} ({count_key})")
         for lineno, tokens in rows[key]:
             if len(tokens) != ncols:
-                raise InstanceFormatError(
-                    path, lineno, f"section {key}: expected {ncols} fields, got {len(tokens)}"
-                )
+                raise InstanceFormatError(path, lineno, f"section {key}: expected {ncols} fields, got {len(tokens)}")
 
 
 def _build_arrays(
@@ -464,7 +492,9 @@ def _build_arrays(
             if ident not in id_range:
                 raise InstanceFormatError(path, lineno, f"{key}: unknown {what} id {ident}")
             if ident in out:
-                raise InstanceFormatError(path, lineno, f"{key}: {what} id {ident} is repeated (first on line {out[ident][0]})")
+                raise InstanceFormatError(
+                    path, lineno, f"{key}: {what} id {ident} is repeated (first on line {out[ident][0]})"
+                )
             out[ident] = (lineno, tokens[1:])
         return out
 
@@ -483,7 +513,9 @@ def _build_arrays(
     dep_loc_line, dep_loc = rows["DEPOT_LOCATION_SECTION"][0]
     depot_location = _integer(path, dep_loc_line, dep_loc[1], "depot location")
     if depot_location not in xy:
-        raise InstanceFormatError(path, dep_loc_line, f"depot location {depot_location} is not in LOCATION_COORD_SECTION")
+        raise InstanceFormatError(
+            path, dep_loc_line, f"depot location {depot_location} is not in LOCATION_COORD_SECTION"
+        )
 
     demand_rows = keyed("DEMAND_SECTION", visit_ids, "visit")
     visit_loc_rows = keyed("VISIT_LOCATION_SECTION", visit_ids, "visit")
@@ -494,9 +526,7 @@ def _build_arrays(
     day_open = _number(path, tw_line, tw[1], "depot opening time")
     day_close = _number(path, tw_line, tw[2], "depot closing time")
     if day_close <= 0 or day_close <= day_open:
-        raise InstanceFormatError(
-            path, tw_line, f"working day [{day_open:g}, {day_close:g}] is empty or non-positive"
-        )
+        raise InstanceFormatError(path, tw_line, f"working day [{day_open:g}, {day_close:g}] is empty or non-positive")
     if day_open != 0:
         raise InstanceFormatError(path, tw_line, f"depot must open at time 0, opens at {day_open:g}")
 
@@ -524,7 +554,9 @@ def _build_arrays(
         ln, (a_tok,) = avail_rows[v]
         a = _number(path, ln, a_tok, f"availability time of visit {v}")
         if a < 0 or a > day_close:
-            raise InstanceFormatError(path, ln, f"availability time {a:g} of visit {v} is outside the day [0, {day_close:g}]")
+            raise InstanceFormatError(
+                path, ln, f"availability time {a:g} of visit {v} is outside the day [0, {day_close:g}]"
+            )
         available[v] = a
     if not np.isfinite(coords).all() or np.abs(coords).max() > 1e150:
         raise InstanceFormatError(path, None, "coordinates are too large for distances to be finite")

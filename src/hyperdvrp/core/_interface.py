@@ -23,8 +23,8 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 
 from ._errors import HyperdvrpError
-from .constants import MIN_EXTENT
 from ._limits import MAX_SLICES
+from .constants import MIN_EXTENT
 
 __all__ = [
     "Dispatch",

@@ -74,22 +74,27 @@ def as_count(value: Any, what: str, *, minimum: int = 0) -> int:
 def check_slices(slices: Any) -> int:
     n = as_count(slices, "slices", minimum=1)
     if n > MAX_SLICES:
-        raise LimitError(f"slices {n} is more than the {MAX_SLICES} supported (each slice is an optimization "
-                         "of the day); use fewer slices: the budget is split over them anyway")
+        raise LimitError(
+            f"slices {n} is more than the {MAX_SLICES} supported (each slice is an optimization "
+            "of the day); use fewer slices: the budget is split over them anyway"
+        )
     return n
 
 
 def check_seed(seed: Any, what: str = "seed") -> int:
     n = as_count(seed, what, minimum=0)
     if n > MAX_SEED:
-        raise LimitError(f"{what} {n} is more than {MAX_SEED} (2^62, what the results store can hold); "
-                         "use a smaller seed")
+        raise LimitError(
+            f"{what} {n} is more than {MAX_SEED} (2^62, what the results store can hold); use a smaller seed"
+        )
     return n
 
 
 def check_budget(budget: Any) -> int:
     n = as_count(budget, "budget", minimum=0)
     if n > MAX_BUDGET:
-        raise LimitError(f"budget {n} is more than the {MAX_BUDGET:.0e} evaluations supported (days of "
-                         "computing for one run); use a smaller budget")
+        raise LimitError(
+            f"budget {n} is more than the {MAX_BUDGET:.0e} evaluations supported (days of "
+            "computing for one run); use a smaller budget"
+        )
     return n

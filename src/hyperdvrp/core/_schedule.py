@@ -43,7 +43,7 @@ class Route:
         }
 
     @classmethod
-    def from_dict(cls, d: dict) -> "Route":
+    def from_dict(cls, d: dict) -> Route:
         return cls(
             depart=float(d["depart"]),
             return_time=float(d["return"]),
@@ -65,7 +65,7 @@ class Rejection:
         return {"request": self.request, "time": self.time, "reason": self.reason}
 
     @classmethod
-    def from_dict(cls, d: dict) -> "Rejection":
+    def from_dict(cls, d: dict) -> Rejection:
         return cls(int(d["request"]), float(d["time"]), str(d["reason"]))
 
 
@@ -88,5 +88,5 @@ class Schedule:
         return [r.to_dict() for r in self.routes]
 
     @classmethod
-    def from_list(cls, routes: list[dict], rejected: list[dict] = ()) -> "Schedule":
+    def from_list(cls, routes: list[dict], rejected: list[dict] = ()) -> Schedule:
         return cls(tuple(Route.from_dict(r) for r in routes), tuple(Rejection.from_dict(r) for r in rejected))

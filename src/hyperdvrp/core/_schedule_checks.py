@@ -51,8 +51,12 @@ def finite_violations(schedule: Any) -> list[str]:
     out: list[str] = []
     for k, route in enumerate(getattr(schedule, "routes", ())):
         tag = f"route {k}"
-        for label, attr in (("departure", "depart"), ("return time", "return_time"), ("load", "load"),
-                            ("distance", "distance")):
+        for label, attr in (
+            ("departure", "depart"),
+            ("return time", "return_time"),
+            ("load", "load"),
+            ("distance", "distance"),
+        ):
             why = _bad_number(getattr(route, attr, None))
             if why:
                 out.append(f"{tag}: its {label} {why}")

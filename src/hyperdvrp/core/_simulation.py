@@ -34,16 +34,16 @@ from __future__ import annotations
 import math
 import numbers
 import time as _time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
 from ._errors import HyperdvrpError
 from ._instance import Instance
-from .constants import SLACK
 from ._interface import Algorithm, ConfigError, KnownDay, Plan, SimulationConfig, Snapshot, VehicleState
 from ._schedule import Rejection, Route, Schedule, Stop
+from .constants import SLACK
 
 __all__ = [
     "SimulationConfig",

@@ -11,15 +11,16 @@ import math
 from typing import TYPE_CHECKING
 
 from ._errors import HyperdvrpError
-from .constants import VALIDATION_TOLERANCE
 from ._instance import Instance
 from ._schedule import Schedule
 from ._schedule_checks import finite_violations
+from .constants import VALIDATION_TOLERANCE
 
 if TYPE_CHECKING:
     from ._simulation import SimulationConfig
 
 __all__ = ["validate", "check_schedule", "InfeasibleScheduleError"]
+
 
 class InfeasibleScheduleError(HyperdvrpError):
     """A schedule breaks a rule of the problem; ``violations`` lists each breach."""
@@ -36,7 +37,7 @@ def _reveal_time(a: float, day: float, slices: int, cutoff: float) -> float:
     return math.ceil(a * slices / day) * day / slices
 
 
-def validate(instance: Instance, schedule: Schedule, config: "SimulationConfig") -> list[str]:
+def validate(instance: Instance, schedule: Schedule, config: SimulationConfig) -> list[str]:
     """Every rule the schedule breaks, as readable messages (empty when feasible).
 
     Numbers that are not finite and non-negative (NaN passes every comparison)
@@ -103,7 +104,7 @@ def validate(instance: Instance, schedule: Schedule, config: "SimulationConfig")
 
 
 def _check_rejections(
-    instance: Instance, schedule: Schedule, config: "SimulationConfig", served: dict[int, int], out: list[str]
+    instance: Instance, schedule: Schedule, config: SimulationConfig, served: dict[int, int], out: list[str]
 ) -> set[int]:
     """Check every rejection; returns the rejected requests.
 
@@ -139,7 +140,7 @@ def _check_rejections(
     return rejected
 
 
-def check_schedule(instance: Instance, schedule: Schedule, config: "SimulationConfig") -> None:
+def check_schedule(instance: Instance, schedule: Schedule, config: SimulationConfig) -> None:
     """Raise :class:`InfeasibleScheduleError` unless the schedule is feasible."""
     violations = validate(instance, schedule, config)
     if violations:

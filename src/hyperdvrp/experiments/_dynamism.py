@@ -75,10 +75,15 @@ def dynamism_table(cells: Iterable[DynamismCell], fmt: str = "md") -> str:
 def _sums(cells: Sequence[DynamismCell]) -> dict[str, dict[float, float]]:
     """Per algorithm and cut-off, the sum of the mean distances over the instances every cell has."""
     instances = {c.instance for c in cells}
-    complete = [i for i in instances if all(
-        any(c.instance == i and c.algorithm == a and c.cutoff == k for c in cells)
-        for a in {c.algorithm for c in cells} for k in {c.cutoff for c in cells}
-    )]
+    complete = [
+        i
+        for i in instances
+        if all(
+            any(c.instance == i and c.algorithm == a and c.cutoff == k for c in cells)
+            for a in {c.algorithm for c in cells}
+            for k in {c.cutoff for c in cells}
+        )
+    ]
     out: dict[str, dict[float, float]] = defaultdict(dict)
     for c in cells:
         if c.instance in complete:
@@ -97,31 +102,33 @@ def write_dynamism(cells: Sequence[DynamismCell], out: str | Path) -> list[Path]
     sum_rows = [{"algorithm": a, **{f"c{k:g}": v.get(k) for k in cutoffs}} for a, v in sorted(sums.items())]
     sum_cols = [Column("algorithm", "algorithm")] + [Column(f"c{k:g}", f"cut-off {k:g}", ".2f", "r") for k in cutoffs]
     instances = sorted({c.instance for c in cells})
-    text = "\n".join([
-        "# Degree of dynamism: distance against the cut-off",
-        "",
-        "Written by `python benchmarks/dynamism.py` from its results store. The same days with the "
-        "cut-off ratio moved from 0.5 (the benchmarks' convention) to 0.9: requests with "
-        "`a_i > cut-off · T` are known in the morning, the others arrive during the day. Each algorithm "
-        "at its published settings otherwise, 10^6 evaluations, seeds 1-10 "
-        f"(instances: {', '.join(instances)}; the whole grid of 21 would take about 5 hours on 2 cores).",
-        "",
-        "A cell is the mean distance of the served requests over the runs and, in brackets, the mean "
-        "number of rejected requests: those that arrive too late for any vehicle to serve and be back by "
-        "the end of the day. A later cut-off serves fewer requests, so distances are comparable between "
-        "algorithms at one cut-off, and along a row only together with the rejections.",
-        "",
-        "## Sum of the mean distances over the instances",
-        "",
-        render_table(sum_rows, sum_cols, "md"),
-        "",
-        "## Per instance",
-        "",
-        dynamism_table(cells),
-        "",
-        "![distance against cut-off](dynamism.png)",
-        "",
-    ])
+    text = "\n".join(
+        [
+            "# Degree of dynamism: distance against the cut-off",
+            "",
+            "Written by `python benchmarks/dynamism.py` from its results store. The same days with the "
+            "cut-off ratio moved from 0.5 (the benchmarks' convention) to 0.9: requests with "
+            "`a_i > cut-off · T` are known in the morning, the others arrive during the day. Each algorithm "
+            "at its published settings otherwise, 10^6 evaluations, seeds 1-10 "
+            f"(instances: {', '.join(instances)}; the whole grid of 21 would take about 5 hours on 2 cores).",
+            "",
+            "A cell is the mean distance of the served requests over the runs and, in brackets, the mean "
+            "number of rejected requests: those that arrive too late for any vehicle to serve and be back by "
+            "the end of the day. A later cut-off serves fewer requests, so distances are comparable between "
+            "algorithms at one cut-off, and along a row only together with the rejections.",
+            "",
+            "## Sum of the mean distances over the instances",
+            "",
+            render_table(sum_rows, sum_cols, "md"),
+            "",
+            "## Per instance",
+            "",
+            dynamism_table(cells),
+            "",
+            "![distance against cut-off](dynamism.png)",
+            "",
+        ]
+    )
     md, png = out / "dynamism.md", out / "dynamism.png"
     md.write_text(text, encoding="utf-8")
     plot_dynamism(cells).savefig(png, dpi=130, bbox_inches="tight")

@@ -55,11 +55,11 @@ from functools import lru_cache
 from pathlib import Path
 
 from ..algorithms._registry import column, label, make_algorithm
+from ..algorithms._solve import default_config
 from ..core._errors import HyperdvrpError
-from ._runner import RunSpec, execute_run
-from ..selection._features import CONVENTIONS, DEFAULT_N_REFS, compute_features, day_features
 from ..core._instance import BENCHMARKS, Instance, instance_key, load_instance
 from ..core._schedule import Schedule
+from ..core._simulation import Result, SimulationConfig
 from ..selection import (
     CHOICES,
     PAPER_MODEL_FEATURES,
@@ -68,8 +68,8 @@ from ..selection import (
     paper_features,
     paper_results,
 )
-from ..core._simulation import Result, SimulationConfig
-from ..algorithms._solve import default_config
+from ..selection._features import CONVENTIONS, DEFAULT_N_REFS, compute_features, day_features
+from ._runner import RunSpec, execute_run
 from ._store import ResultsStore, RunKey, RunRecord, StoreNotFoundError, check_store, config_hash
 
 __all__ = [
@@ -102,8 +102,6 @@ MIN_LOO = MIN_FIT + 1
 
 class NotEnoughInstancesError(HyperdvrpError):
     """The store holds too few instances with runs of both algorithms for what was asked."""
-
-
 
 
 def published_spec(key: str, algorithm: str, seed: int, budget: int) -> RunSpec:
@@ -178,8 +176,7 @@ class TrainingData:
         used = ", ".join(str(c) if c else f"{alg}: none" for alg, c in self.configs.items())
         n = len(self.results)
         text = (
-            f"results from {self.source} at budget {self.budget}: {used}; "
-            f"{n} instance{'s' if n != 1 else ''} with both"
+            f"results from {self.source} at budget {self.budget}: {used}; {n} instance{'s' if n != 1 else ''} with both"
         )
         if self.one_sided:
             text += f" ({len(self.one_sided)} with one algorithm only, left out)"
@@ -198,6 +195,7 @@ class TrainingData:
         if others:
             text += f" (the store also holds runs at budget {', '.join(map(str, others))})"
         return text
+
 
 def _choose_config(store: ResultsStore, algorithm: str, budget: int) -> ConfigChoice | None:
     hashes = sorted({r.config_hash for r in store.runs(algorithm=algorithm, budget=budget)})
@@ -237,8 +235,7 @@ def training_data(store: ResultsStore, budget: int = PAPER_BUDGET) -> TrainingDa
     # the paper's table order, then other files by path
     both = sorted((inst for inst in memso if inst in twompso), key=_table_order)
     results = {
-        inst: {f"{column('memso')}_runs": memso[inst], f"{column('2mpso')}_runs": twompso[inst]}
-        for inst in both
+        inst: {f"{column('memso')}_runs": memso[inst], f"{column('2mpso')}_runs": twompso[inst]} for inst in both
     }
     one_sided = tuple(sorted(set(memso) ^ set(twompso)))
     budgets = tuple(sorted({r.budget for alg in LABELS for r in store.runs(algorithm=alg)}))
@@ -405,7 +402,7 @@ class HyperHeuristic:
     training_: TrainingData | None = field(default=None, init=False, repr=False)
     notes_: list[str] = field(default_factory=list, init=False, repr=False)
 
-    def fit(self) -> "HyperHeuristic":
+    def fit(self) -> HyperHeuristic:
         """Fit the model on the store, or on the paper's tables when the store has too few instances."""
         if self.convention not in CONVENTIONS:
             raise HyperdvrpError(f"convention must be one of {', '.join(CONVENTIONS)}, got {self.convention!r}")
@@ -491,7 +488,9 @@ class HyperHeuristic:
         in the frame of ``area`` if the day declares one; the model must have
         been fitted in the morning convention.
         """
-        row = day_features(depot, capacity, coords, demand, area=area, random_state=self.random_state, n_refs=self.n_refs)
+        row = day_features(
+            depot, capacity, coords, demand, area=area, random_state=self.random_state, n_refs=self.n_refs
+        )
         return self._choice(name, row, "morning")
 
     def _choice(self, name: str, row: dict[str, float], convention: str) -> Choice:
@@ -549,4 +548,3 @@ class HyperHeuristic:
         with ResultsStore(self.store) as db:
             stored = tuple(rec.key for rec in (chosen, other) if db.add(rec))
         return Solution(choice, result, stored, other)
-

@@ -18,9 +18,9 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from ..algorithms._registry import ALGORITHMS, UnknownAlgorithmError, column, make_algorithm
+from ..algorithms._solve import default_config
 from ..core._instance import BENCHMARKS
 from ..core._reference import paper_table3, static_bks
-from ..algorithms._solve import default_config
 from ._store import RunRecord
 
 __all__ = [
@@ -164,6 +164,7 @@ SUMMARY_COLUMNS: tuple[Column, ...] = (
     Column("static_bks", "static BKS", ".2f", "r"),
     Column("gap_mean_percent", "gap mean [%]", ".2f", "r"),
 )
+
 
 def _order(name: str, known: Sequence[str]) -> tuple[int, str]:
     return (known.index(name) if name in known else len(known), name)

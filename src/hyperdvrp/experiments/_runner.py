@@ -38,7 +38,7 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from functools import cache
 from multiprocessing import get_context
 from pathlib import Path
@@ -47,11 +47,11 @@ from typing import TYPE_CHECKING, Any
 
 from .. import __version__
 from ..algorithms._registry import make_algorithm
+from ..algorithms._solve import default_config, solve
 from ..core._errors import HyperdvrpError, path_is_dir, printable, shorten
 from ..core._instance import BENCHMARKS, Instance, instance_key, load_key
-from ..core._simulation import SimulationConfig
 from ..core._limits import MAX_CONNECT_TIMEOUT, MAX_GRID_RUNS, MAX_RUNS_PER_CELL, check_budget, check_seed, check_slices
-from ..algorithms._solve import default_config, solve
+from ..core._simulation import SimulationConfig
 from ._store import (
     ResultsStore,
     RunKey,
@@ -300,7 +300,7 @@ def _instance(name: str) -> Instance:
 
 
 def _now() -> str:
-    return datetime.now(timezone.utc).isoformat(timespec="milliseconds")
+    return datetime.now(UTC).isoformat(timespec="milliseconds")
 
 
 def execute_run(spec: RunSpec) -> RunRecord:
@@ -373,7 +373,7 @@ class _LocalPool:
         self.workers = workers
         self._executor: ProcessPoolExecutor | None = None
 
-    def __enter__(self) -> "_LocalPool":
+    def __enter__(self) -> _LocalPool:
         return self
 
     def outcomes(self, specs: Sequence[RunSpec]) -> Iterator[Outcome]:
@@ -423,7 +423,9 @@ def _check_address(address: str, *, inproc: bool = True) -> tuple[str, int] | No
 
     shown = shorten(address)
     if not isinstance(address, str):
-        raise SchedulerError(f"the scheduler address must be a string like tcp://HOST:PORT, got {type(address).__name__}")
+        raise SchedulerError(
+            f"the scheduler address must be a string like tcp://HOST:PORT, got {type(address).__name__}"
+        )
     try:
         scheme, _ = parse_address(address, strict=True)
     except ValueError:
@@ -453,8 +455,9 @@ def _check_timeout(timeout: object) -> float:
         raise SchedulerError(f"the connect timeout must be a number of seconds, got {type(timeout).__name__}")
     t = float(timeout)
     if not math.isfinite(t) or t <= 0 or t > MAX_CONNECT_TIMEOUT:
-        raise SchedulerError(f"the connect timeout must be a number of seconds in (0, {MAX_CONNECT_TIMEOUT:g}], "
-                             f"got {t!r}")
+        raise SchedulerError(
+            f"the connect timeout must be a number of seconds in (0, {MAX_CONNECT_TIMEOUT:g}], got {t!r}"
+        )
     return t
 
 
@@ -513,8 +516,7 @@ def probe_scheduler(address: str, timeout: float) -> None:
     with sock:
         header = _recv_exactly(sock, 8, deadline)
         if header == "closed":
-            raise SchedulerError(f"{shown} closed the connection without a Dask handshake: it is not a Dask "
-                                 "scheduler")
+            raise SchedulerError(f"{shown} closed the connection without a Dask handshake: it is not a Dask scheduler")
         if isinstance(header, str):
             raise SchedulerError(
                 f"{shown} accepted the connection but sent no Dask handshake within {timeout:g} s: it is not a "
@@ -536,7 +538,7 @@ class _DaskCluster:
         self.address = address
         self._futures: list = []
 
-    def __enter__(self) -> "_DaskCluster":
+    def __enter__(self) -> _DaskCluster:
         from distributed import Client
 
         started = time.monotonic()
@@ -579,7 +581,7 @@ class _DaskCluster:
         self._client.close()
 
 
-def _progress(enabled: bool) -> "Progress":
+def _progress(enabled: bool) -> Progress:
     """A bar on stderr (stdout stays for results): done/total, elapsed, ETA."""
     from rich.console import Console
     from rich.progress import (
@@ -708,7 +710,7 @@ def _import_side_file(db: ResultsStore) -> int:
 _RETRY_PAUSE = 1.0
 
 
-def _keep(db: ResultsStore, record: RunRecord, report: ExperimentReport, bar: "Progress | None") -> None:
+def _keep(db: ResultsStore, record: RunRecord, report: ExperimentReport, bar: Progress | None) -> None:
     """Store ``record``, retrying once; if the store still refuses it, keep it in the side file.
 
     Once the store has refused a run, later runs go to the side file straight
@@ -728,8 +730,9 @@ def _keep(db: ResultsStore, record: RunRecord, report: ExperimentReport, bar: "P
                 if attempt == 0:
                     time.sleep(_RETRY_PAUSE)
         if bar is not None:
-            bar.console.print(f"hyperdvrp: {printable(error)}; keeping finished runs in a side file",
-                              markup=False, highlight=False)
+            bar.console.print(
+                f"hyperdvrp: {printable(error)}; keeping finished runs in a side file", markup=False, highlight=False
+            )
     report.side_file = append_side_file(db.path, record)
     report.unsaved += 1
 

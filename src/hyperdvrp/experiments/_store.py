@@ -53,10 +53,11 @@ import os
 import secrets
 import sqlite3
 import tempfile
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Iterable, NamedTuple
+from typing import Any, NamedTuple
 
 from ..core._errors import HyperdvrpError, path_exists, path_is_dir, shorten
 
@@ -111,9 +112,21 @@ CREATE INDEX runs_by_cell ON runs (instance, algorithm, config_hash);
 """
 
 _COLUMNS = (
-    "instance", "algorithm", "config_hash", "seed", "config", "budget", "total_distance",
-    "vehicles", "evaluations", "wall_time_s", "schedule", "version", "started_at",
-    "finished_at", "host",
+    "instance",
+    "algorithm",
+    "config_hash",
+    "seed",
+    "config",
+    "budget",
+    "total_distance",
+    "vehicles",
+    "evaluations",
+    "wall_time_s",
+    "schedule",
+    "version",
+    "started_at",
+    "finished_at",
+    "host",
 )
 
 
@@ -136,11 +149,13 @@ class StoreWriteError(StoreError):
 def _sqlite_error(path: Path, exc: sqlite3.Error, doing: str) -> StoreError:
     """One line for an SQLite error: what failed, on which file, and that the file is left as it is."""
     text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-    if isinstance(exc, sqlite3.OperationalError) and ("locked" in text or "readonly" in text or "full" in text
-                                                     or "unable to open" in text or "disk I/O" in text):
+    if isinstance(exc, sqlite3.OperationalError) and (
+        "locked" in text or "readonly" in text or "full" in text or "unable to open" in text or "disk I/O" in text
+    ):
         return StoreWriteError(f"{shorten(path)}: cannot {doing} ({text})")
-    return StoreError(f"{shorten(path)}: cannot {doing}: the file is damaged or not a results store ({text}); "
-                      "it is left untouched")
+    return StoreError(
+        f"{shorten(path)}: cannot {doing}: the file is damaged or not a results store ({text}); it is left untouched"
+    )
 
 
 class RunKey(NamedTuple):
@@ -247,8 +262,10 @@ def _create(path: Path) -> None:
     """
     parent = path.parent if str(path.parent) else Path(".")
     if not path_is_dir(parent):
-        raise StoreError(f"{shorten(path)}: directory {shorten(parent)} does not exist (a new store is "
-                         "created in an existing folder)")
+        raise StoreError(
+            f"{shorten(path)}: directory {shorten(parent)} does not exist (a new store is "
+            "created in an existing folder)"
+        )
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.new")
     try:
         try:
@@ -331,8 +348,10 @@ class ResultsStore:
             # a damaged file is found here, before anything is written to it
             check = self._conn.execute("PRAGMA quick_check(1)").fetchone()[0]
             if check != "ok":
-                raise StoreError(f"{shorten(self.path)}: the results store is damaged (SQLite's check: "
-                                 f"{str(check).splitlines()[0][:120]}); it is left untouched")
+                raise StoreError(
+                    f"{shorten(self.path)}: the results store is damaged (SQLite's check: "
+                    f"{str(check).splitlines()[0][:120]}); it is left untouched"
+                )
             mode = self._conn.execute("PRAGMA journal_mode").fetchone()[0]
             if str(mode).lower() != "wal":
                 self._conn.execute("PRAGMA journal_mode = WAL")
@@ -347,7 +366,7 @@ class ResultsStore:
     def close(self) -> None:
         self._conn.close()
 
-    def __enter__(self) -> "ResultsStore":
+    def __enter__(self) -> ResultsStore:
         return self
 
     def __exit__(
@@ -389,8 +408,9 @@ class ResultsStore:
                 values,
             )
         except sqlite3.Error as exc:
-            err = _sqlite_error(self.path, exc, f"store the run {record.instance} {record.algorithm} "
-                                                f"seed {record.seed}")
+            err = _sqlite_error(
+                self.path, exc, f"store the run {record.instance} {record.algorithm} seed {record.seed}"
+            )
             raise (err if isinstance(err, StoreWriteError) else StoreWriteError(str(err))) from None
         return cur.rowcount == 1
 
@@ -524,8 +544,12 @@ def _record(d: dict[str, Any], schedules: bool) -> RunRecord:
         config = json.loads(d["config"])
     except (TypeError, ValueError):
         raise _BadRow("config is not JSON") from None
-    if not isinstance(config, dict) or not isinstance(config.get("simulation"), dict) \
-            or not isinstance(config.get("params"), dict) or "budget" not in config["simulation"]:
+    if (
+        not isinstance(config, dict)
+        or not isinstance(config.get("simulation"), dict)
+        or not isinstance(config.get("params"), dict)
+        or "budget" not in config["simulation"]
+    ):
         raise _BadRow("config is not {simulation, params}")
     for column in ("total_distance", "wall_time_s"):
         if not _is_finite_number(d[column]):
@@ -587,6 +611,7 @@ def _values(record: RunRecord) -> tuple:
 
 
 # --------------------------------------------------------------------------- side file
+
 
 def side_file_path(store: str | Path) -> Path:
     """Where the runs that could not be written to ``store`` are kept: ``STORE.unsaved.jsonl`` beside it."""

@@ -50,19 +50,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ._runner import ExperimentReport, plan_grid, run_experiment
 from ..algorithms._registry import column, label
-from ..selection._features import CONVENTIONS, DEFAULT_N_REFS
-from ._hyperheuristic import (
-    LABELS,
-    MIN_FIT,
-    MIN_LOO,
-    PAPER_BUDGET,
-    NotEnoughInstancesError,
-    TrainingData,
-    computed_features,
-    training_data,
-)
 from ..core._instance import BENCHMARKS
 from ..core._reference import paper_table3
 from ..selection import (
@@ -75,6 +63,18 @@ from ..selection import (
     fit_model,
     leave_one_out,
 )
+from ..selection._features import CONVENTIONS, DEFAULT_N_REFS
+from ._hyperheuristic import (
+    LABELS,
+    MIN_FIT,
+    MIN_LOO,
+    PAPER_BUDGET,
+    NotEnoughInstancesError,
+    TrainingData,
+    computed_features,
+    training_data,
+)
+from ._runner import ExperimentReport, plan_grid, run_experiment
 from ._store import ResultsStore
 
 __all__ = [
@@ -104,8 +104,11 @@ PAPER_ACCURACY: dict[str, tuple[int, int]] = {"overall": (14, 21), "significant"
 #: each improvement: its key, what it compares, the paper's words
 MEASURES: tuple[tuple[str, str, str], ...] = (
     ("vs_twompso_avg", "averages vs 2MPSO", "0.6% improvement in comparison with the 2MPSO average performance"),
-    ("vs_twompso_avg_all_right", "averages vs 2MPSO, every choice right",
-     "a maximum of 1.5% improvement if all the predictions were accurate"),
+    (
+        "vs_twompso_avg_all_right",
+        "averages vs 2MPSO, every choice right",
+        "a maximum of 1.5% improvement if all the predictions were accurate",
+    ),
     ("vs_memso_avg", "averages vs MEMSO", "2.8% in comparison with the MEMSO performance"),
     ("vs_twompso_best", "bests (min) vs 2MPSO", "the best performance has been improved by 0.2% ... with 2MPSO"),
     ("vs_memso_best", "bests (min) vs MEMSO", "... and by 2.8% in comparison with MEMSO"),
@@ -270,7 +273,9 @@ def _welch(a: Sequence[float], b: Sequence[float]) -> float | None:
     return p if math.isfinite(p) else None
 
 
-def _row(k: str, result: Mapping[str, Any], paper: Mapping[str, Any], lr: LooRow | None, alpha: float) -> dict[str, Any]:
+def _row(
+    k: str, result: Mapping[str, Any], paper: Mapping[str, Any], lr: LooRow | None, alpha: float
+) -> dict[str, Any]:
     """Table 3's row of instance ``k``: our runs' statistics, the paper's, and the leave-one-out's choice."""
     m, t = result["memso_runs"], result["twompso_runs"]
     p = _welch(m, t)

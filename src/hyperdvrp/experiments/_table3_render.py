@@ -7,7 +7,8 @@ from typing import Any
 
 from ..core._errors import HyperdvrpError
 from ..core._reference import paper_table2, paper_table3
-from ._report import Column, render_table
+from ..plotting._gains import plot_gains
+from ..plotting._predictions import plot_predictions
 from ..selection import (
     PAPER_LISTING1_EXCLUDED,
     PAPER_MODEL_FEATURES,
@@ -16,17 +17,21 @@ from ..selection import (
     paper_features,
     paper_results,
 )
-
-from ..plotting._gains import plot_gains
-from ..plotting._predictions import plot_predictions
+from ._report import Column, render_table
 from ._table3 import MEASURES, PAPER_ACCURACY, PAPER_CONCLUSIONS, Table3, improvements
 
 __all__ = ["FILES", "TABLE2_COLUMNS", "TABLE3_COLUMNS", "write"]
 
 #: what :func:`write` writes into its directory (the figures only with leave-one-out)
 FILES: tuple[str, ...] = (
-    "table2.md", "table2.tex", "table3.md", "table3.tex", "hyperheuristic.md", "hyperheuristic.tex",
-    "hh_predicted_vs_actual.png", "hh_gain.png",
+    "table2.md",
+    "table2.tex",
+    "table3.md",
+    "table3.tex",
+    "hyperheuristic.md",
+    "hyperheuristic.tex",
+    "hh_predicted_vs_actual.png",
+    "hh_gain.png",
 )
 
 
@@ -102,7 +107,9 @@ def _percent(k: int, n: int) -> str:
 
 #: the accuracy table of the summary, keys of :func:`_accuracy_rows`
 ACCURACY_COLUMNS: tuple[Column, ...] = (
-    Column("measure", "measure"), Column("ours", "ours", "", "r"), Column("paper", "paper", "", "r"),
+    Column("measure", "measure"),
+    Column("ours", "ours", "", "r"),
+    Column("paper", "paper", "", "r"),
 )
 
 #: the Conclusions' improvements, keys of :func:`_improvement_rows`
@@ -137,11 +144,14 @@ def _improvement_rows(t3: Table3) -> list[dict[str, Any]]:
 
 def _summary_tex(t3: Table3) -> str:
     """The accuracy and the improvements as two LaTeX tabulars, for a paper's appendix."""
-    return "\n".join([
-        "% The hyper-heuristic's accuracy and the Conclusions' improvements, written by hyperdvrp experiment table3",
-        render_table(_accuracy_rows(t3), ACCURACY_COLUMNS, "latex", missing="n/a"),
-        render_table(_improvement_rows(t3), IMPROVEMENT_COLUMNS, "latex", missing="n/a"),
-    ])
+    return "\n".join(
+        [
+            "% The hyper-heuristic's accuracy and the Conclusions' improvements, "
+            "written by hyperdvrp experiment table3",
+            render_table(_accuracy_rows(t3), ACCURACY_COLUMNS, "latex", missing="n/a"),
+            render_table(_improvement_rows(t3), IMPROVEMENT_COLUMNS, "latex", missing="n/a"),
+        ]
+    )
 
 
 def _summary(t3: Table3, figures: list[str]) -> str:
@@ -154,15 +164,18 @@ def _summary(t3: Table3, figures: list[str]) -> str:
         f"- Source: {tr.source}; budget {tr.budget} evaluations per run.",
         "- Configurations: " + "; ".join(str(c) if c else f"{a}: none" for a, c in tr.configs.items()) + ".",
         f"- Instances: {len(t3.rows)} (runs per instance 2MPSO/MEMSO: "
-        + ", ".join(sorted({r['runs'] for r in t3.rows}))
+        + ", ".join(sorted({r["runs"] for r in t3.rows}))
         + f"); features computed here (gap statistic seed {t3.random_state}); "
         f"significance: Welch's t-test, p < {t3.alpha:g}.",
         "",
         "## Accuracy",
         "",
     ]
-    lines += [render_table(_accuracy_rows(t3), ACCURACY_COLUMNS, "md", missing="n/a"),
-              "## Improvements (the Conclusions)", ""]
+    lines += [
+        render_table(_accuracy_rows(t3), ACCURACY_COLUMNS, "md", missing="n/a"),
+        "## Improvements (the Conclusions)",
+        "",
+    ]
     lines += [
         "Improvement over algorithm A = 100 · mean over instances of (A_i − HH_i) / HH_i, where HH_i is the "
         "value of the algorithm the leave-one-out model chose (its average; its minimum for bests), and "
@@ -179,8 +192,13 @@ def _summary(t3: Table3, figures: list[str]) -> str:
         lines += _model_section(t3)
     if t3.notes:
         lines += ["## Notes", "", *(f"- {n}" for n in t3.notes), ""]
-    lines += ["## Files", "", "- Table 2: `table2.md`, `table2.tex`", "- Table 3: `table3.md`, `table3.tex`",
-              "- Accuracy and improvements: `hyperheuristic.tex`"]
+    lines += [
+        "## Files",
+        "",
+        "- Table 2: `table2.md`, `table2.tex`",
+        "- Table 3: `table3.md`, `table3.tex`",
+        "- Accuracy and improvements: `hyperheuristic.tex`",
+    ]
     lines += [f"- Figure: `{f}`" for f in figures]
     return "\n".join(lines) + "\n"
 
@@ -204,13 +222,15 @@ def _convention_section(t3: Table3) -> list[str]:
     rows = []
     for c, (loo, imp) in t3.conventions.items():
         sig = [r for r in loo.rows if r.significant]
-        rows.append({
-            "convention": _CONVENTION_TEXT[c],
-            "accuracy": _percent(sum(r.correct for r in loo.rows), len(loo.rows)),
-            "significant": _percent(sum(r.correct for r in sig), len(sig)) if sig else None,
-            "vs_twompso_avg": imp.vs_twompso_avg,
-            "vs_memso_avg": imp.vs_memso_avg,
-        })
+        rows.append(
+            {
+                "convention": _CONVENTION_TEXT[c],
+                "accuracy": _percent(sum(r.correct for r in loo.rows), len(loo.rows)),
+                "significant": _percent(sum(r.correct for r in sig), len(sig)) if sig else None,
+                "vs_twompso_avg": imp.vs_twompso_avg,
+                "vs_memso_avg": imp.vs_memso_avg,
+            }
+        )
     return [
         "",
         "## Features from the morning, or from the whole day",

@@ -1,8 +1,8 @@
 """Figures, one per module: they draw data the layers below compute, and import nothing above ``core``."""
 
 from ._dynamism import plot_dynamism
-from ._gaps import plot_gaps
 from ._gains import plot_gains
+from ._gaps import plot_gaps
 from ._predictions import plot_predictions
 from ._routes import plot_routes
 

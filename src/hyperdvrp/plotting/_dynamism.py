@@ -11,7 +11,7 @@ if TYPE_CHECKING:
     from ..experiments._dynamism import DynamismCell
 
 
-def plot_dynamism(cells: Sequence["DynamismCell"]) -> "Figure":
+def plot_dynamism(cells: Sequence[DynamismCell]) -> Figure:
     """One panel per instance: mean distance (served requests) against cut-off, per algorithm.
 
     The markers' labels give the mean number of rejected requests where it is not zero.
@@ -33,8 +33,13 @@ def plot_dynamism(cells: Sequence["DynamismCell"]) -> "Figure":
             ax.plot(xs, ys, marker="o", label=alg)
             for c in mine:
                 if c.mean_rejected > 0:
-                    ax.annotate(f"{c.mean_rejected:.0f}", (c.cutoff, c.mean), fontsize=7,
-                                textcoords="offset points", xytext=(3, 3))
+                    ax.annotate(
+                        f"{c.mean_rejected:.0f}",
+                        (c.cutoff, c.mean),
+                        fontsize=7,
+                        textcoords="offset points",
+                        xytext=(3, 3),
+                    )
         ax.set_title(inst)
         ax.set_xlabel("cut-off (share of the day open to new requests)")
         ax.grid(alpha=0.3)

@@ -47,5 +47,5 @@ def plot_gaps(instances: Sequence[str], gaps: Mapping[str, Mapping[str, Sequence
     ax.set_xticks(range(len(instances)), instances, rotation=45, ha="right")
     ax.set_xlim(-0.6, len(instances) - 0.4)
     ax.set_ylabel("gap to static best-known value [%]")
-    ax.legend(handles=[Patch(facecolor=c, alpha=0.7, label=l) for c, l in zip(colours, labels)])
+    ax.legend(handles=[Patch(facecolor=c, alpha=0.7, label=text) for c, text in zip(colours, labels)])
     fig.savefig(path, dpi=150)

@@ -30,8 +30,9 @@ def plot_predictions(rows: Sequence[Mapping[str, Any]], path: str | Path) -> Non
     y = [r["prediction"] for r in pts]
     fig = Figure(figsize=(6.5, 6.0), layout="constrained")
     ax = fig.add_subplot()
-    ax.scatter(x, y, c=[_significance_colour(r["significant"]) for r in pts], edgecolors="black",
-               linewidths=0.5, zorder=3)
+    ax.scatter(
+        x, y, c=[_significance_colour(r["significant"]) for r in pts], edgecolors="black", linewidths=0.5, zorder=3
+    )
     for r, xi, yi in zip(pts, x, y):
         ax.annotate(r["instance"], (xi, yi), xytext=(3, 3), textcoords="offset points", fontsize=7)
     lo, hi = min(x + y + [1.0]), max(x + y + [1.0])
@@ -45,12 +46,29 @@ def plot_predictions(rows: Sequence[Mapping[str, Any]], path: str | Path) -> Non
     ax.set_xlabel("observed avg(MEMSO) / avg(2MPSO)")
     ax.set_ylabel("leave-one-out prediction")
     ax.set_title("MEMSO chosen below the horizontal line; MEMSO better left of the vertical one", fontsize=9)
-    ax.legend(handles=[
-        Line2D([], [], marker="o", linestyle="", markerfacecolor=_significance_colour(True),
-               markeredgecolor="black", label="significant difference"),
-        Line2D([], [], marker="o", linestyle="", markerfacecolor=_significance_colour(False),
-               markeredgecolor="black", label="not significant"),
-        Line2D([], [], linestyle="--", color="grey", label="prediction = observed"),
-        Line2D([], [], linestyle=":", color="black", label="ratio = 1 (decision)"),
-    ], fontsize=8)
+    ax.legend(
+        handles=[
+            Line2D(
+                [],
+                [],
+                marker="o",
+                linestyle="",
+                markerfacecolor=_significance_colour(True),
+                markeredgecolor="black",
+                label="significant difference",
+            ),
+            Line2D(
+                [],
+                [],
+                marker="o",
+                linestyle="",
+                markerfacecolor=_significance_colour(False),
+                markeredgecolor="black",
+                label="not significant",
+            ),
+            Line2D([], [], linestyle="--", color="grey", label="prediction = observed"),
+            Line2D([], [], linestyle=":", color="black", label="ratio = 1 (decision)"),
+        ],
+        fontsize=8,
+    )
     fig.savefig(path, dpi=150)

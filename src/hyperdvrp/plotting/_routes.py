@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-
 from ..core._instance import Instance
-from ..core._simulation import SimulationConfig, reveal_slices
 from ..core._schedule import Schedule
+from ..core._simulation import SimulationConfig, reveal_slices
 
 
 def plot_routes(instance: Instance, schedule: Schedule, config: SimulationConfig, ax=None, title: str | None = None):

@@ -69,10 +69,18 @@ __all__ = [
 
 #: the twelve features, in the order of the table the CLI prints
 FEATURES: tuple[str, ...] = (
-    "mu_x", "sd_x", "skew_x",
-    "mu_y", "sd_y", "skew_y",
-    "mu_s", "sd_s", "skew_s",
-    "m_v", "k_gap", "nc",
+    "mu_x",
+    "sd_x",
+    "skew_x",
+    "mu_y",
+    "sd_y",
+    "skew_y",
+    "mu_s",
+    "sd_s",
+    "skew_s",
+    "m_v",
+    "k_gap",
+    "nc",
 )
 
 #: how coordinates are scaled: from the morning's information only, or the paper's whole-day frame
@@ -251,7 +259,9 @@ def _frame(points: np.ndarray, area: Sequence[float] | None) -> tuple[np.ndarray
     if area is not None:
         xmin, ymin, xmax, ymax = (float(v) for v in area)
         if not all(math.isfinite(v) for v in (xmin, ymin, xmax, ymax)) or xmax <= xmin or ymax <= ymin:
-            raise HyperdvrpError(f"area must be XMIN,YMIN,XMAX,YMAX with XMIN < XMAX and YMIN < YMAX, got {tuple(area)}")
+            raise HyperdvrpError(
+                f"area must be XMIN,YMIN,XMAX,YMAX with XMIN < XMAX and YMIN < YMAX, got {tuple(area)}"
+            )
         return np.array([xmin, ymin]), np.array([xmax, ymax])
     return points.min(axis=0), points.max(axis=0)
 
@@ -296,7 +306,9 @@ def day_features(
     """
     xy = np.asarray(coords, dtype=np.float64).reshape(-1, 2)
     lo, hi = _frame(np.vstack([np.asarray(depot, dtype=np.float64).reshape(1, 2), xy]), area)
-    return _table2(_scaled(xy, lo, hi), np.asarray(demand, dtype=np.float64), float(capacity), random_state, k_max, n_refs)
+    return _table2(
+        _scaled(xy, lo, hi), np.asarray(demand, dtype=np.float64), float(capacity), random_state, k_max, n_refs
+    )
 
 
 def _table2(
@@ -366,8 +378,14 @@ def compute_features(
     demand = np.asarray(inst.demand, dtype=np.float64)[mask]
     if convention == "morning":
         return day_features(
-            inst.coords[0], inst.capacity, inst.coords[mask], demand,
-            area=area, random_state=random_state, k_max=k_max, n_refs=n_refs,
+            inst.coords[0],
+            inst.capacity,
+            inst.coords[mask],
+            demand,
+            area=area,
+            random_state=random_state,
+            k_max=k_max,
+            n_refs=n_refs,
         )
     coords = np.asarray(inst.coords, dtype=np.float64)
     xy = _scaled(coords, coords.min(axis=0), coords.max(axis=0))[mask]
@@ -397,4 +415,3 @@ def feature_table(
             inst, cutoff=cutoff, random_state=random_state, convention=convention, k_max=k_max, n_refs=n_refs
         )
     return table
-

@@ -6,10 +6,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-
 from ..core._errors import HyperdvrpError
-
-
 from ._model import _check_enough, fit_model
 from ._tables import MEMSO, PAPER_MODEL_FEATURES, TWOMPSO, results_from_mapping
 
@@ -93,8 +90,7 @@ class LooResult:
         else:
             k = sum(r.correct for r in self.rows if r.significant)
             lines.append(
-                f"accuracy on significant cases: {self.accuracy_significant:.0%} "
-                f"({k} of {self.n_significant})"
+                f"accuracy on significant cases: {self.accuracy_significant:.0%} ({k} of {self.n_significant})"
             )
         return "\n".join(lines)
 

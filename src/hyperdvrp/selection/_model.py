@@ -42,7 +42,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core._errors import HyperdvrpError
-
 from ._stepwise import StepRecord, _aic, _design, step_aic
 from ._summary import _format_g, _format_pvalues, _r_format, _stars
 from ._tables import MEMSO, PAPER_MODEL_FEATURES, TWOMPSO, results_from_mapping
@@ -100,8 +99,7 @@ class FittedModel:
             vals = list(features_row)
             if len(vals) != len(self.features):
                 raise HyperdvrpError(
-                    f"features row has {len(vals)} values, expected {len(self.features)} "
-                    f"({', '.join(self.features)})"
+                    f"features row has {len(vals)} values, expected {len(self.features)} ({', '.join(self.features)})"
                 )
             row = {f: float(v) for f, v in zip(self.features, vals) if f in self.selected}
         return self.params["(Intercept)"] + sum(self.params[f] * row[f] for f in self.selected)
@@ -144,7 +142,7 @@ class FittedModel:
         digmin = 1 + (math.floor(math.log10(acs.min())) if acs.size else 0)
         dec = max(1, digits - digmin)
         cs = _r_format(list(np.round(np.r_[est, se], dec)), digits)
-        est_s, se_s = cs[: len(est)], cs[len(est):]
+        est_s, se_s = cs[: len(est)], cs[len(est) :]
         dig_tst = max(1, min(5, digits - 1))
         t_s = _r_format(list(np.round(tv, dig_tst)), digits)
         p_s = _format_pvalues(list(pv), dig_tst)
@@ -163,8 +161,7 @@ class FittedModel:
         lines.append("")
         sigma = math.sqrt(float(r.ssr) / rdf) if rdf > 0 else math.nan
         lines.append(
-            f"Residual standard error: {_r_format([float(f'{sigma:.{digits}g}')], 7)[0]} "
-            f"on {rdf} degrees of freedom"
+            f"Residual standard error: {_r_format([float(f'{sigma:.{digits}g}')], 7)[0]} on {rdf} degrees of freedom"
         )
         if self.selected:
             df_model = int(round(r.df_model))
@@ -174,8 +171,7 @@ class FittedModel:
                 f"Adjusted R-squared:  {_format_g(float(r.rsquared_adj), digits)}"
             )
             lines.append(
-                f"F-statistic: {_format_g(float(r.fvalue), digits)} on {df_model} and {rdf} DF,  "
-                f"p-value: {f_p}"
+                f"F-statistic: {_format_g(float(r.fvalue), digits)} on {df_model} and {rdf} DF,  p-value: {f_p}"
             )
         lines.append("")
         lines.append(

@@ -7,8 +7,6 @@ from collections.abc import Sequence
 
 import numpy as np
 
-
-
 __all__ = []
 
 

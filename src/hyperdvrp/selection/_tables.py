@@ -12,12 +12,34 @@ import numpy as np
 from ..algorithms._registry import column, label
 from ..core._errors import LocatedError
 
-
-__all__ = ["PAPER_MODEL_FEATURES", "PAPER_NOT_SIGNIFICANT", "PAPER_LISTING1_EXCLUDED", "CHOICES", "MEMSO", "TWOMPSO", "TableFormatError", "results_from_mapping", "paper_results", "paper_features", "read_results_csv", "read_features_csv", "check_same_instances"]
+__all__ = [
+    "PAPER_MODEL_FEATURES",
+    "PAPER_NOT_SIGNIFICANT",
+    "PAPER_LISTING1_EXCLUDED",
+    "CHOICES",
+    "MEMSO",
+    "TWOMPSO",
+    "TableFormatError",
+    "results_from_mapping",
+    "paper_results",
+    "paper_features",
+    "read_results_csv",
+    "read_features_csv",
+    "check_same_instances",
+]
 
 #: the model's candidate variables in the paper: the ten columns of Table 2
 PAPER_MODEL_FEATURES: tuple[str, ...] = (
-    "mu_x", "sd_x", "skew_x", "mu_y", "sd_y", "skew_y", "mu_s", "sd_s", "skew_s", "nc",
+    "mu_x",
+    "sd_x",
+    "skew_x",
+    "mu_y",
+    "sd_y",
+    "skew_y",
+    "mu_s",
+    "sd_s",
+    "skew_s",
+    "nc",
 )
 
 #: The benchmarks whose MEMSO/2MPSO difference is *not* significant in the paper.
@@ -37,7 +59,6 @@ MEMSO, TWOMPSO = (label(a) for a in CHOICES)
 
 class TableFormatError(LocatedError):
     """A malformed features or results table; the message names the file, the line and the problem."""
-
 
 
 def _finite(value, source, line, what) -> float:
@@ -159,9 +180,7 @@ def _read_csv(path: str | Path, required: Sequence[str], what: str):
                 if not cells or all(not c.strip() for c in cells):
                     continue
                 if len(cells) != len(header):
-                    raise TableFormatError(
-                        p, line, f"{len(cells)} cells, the header has {len(header)}"
-                    )
+                    raise TableFormatError(p, line, f"{len(cells)} cells, the header has {len(header)}")
                 rows.append((line, {h: c.strip() for h, c in zip(header, cells)}))
         except csv.Error as exc:
             raise TableFormatError(p, reader.line_num, f"bad CSV: {exc}") from None
@@ -242,12 +261,14 @@ def check_same_instances(
     for name in results_table:
         if name not in features_table:
             raise TableFormatError(
-                results_source, results_lines.get(name),
+                results_source,
+                results_lines.get(name),
                 f"instance {name!r} is not in {features_source}",
             )
     for name in features_table:
         if name not in results_table:
             raise TableFormatError(
-                features_source, features_lines.get(name),
+                features_source,
+                features_lines.get(name),
                 f"instance {name!r} is not in {results_source}",
             )

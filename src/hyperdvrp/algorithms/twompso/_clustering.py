@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 import numpy as np
 from numba import njit
 
@@ -91,8 +90,14 @@ def capacitated_clustering(
     cap = np.concatenate([room, np.full(len(seeds), float(day.capacity))]).astype(np.float64)
     order = np.lexsort((-D[0, req], -day.demand[req])).astype(np.int64)
     return _capacitated_clustering(
-        np.ascontiguousarray(xy, dtype=np.float64), req, np.asarray(day.demand, dtype=np.float64),
-        order, centres, fixed, cap, rounds,
+        np.ascontiguousarray(xy, dtype=np.float64),
+        req,
+        np.asarray(day.demand, dtype=np.float64),
+        order,
+        centres,
+        fixed,
+        cap,
+        rounds,
     )
 
 

@@ -7,7 +7,6 @@ kernels memoize it per slice under a Zobrist hash (:func:`_zobrist_keys`,
 
 from __future__ import annotations
 
-
 import numpy as np
 from numba import njit, types
 from numba.typed import Dict
@@ -76,8 +75,35 @@ def _or_opt(D, tour, first, last):
 
 
 @njit(cache=True)
-def _decode(x, D, xy, req, order, start, ready, load0, demand, service, Q, T, k, pen_q, pen_t, roomy,
-            oropt, zobrist, cache, assign, regret, room, busy, keys, lengths, tours, sizes):
+def _decode(
+    x,
+    D,
+    xy,
+    req,
+    order,
+    start,
+    ready,
+    load0,
+    demand,
+    service,
+    Q,
+    T,
+    k,
+    pen_q,
+    pen_t,
+    roomy,
+    oropt,
+    zobrist,
+    cache,
+    assign,
+    regret,
+    room,
+    busy,
+    keys,
+    lengths,
+    tours,
+    sizes,
+):
     """Decode one particle into routes; return its fitness and feasibility.
 
     Kept whole: it is the compiled inner loop of every evaluation, and its scratch arrays and the memo
@@ -190,8 +216,9 @@ def _decode(x, D, xy, req, order, start, ready, load0, demand, service, Q, T, k,
 
 
 @njit(cache=True)
-def _evaluate_centres(X, D, xy, req, order, start, ready, load0, demand, service, Q, T, k, pen_q, pen_t,
-                      roomy, oropt, zobrist, cache):
+def _evaluate_centres(
+    X, D, xy, req, order, start, ready, load0, demand, service, Q, T, k, pen_q, pen_t, roomy, oropt, zobrist, cache
+):
     """Phase 1 fitness of every particle (row) of ``X``, and which of them are feasible."""
     S = X.shape[0]
     m = start.shape[0]
@@ -207,9 +234,35 @@ def _evaluate_centres(X, D, xy, req, order, start, ready, load0, demand, service
     f = np.empty(S)
     ok = np.empty(S, dtype=np.bool_)
     for p in range(S):
-        f[p], ok[p] = _decode(X[p], D, xy, req, order, start, ready, load0, demand, service, Q, T, k,
-                              pen_q, pen_t, roomy, oropt, zobrist, cache, assign, regret, room, busy, keys, lengths,
-                              tours, sizes)
+        f[p], ok[p] = _decode(
+            X[p],
+            D,
+            xy,
+            req,
+            order,
+            start,
+            ready,
+            load0,
+            demand,
+            service,
+            Q,
+            T,
+            k,
+            pen_q,
+            pen_t,
+            roomy,
+            oropt,
+            zobrist,
+            cache,
+            assign,
+            regret,
+            room,
+            busy,
+            keys,
+            lengths,
+            tours,
+            sizes,
+        )
     return f, ok
 
 

@@ -81,7 +81,9 @@ class TwoMPSOParameters:
     inertia: float = param(0.63, "PSO coefficient w, for both phases")
     c1: float = param(2.2, "PSO coefficient c1 (attraction to the own best), for both phases")
     c2: float = param(0.6, "PSO coefficient c2 (attraction to the neighbourhood's best), for both phases")
-    neighbourhood: float = param(0.5, "P, the probability that a particle sees another, for both phases", Interval(0, 1))
+    neighbourhood: float = param(
+        0.5, "P, the probability that a particle sees another, for both phases", Interval(0, 1)
+    )
     velocity_clamp: float = param(
         0.3,
         "largest phase 1 step per coordinate, as a fraction of the extent of the instance's coordinates",
@@ -208,10 +210,26 @@ class TwoMPSO(Algorithm):
         ready = np.array([max(v.free_at, snapshot.time) for v in vehicles] + [snapshot.time] * n_new)
         load0 = np.array([v.load for v in vehicles] + [0.0] * n_new)
         req = snapshot.pending.astype(np.int64)
-        args = (self._D, self._xy, req, np.argsort(-self._D[0, req], kind="stable").astype(np.int64),
-                start, ready, load0, self._demand, self._service, float(self._day.capacity),
-                float(self._day.day_length), p.clusters, self._pen_q, self._pen_t, p.capacity_aware, p.or_opt,
-                self._zobrist, _route_cache())
+        args = (
+            self._D,
+            self._xy,
+            req,
+            np.argsort(-self._D[0, req], kind="stable").astype(np.int64),
+            start,
+            ready,
+            load0,
+            self._demand,
+            self._service,
+            float(self._day.capacity),
+            float(self._day.day_length),
+            p.clusters,
+            self._pen_q,
+            self._pen_t,
+            p.capacity_aware,
+            p.or_opt,
+            self._zobrist,
+            _route_cache(),
+        )
 
         # the three seeds of the swarm, slot-aligned with the transferred centres
         carried_v, carried_fresh = self._carried_centres(snapshot)
@@ -244,8 +262,8 @@ class TwoMPSO(Algorithm):
         for j, i in enumerate(open_v):
             out[i] = slot_routes[j]
             out_centres[i] = centres[j]
-        out += slot_routes[len(open_v):]
-        out_centres += list(centres[len(open_v):])
+        out += slot_routes[len(open_v) :]
+        out_centres += list(centres[len(open_v) :])
         return self._finish(snapshot, out, out_centres, used)
 
     def _phase1(self, args: tuple, seeds: list[np.ndarray], budget: int) -> tuple[np.ndarray, float, int]:
@@ -264,8 +282,15 @@ class TwoMPSO(Algorithm):
         used = S
         best_x, best_f = self._feasible_best(X, f, ok, X[0], np.inf)
         d = X.shape[1]
-        swarm = Swarm(X, f, p.pso(p.velocity_clamp), self.rng, np.tile(self._lo, d // 2), np.tile(self._hi, d // 2),
-                      velocities=self.rng.normal(0.0, p.spread * self._extent, size=X.shape))
+        swarm = Swarm(
+            X,
+            f,
+            p.pso(p.velocity_clamp),
+            self.rng,
+            np.tile(self._lo, d // 2),
+            np.tile(self._hi, d // 2),
+            velocities=self.rng.normal(0.0, p.spread * self._extent, size=X.shape),
+        )
         while used + S <= budget and not self._late():
             X = swarm.ask()
             f, ok = _evaluate_centres(X, *args)
@@ -389,8 +414,19 @@ class TwoMPSO(Algorithm):
         req = args[2]
         tours = np.empty((m, req.size + 2), dtype=np.int64)
         sizes = np.empty(m, dtype=np.int64)
-        _decode(np.ascontiguousarray(x), *args[:-1], _route_cache(), np.empty(req.size, dtype=np.int64),
-                np.empty(req.size), np.empty(m), np.empty(m), np.empty(m, dtype=np.int64), np.empty(m), tours, sizes)
+        _decode(
+            np.ascontiguousarray(x),
+            *args[:-1],
+            _route_cache(),
+            np.empty(req.size, dtype=np.int64),
+            np.empty(req.size),
+            np.empty(m),
+            np.empty(m),
+            np.empty(m, dtype=np.int64),
+            np.empty(m),
+            tours,
+            sizes,
+        )
         return [tours[j, 1 : sizes[j] - 1].tolist() for j in range(m)]
 
     def _phase2(
@@ -421,8 +457,9 @@ class TwoMPSO(Algorithm):
             args = (self._D, nodes, int(start[j]), float(ready[j]), busy, T, self._pen_t)
             f0 = _evaluate_ranks(R0, *args)
             spent = S
-            swarm = Swarm(R0, f0, pso, self.rng, np.zeros(n), np.ones(n),
-                          velocities=self.rng.normal(0.0, 1.0 / n, size=(S, n)))
+            swarm = Swarm(
+                R0, f0, pso, self.rng, np.zeros(n), np.ones(n), velocities=self.rng.normal(0.0, 1.0 / n, size=(S, n))
+            )
             while spent + S <= share and not self._late():
                 swarm.tell(_evaluate_ranks(swarm.ask(), *args))
                 spent += S
