@@ -49,6 +49,7 @@ class HGS(Algorithm):
 
     name = "hgs"
     label = "HGS"
+    parameters: HGSParameters
     parameters_class = HGSParameters
 
     def start(self, day, config, rng) -> None:
@@ -81,7 +82,7 @@ class HGS(Algorithm):
         loc = {node: model.add_location(float(inst.coords[node, 0]), float(inst.coords[node, 1])) for node in nodes}
         depot = model.add_depot(loc[0])
         starts = {0: depot}
-        clients = {}
+        clients: dict[int, int] = {}
         for r in pending:
             clients[r] = len(clients)
             model.add_client(
@@ -111,7 +112,7 @@ class HGS(Algorithm):
             [pyvrp.Route(data, [clients[r] for r in route], min(i, n_old)) for i, route in enumerate(warm) if route],
         )
         seed = int(self.rng.integers(2**31 - 1))
-        stop = MaxIterations(iterations)
+        stop: MaxIterations | MultipleCriteria = MaxIterations(iterations)
         if snapshot.deadline is not None:
             stop = MultipleCriteria([stop, MaxRuntime(max(0.0, snapshot.deadline - time.monotonic()))])
         res = model.solve(stop, seed=seed, display=False, initial_solution=initial)

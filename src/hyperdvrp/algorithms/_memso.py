@@ -289,6 +289,7 @@ class MEMSO(Algorithm):
 
     name = "memso"
     label = "MEMSO"
+    parameters: MEMSOParameters
     config_defaults = {"slices": 25, "cutoff": 0.5, "advance": 0.0, "dispatch": "late"}
     parameters_class = MEMSOParameters
 
@@ -391,12 +392,14 @@ class MEMSO(Algorithm):
                 fresh += 1
             else:
                 slot_map[j] = vehicle
+        memory = self._memory
+        assert memory is not None  # _adapt follows a slice that remembered its swarm
         old = {int(r): k for k, r in enumerate(self._req)}
-        X = np.full((self._memory.shape[0], req.size), -1, dtype=np.int64)
+        X = np.full((memory.shape[0], req.size), -1, dtype=np.int64)
         for i, r in enumerate(req.tolist()):
             k = old.get(r)
             if k is not None:
-                X[:, i] = slot_map[self._memory[:, k]]
+                X[:, i] = slot_map[memory[:, k]]
         return X, max(fresh, self._new_slots(snapshot))
 
     def _diversify(self, X: np.ndarray, m: int) -> None:

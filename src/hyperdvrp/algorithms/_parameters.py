@@ -78,7 +78,7 @@ def parameter_specs(name: str) -> list[ParameterSpec]:
         return []
     specs = []
     for f in fields(cls):
-        default = f.default if f.default is not MISSING else f.default_factory()  # type: ignore[misc]
+        default = f.default_factory() if f.default is MISSING and callable(f.default_factory) else f.default
         interval = f.metadata.get("range")
         specs.append(
             ParameterSpec(

@@ -201,7 +201,7 @@ def parse_area(text: str) -> tuple[float, float, float, float]:
         or values[3] <= values[1]
     ):
         raise argparse.ArgumentTypeError(f"expected XMIN,YMIN,XMAX,YMAX with XMIN < XMAX and YMIN < YMAX, got {text!r}")
-    return values  # type: ignore[return-value]
+    return values
 
 
 def _store_options(p: argparse.ArgumentParser, store_help: str, budget_help: str) -> None:
@@ -445,6 +445,7 @@ def run_solve(args: argparse.Namespace) -> int:
     print("schedule        valid (checked by the independent validator)")
     if args.train:
         other = solution.other
+        assert other is not None  # --train ran it
         print(
             f"trained         {other.algorithm} too: {other.total_distance:.2f}; "
             f"{len(solution.stored)} new run(s) stored in {printable(args.store)}"
@@ -476,6 +477,7 @@ def _working(hh: HyperHeuristic, args: argparse.Namespace) -> Iterator[None]:
 def _model_line(hh: HyperHeuristic) -> str:
     """Where the model comes from and its formula, for the summary."""
     model = hh.model_
+    assert model is not None  # the summary follows a fit
     formula = "ratio ~ " + (" + ".join(model.selected) or "1")
     if hh.model_source_ == "store":
         return (

@@ -260,6 +260,8 @@ class Algorithm(ABC):
     config_defaults: ClassVar[dict] = {}
     #: frozen dataclass of the algorithm's parameters (``None``: it has none)
     parameters_class: ClassVar[type | None] = None
+    #: the instance of :attr:`parameters_class` (``None`` without one); subclasses narrow the type
+    parameters: Any
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -294,4 +296,5 @@ class Algorithm(ABC):
 
     def params(self) -> dict:
         """The algorithm's parameters, for the results and the configuration hash."""
-        return asdict(self.parameters) if is_dataclass(self.parameters) else {}
+        p = self.parameters
+        return asdict(p) if is_dataclass(p) and not isinstance(p, type) else {}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 __all__ = ["Stop", "Route", "Rejection", "Schedule"]
@@ -88,5 +89,5 @@ class Schedule:
         return [r.to_dict() for r in self.routes]
 
     @classmethod
-    def from_list(cls, routes: list[dict], rejected: list[dict] = ()) -> Schedule:
+    def from_list(cls, routes: Sequence[dict], rejected: Sequence[dict] = ()) -> Schedule:
         return cls(tuple(Route.from_dict(r) for r in routes), tuple(Rejection.from_dict(r) for r in rejected))

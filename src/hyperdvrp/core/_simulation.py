@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 import numbers
 import time as _time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -197,7 +197,9 @@ class _Vehicle:
     load: float = 0.0
 
 
-def _route_end(origin: tuple[int, float, float], route: list[int], D: np.ndarray, service: np.ndarray) -> float:
+def _route_end(
+    origin: tuple[int, float, float], route: Sequence[int], D: np.ndarray, service: Sequence[float] | np.ndarray
+) -> float:
     """When a vehicle leaving ``origin = (node, time, load)`` and serving ``route`` is back at the depot."""
     node, t, _ = origin
     for r in route:
@@ -487,7 +489,7 @@ class DaySimulation:
             else:
                 tails[vi] = rest
         self._pending = [r for r in self._pending if r not in done]
-        self._witness = [list(t) for t in tails] + fresh
+        self._witness = [list[Request | int](t) for t in [*tails, *fresh]]
         if last and self._pending:
             raise PlanError(f"{self.algorithm.name}: requests {self._pending[:5]} were never executed")
         return out

@@ -349,7 +349,7 @@ def _as_result(record: RunRecord, name: str) -> Result:
         algorithm=record.algorithm,
         seed=record.seed,
         config=SimulationConfig(**record.simulation),
-        schedule=Schedule.from_list(record.routes, record.rejected or []),  # execute_run's records always carry it
+        schedule=Schedule.from_list(record.routes or [], record.rejected or []),  # execute_run's records carry it
         evaluations=record.evaluations,
         wall_time_s=record.wall_time_s,
         params=record.params,
@@ -533,10 +533,11 @@ class HyperHeuristic:
         area
             The day's service area, for the morning features.
         """
-        if train and self.store is None:
+        store = self.store
+        if train and store is None:
             raise HyperdvrpError("training needs a results store to write the runs to")
-        if train:
-            check_store(self.store)  # a foreign file is refused before the runs, not after
+        if train and store is not None:
+            check_store(store)  # a foreign file is refused before the runs, not after
         choice = self.choose(instance, area)
         key = instance_key(instance)
         chosen = execute_run(published_spec(key, choice.algorithm, seed, self.budget))
@@ -545,6 +546,7 @@ class HyperHeuristic:
             return Solution(choice, result)
         other_alg = choice.other
         other = execute_run(published_spec(key, other_alg, seed, self.budget))
-        with ResultsStore(self.store) as db:
+        assert store is not None  # refused above when training
+        with ResultsStore(store) as db:
             stored = tuple(rec.key for rec in (chosen, other) if db.add(rec))
         return Solution(choice, result, stored, other)

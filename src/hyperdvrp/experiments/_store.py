@@ -557,7 +557,8 @@ def _record(d: dict[str, Any], schedules: bool) -> RunRecord:
     for column in ("seed", "vehicles", "evaluations"):
         if not isinstance(d[column], int) or isinstance(d[column], bool):
             raise _BadRow(f"{column} is not an integer")
-    routes = rejected = None
+    routes: Any = None  # the stored JSON
+    rejected: Any = None
     if schedules:
         try:
             routes = json.loads(d["schedule"])

@@ -246,16 +246,18 @@ def _convention_section(t3: Table3) -> list[str]:
 
 def _model_section(t3: Table3) -> list[str]:
     """Our model next to Listing 1, and how often each variable survives selection in a fold."""
+    model = t3.model
+    assert model is not None  # the section is written only with a model
     paper_f, paper_r = paper_features(), paper_results()
     listing = fit_model(paper_f, paper_r, instances=[n for n in paper_r if n != PAPER_LISTING1_EXCLUDED])
     paper_loo = leave_one_out(paper_f, paper_r)
     lines = [
         "## The model (the paper's Listing 1)",
         "",
-        f"Selected by backward step-AIC and fitted on all {len(t3.model.instances)} instances of ours:",
+        f"Selected by backward step-AIC and fitted on all {len(model.instances)} instances of ours:",
         "",
         "```",
-        t3.model.summary().strip(),
+        model.summary().strip(),
         "```",
         "",
         f"The paper's Listing 1 (refitted here on its Tables 2 and 3, all benchmarks but "
@@ -268,7 +270,7 @@ def _model_section(t3: Table3) -> list[str]:
         {
             "variable": name,
             "ours": f"{sum(name in r.selected for r in folds)} of {len(folds)}" if folds else None,
-            "ours_all": "yes" if name in t3.model.selected else "no",
+            "ours_all": "yes" if name in model.selected else "no",
             "paper": f"{sum(name in r.selected for r in paper_loo.rows)} of {len(paper_loo.rows)}",
             "listing": "yes" if name in listing.selected else "no",
         }

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from ..core._errors import HyperdvrpError
 from ._model import _check_enough, fit_model
@@ -95,7 +96,7 @@ class LooResult:
         return "\n".join(lines)
 
 
-def _significance(entry: Mapping[str, object], alpha: float) -> bool | None:
+def _significance(entry: Mapping[str, Any], alpha: float) -> bool | None:
     runs_m, runs_t = entry.get("memso_runs"), entry.get("twompso_runs")
     if runs_m is not None and runs_t is not None and len(runs_m) >= 2 and len(runs_t) >= 2:
         from scipy.stats import ttest_ind
@@ -108,7 +109,7 @@ def _significance(entry: Mapping[str, object], alpha: float) -> bool | None:
 
 def leave_one_out(
     features_table: Mapping[str, Mapping[str, float]],
-    results_table: Mapping[str, Mapping[str, object]],
+    results_table: Mapping[str, Mapping[str, Any]],
     features: Sequence[str] = PAPER_MODEL_FEATURES,
     *,
     direction: str = "backward",

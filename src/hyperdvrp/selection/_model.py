@@ -38,6 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -78,7 +79,7 @@ class FittedModel:
     features: list[str]
     instances: list[str]
     params: dict[str, float]
-    result: object = field(repr=False)
+    result: Any = field(repr=False)  # statsmodels results: untyped
     trace: list[StepRecord] = field(default_factory=list, repr=False)
     aic: float = math.nan
     response: str = "ratio"
@@ -114,7 +115,7 @@ class FittedModel:
         digits = 4
         formula = f"{self.response} ~ " + (" + ".join(self.selected) if self.selected else "1")
         lines = ["", "Call:", f"lm(formula = {formula})", ""]
-        resid = np.asarray(r.resid, dtype=float)
+        resid = np.asarray(r.resid, dtype=np.float64)
         n = resid.size
         rdf = int(round(r.df_resid))
         lines.append("Residuals:")
@@ -131,17 +132,17 @@ class FittedModel:
         lines.append("")
 
         names = ["(Intercept)", *self.selected]
-        est = np.asarray(r.params, dtype=float)
-        se = np.asarray(r.bse, dtype=float)
-        tv = np.asarray(r.tvalues, dtype=float)
-        pv = np.asarray(r.pvalues, dtype=float)
+        est = np.asarray(r.params, dtype=np.float64)
+        se = np.asarray(r.bse, dtype=np.float64)
+        tv = np.asarray(r.tvalues, dtype=np.float64)
+        pv = np.asarray(r.pvalues, dtype=np.float64)
         # R's printCoefmat: estimates and std. errors rounded together to the
         # decimals that give the smallest of them `digits` significant digits
         acs = np.abs(np.r_[est, se])
         acs = acs[np.isfinite(acs) & (acs != 0)]
         digmin = 1 + (math.floor(math.log10(acs.min())) if acs.size else 0)
         dec = max(1, digits - digmin)
-        cs = _r_format(list(np.round(np.r_[est, se], dec)), digits)
+        cs = _r_format(list(np.asarray(np.round(np.r_[est, se], dec))), digits)
         est_s, se_s = cs[: len(est)], cs[len(est) :]
         dig_tst = max(1, min(5, digits - 1))
         t_s = _r_format(list(np.round(tv, dig_tst)), digits)
@@ -207,7 +208,7 @@ def _matrix(features_table, instances, features) -> np.ndarray:
 
 def fit_model(
     features_table: Mapping[str, Mapping[str, float]],
-    results_table: Mapping[str, Mapping[str, object]],
+    results_table: Mapping[str, Mapping[str, Any]],
     features: Sequence[str] = PAPER_MODEL_FEATURES,
     *,
     direction: str = "backward",

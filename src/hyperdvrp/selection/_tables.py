@@ -6,11 +6,13 @@ import csv
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..algorithms._registry import column, label
 from ..core._errors import LocatedError
+from ._features import MOMENTS
 
 __all__ = [
     "PAPER_MODEL_FEATURES",
@@ -29,18 +31,7 @@ __all__ = [
 ]
 
 #: the model's candidate variables in the paper: the ten columns of Table 2
-PAPER_MODEL_FEATURES: tuple[str, ...] = (
-    "mu_x",
-    "sd_x",
-    "skew_x",
-    "mu_y",
-    "sd_y",
-    "skew_y",
-    "mu_s",
-    "sd_s",
-    "skew_s",
-    "nc",
-)
+PAPER_MODEL_FEATURES: tuple[str, ...] = (*MOMENTS, "nc")
 
 #: The benchmarks whose MEMSO/2MPSO difference is *not* significant in the paper.
 #: Table 3 only prints averages; the paper's text says the difference was
@@ -72,10 +63,10 @@ def _finite(value, source, line, what) -> float:
 
 
 def results_from_mapping(
-    mapping: Mapping[str, Mapping[str, object]],
+    mapping: Mapping[str, Mapping[str, Any]],
     source: str = "results",
     lines: Mapping[str, int] | None = None,
-) -> dict[str, dict[str, object]]:
+) -> dict[str, dict[str, Any]]:
     """Validate and normalise a results table from any source.
 
     Parameters
@@ -100,11 +91,11 @@ def results_from_mapping(
     TableFormatError
         On a missing or non-numeric or non-positive average.
     """
-    out: dict[str, dict[str, object]] = {}
+    out: dict[str, dict[str, Any]] = {}
     lines = lines or {}
     for name, entry in mapping.items():
         line = lines.get(name)
-        e: dict[str, object] = {}
+        e: dict[str, Any] = {}
         for alg in (column(a) for a in CHOICES):
             runs = entry.get(f"{alg}_runs")
             if runs is not None:
@@ -127,7 +118,7 @@ def results_from_mapping(
     return out
 
 
-def paper_results() -> dict[str, dict[str, object]]:
+def paper_results() -> dict[str, dict[str, Any]]:
     """The paper's Table 3 averages, with the paper's significance flags.
 
     The table prints no per-run values, so a t-test cannot be redone; the
@@ -203,7 +194,7 @@ def _instances(rows, p):
     return seen
 
 
-def read_results_csv(path: str | Path) -> tuple[dict[str, dict[str, object]], dict[str, int]]:
+def read_results_csv(path: str | Path) -> tuple[dict[str, dict[str, Any]], dict[str, int]]:
     """Read a results CSV: columns ``instance,memso_avg,twompso_avg`` (others ignored).
 
     Returns the validated table and ``{instance: line number}``.

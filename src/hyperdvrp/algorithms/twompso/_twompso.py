@@ -153,6 +153,7 @@ class TwoMPSO(Algorithm):
     name = "2mpso"
     label = "2MPSO"
     column = "twompso"
+    parameters: TwoMPSOParameters
     config_defaults = {"slices": 40, "advance": 0.04, "dispatch": "late"}
     parameters_class = TwoMPSOParameters
 
@@ -248,22 +249,22 @@ class TwoMPSO(Algorithm):
         used += 1
         if best_f < base_cost - MIN_IMPROVEMENT:
             slot_routes = self._decode(best_x, args, m)
-            centres = best_x.reshape(m, p.clusters, 2)
+            slot_centres = best_x.reshape(m, p.clusters, 2)
         else:
             self.greedy_wins += 1
             slot_routes = [baseline[i] for i in open_v] + [[] for _ in range(n_new)]
             for g, slot in enumerate(base_slots):
                 slot_routes[slot] = base_fresh[g]
-            centres = base
+            slot_centres = base
         slot_routes, used = self._phase2(slot_routes, start, ready, snapshot.budget - used, used)
 
         out: list[list[int]] = [[] for _ in range(nveh)]
         out_centres: list[np.ndarray | None] = [None] * nveh
         for j, i in enumerate(open_v):
             out[i] = slot_routes[j]
-            out_centres[i] = centres[j]
+            out_centres[i] = slot_centres[j]
         out += slot_routes[len(open_v) :]
-        out_centres += list(centres[len(open_v) :])
+        out_centres += list(slot_centres[len(open_v) :])
         return self._finish(snapshot, out, out_centres, used)
 
     def _phase1(self, args: tuple, seeds: list[np.ndarray], budget: int) -> tuple[np.ndarray, float, int]:
@@ -336,7 +337,8 @@ class TwoMPSO(Algorithm):
         """
         owner = {r: i for i, v in enumerate(snapshot.vehicles) for r in v.committed}
         by_vehicle: dict[int, np.ndarray] = {}
-        busy, idle = [], []
+        busy: list[np.ndarray] = []
+        idle: list[np.ndarray] = []
         for q, (route, c) in enumerate(zip(self._plan, self._centres)):
             if c is None:
                 continue
