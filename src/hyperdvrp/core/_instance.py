@@ -475,6 +475,21 @@ def _check_sections(path: Path, parsed: _Parsed, counts: dict[str, int]) -> None
                 raise InstanceFormatError(path, lineno, f"section {key}: expected {ncols} fields, got {len(tokens)}")
 
 
+def _keyed(path: Path, parsed: _Parsed, key: str, id_range: range, what: str) -> dict[int, tuple[int, list[str]]]:
+    """The rows of section ``key`` by their id, each id checked to be in ``id_range`` and given once."""
+    out: dict[int, tuple[int, list[str]]] = {}
+    for lineno, tokens in parsed.rows[key]:
+        ident = _integer(path, lineno, tokens[0], f"{key} id")
+        if ident not in id_range:
+            raise InstanceFormatError(path, lineno, f"{key}: unknown {what} id {ident}")
+        if ident in out:
+            raise InstanceFormatError(
+                path, lineno, f"{key}: {what} id {ident} is repeated (first on line {out[ident][0]})"
+            )
+        out[ident] = (lineno, tokens[1:])
+    return out
+
+
 def _build_arrays(
     path: Path, parsed: _Parsed, counts: dict[str, int], capacity: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
@@ -485,25 +500,12 @@ def _build_arrays(
     rows, section_line = parsed.rows, parsed.section_line
     n_visits, n_locations = counts["NUM_VISITS"], counts["NUM_LOCATIONS"]
 
-    def keyed(key: str, id_range: range, what: str) -> dict[int, tuple[int, list[str]]]:
-        out: dict[int, tuple[int, list[str]]] = {}
-        for lineno, tokens in rows[key]:
-            ident = _integer(path, lineno, tokens[0], f"{key} id")
-            if ident not in id_range:
-                raise InstanceFormatError(path, lineno, f"{key}: unknown {what} id {ident}")
-            if ident in out:
-                raise InstanceFormatError(
-                    path, lineno, f"{key}: {what} id {ident} is repeated (first on line {out[ident][0]})"
-                )
-            out[ident] = (lineno, tokens[1:])
-        return out
-
     visit_ids = range(1, n_visits + 1)
     depot_line, depot_tokens = rows["DEPOTS"][0]
     depot_id = _integer(path, depot_line, depot_tokens[0], "depot id")
     if depot_id < 0:
         raise InstanceFormatError(path, depot_line, f"depot id {depot_id} is negative")
-    locations = keyed("LOCATION_COORD_SECTION", range(0, n_locations + depot_id + 1), "location")
+    locations = _keyed(path, parsed, "LOCATION_COORD_SECTION", range(0, n_locations + depot_id + 1), "location")
     if len(locations) != n_locations:
         raise InstanceFormatError(path, section_line["LOCATION_COORD_SECTION"], "location ids are not distinct")
     xy = {
@@ -517,10 +519,10 @@ def _build_arrays(
             path, dep_loc_line, f"depot location {depot_location} is not in LOCATION_COORD_SECTION"
         )
 
-    demand_rows = keyed("DEMAND_SECTION", visit_ids, "visit")
-    visit_loc_rows = keyed("VISIT_LOCATION_SECTION", visit_ids, "visit")
-    duration_rows = keyed("DURATION_SECTION", visit_ids, "visit")
-    avail_rows = keyed("TIME_AVAIL_SECTION", visit_ids, "visit")
+    demand_rows = _keyed(path, parsed, "DEMAND_SECTION", visit_ids, "visit")
+    visit_loc_rows = _keyed(path, parsed, "VISIT_LOCATION_SECTION", visit_ids, "visit")
+    duration_rows = _keyed(path, parsed, "DURATION_SECTION", visit_ids, "visit")
+    avail_rows = _keyed(path, parsed, "TIME_AVAIL_SECTION", visit_ids, "visit")
 
     tw_line, tw = rows["DEPOT_TIME_WINDOW_SECTION"][0]
     day_open = _number(path, tw_line, tw[1], "depot opening time")
