@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..algorithms._parameters import ParameterError, parse_params, split_assignment
 from ..core._errors import HyperdvrpError, printable
@@ -22,6 +23,9 @@ from ..core._limits import MAX_SLICES
 from ..experiments._hyperheuristic import MIN_LOO, PAPER_BUDGET
 from ..experiments._store import DEFAULT_STORE, ResultsStore, StoreError, check_store
 from .common import Outputs, budget_arg, positive_int_arg, seed_arg, slices_arg, timeout_arg
+
+if TYPE_CHECKING:
+    from ..experiments._runner import ExperimentReport
 
 __all__ = ["register", "run", "summary", "table3", "parse_runs", "grid_params"]
 
@@ -80,6 +84,25 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _register_run(sub)
     _register_summary(sub)
     _register_table3(sub)
+
+
+def _add_where_options(p: argparse.ArgumentParser) -> None:
+    """Where the runs run: local workers or a Dask scheduler, and how long to wait for it."""
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers", type=positive_int_arg, metavar="N", help="local worker processes (default: one per core)"
+    )
+    where.add_argument(
+        "--scheduler", metavar="tcp://HOST:PORT", help="run on the Dask cluster of this scheduler instead of locally"
+    )
+    p.add_argument(
+        "--connect-timeout",
+        type=timeout_arg,
+        default=10.0,
+        metavar="S",
+        help="seconds to wait for the scheduler; whatever answers (or not) at the address is "
+        "reported within them (default: 10)",
+    )
 
 
 def _register_run(sub: argparse._SubParsersAction) -> None:
@@ -141,21 +164,7 @@ def _register_run(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--cutoff", type=float, metavar="X", help="cut-off ratio (default: the algorithm's)")
     p.add_argument("--advance", type=float, metavar="X", help="advance-commitment ratio (default: the algorithm's)")
     p.add_argument("--dispatch", choices=("early", "late"), help="dispatch policy (default: the algorithm's)")
-    where = p.add_mutually_exclusive_group()
-    where.add_argument(
-        "--workers", type=positive_int_arg, metavar="N", help="local worker processes (default: one per core)"
-    )
-    where.add_argument(
-        "--scheduler", metavar="tcp://HOST:PORT", help="run on the Dask cluster of this scheduler instead of locally"
-    )
-    p.add_argument(
-        "--connect-timeout",
-        type=timeout_arg,
-        default=10.0,
-        metavar="S",
-        help="seconds to wait for the scheduler; whatever answers (or not) at the address is "
-        "reported within them (default: 10)",
-    )
+    _add_where_options(p)
     p.add_argument(
         "--store",
         default=DEFAULT_STORE,
@@ -243,20 +252,7 @@ def _register_table3(sub: argparse._SubParsersAction) -> None:
         metavar="N",
         help=f"fitness evaluations per run; the tables use the runs of this budget (default: {PAPER_BUDGET})",
     )
-    where = t.add_mutually_exclusive_group()
-    where.add_argument(
-        "--workers", type=positive_int_arg, metavar="N", help="local worker processes (default: one per core)"
-    )
-    where.add_argument(
-        "--scheduler", metavar="tcp://HOST:PORT", help="run on the Dask cluster of this scheduler instead of locally"
-    )
-    t.add_argument(
-        "--connect-timeout",
-        type=timeout_arg,
-        default=10.0,
-        metavar="S",
-        help="seconds to wait for the scheduler (default: 10)",
-    )
+    _add_where_options(t)
     t.add_argument("--out", default="docs", metavar="DIR", help="where to write the files (default: docs)")
     t.add_argument("--no-run", action="store_true", help="run nothing: write from what is stored")
     t.add_argument(
@@ -264,6 +260,19 @@ def _register_table3(sub: argparse._SubParsersAction) -> None:
     )
     t.add_argument("--no-progress", action="store_true", help="no progress bar")
     t.set_defaults(func=table3)
+
+
+def _interrupted(done: ExperimentReport, store: str) -> int:
+    """Say on Ctrl-C how many runs are stored (and kept aside) and how to resume; exit status 130."""
+    print(
+        f"hyperdvrp: interrupted: {done.stored} runs stored by this command, "
+        f"{done.stored + done.skipped + done.duplicates} of {done.planned} planned now in "
+        f"{printable(store)}"
+        + (f" ({done.unsaved} kept in {printable(done.side_file)})" if done.unsaved else "")
+        + "; run the same command again to resume",
+        file=sys.stderr,
+    )
+    return 130
 
 
 def run(args: argparse.Namespace) -> int:
@@ -296,16 +305,7 @@ def run(args: argparse.Namespace) -> int:
             progress=not args.no_progress,
         )
     except ExperimentInterrupted as stop:
-        done = stop.report
-        print(
-            f"hyperdvrp: interrupted: {done.stored} runs stored by this command, "
-            f"{done.stored + done.skipped + done.duplicates} of {done.planned} planned now in "
-            f"{printable(args.store)}"
-            + (f" ({done.unsaved} kept in {printable(done.side_file)})" if done.unsaved else "")
-            + "; run the same command again to resume",
-            file=sys.stderr,
-        )
-        return 130
+        return _interrupted(stop.report, args.store)
     print(printable(report.summary(args.store)))
     if report.unsaved:
         print(
@@ -428,14 +428,7 @@ def table3(args: argparse.Namespace) -> int:
                 progress=not args.no_progress,
             )
         except ExperimentInterrupted as stop:
-            done = stop.report
-            print(
-                f"hyperdvrp: interrupted: {done.stored} runs stored by this command, "
-                f"{done.stored + done.skipped + done.duplicates} of {done.planned} planned now in "
-                f"{printable(args.store)}; run the same command again to resume",
-                file=sys.stderr,
-            )
-            return 130
+            return _interrupted(stop.report, args.store)
         failures = len(report.failures) + report.unsaved
         print(printable(report.summary(args.store)))
         if report.failures and args.no_progress:
