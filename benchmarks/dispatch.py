@@ -14,8 +14,8 @@ import itertools
 
 import numpy as np
 
-from hyperdvrp.core import BENCHMARKS
 from hyperdvrp.algorithms import solve
+from hyperdvrp.core import BENCHMARKS
 
 
 def main() -> None:

@@ -11,8 +11,7 @@ from __future__ import annotations
 
 import argparse
 
-from hyperdvrp.experiments import CUTOFFS, dynamism_cells, write_dynamism
-from hyperdvrp.experiments import plan_grid, run_experiment
+from hyperdvrp.experiments import CUTOFFS, dynamism_cells, plan_grid, run_experiment, write_dynamism
 
 #: the subset of the benchmarks: one of each family, small to mid-sized (the 21 would take ~5 h on 2 cores)
 INSTANCES = ("c50", "c100", "f71", "tai75a")

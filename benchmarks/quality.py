@@ -18,10 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from hyperdvrp.experiments import plan_grid, run_experiment
-from hyperdvrp.core import BENCHMARKS
-from hyperdvrp.core import paper_table3, static_bks
-from hyperdvrp.experiments import ResultsStore
+from hyperdvrp.core import BENCHMARKS, paper_table3, static_bks
+from hyperdvrp.experiments import ResultsStore, plan_grid, run_experiment
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"

@@ -14,8 +14,8 @@ import time
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
-from hyperdvrp.core import BENCHMARKS  # noqa: E402
 from hyperdvrp.algorithms import solve  # noqa: E402
+from hyperdvrp.core import BENCHMARKS  # noqa: E402
 
 
 def main() -> None:

@@ -22,9 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from hyperdvrp.experiments import plan_grid, run_experiment
 from hyperdvrp.core import BENCHMARKS
-from hyperdvrp.experiments import ResultsStore
+from hyperdvrp.experiments import ResultsStore, plan_grid, run_experiment
 
 
 def measure(algorithm: str, budget: int | None, runs: int, instances: list[str], workers: int) -> dict:

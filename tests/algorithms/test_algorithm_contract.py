@@ -19,13 +19,10 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
 import pytest
-from helpers import twin
 
-from hyperdvrp.algorithms import ALGORITHMS, make_algorithm
-from hyperdvrp.core import Instance, load_instance
-from hyperdvrp.core import Result, simulate
-from hyperdvrp.algorithms import default_config
-from hyperdvrp.core import validate
+from helpers import twin
+from hyperdvrp.algorithms import ALGORITHMS, default_config, make_algorithm
+from hyperdvrp.core import Instance, Result, load_instance, simulate, validate
 
 #: evaluations a day of the contract may spend: enough for every swarm to run in the morning
 BUDGET = 12_000

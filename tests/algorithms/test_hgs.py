@@ -1,8 +1,7 @@
 import pytest
 
-from hyperdvrp.core import BENCHMARKS, load_instance
 from hyperdvrp.algorithms import solve
-from hyperdvrp.core import validate
+from hyperdvrp.core import BENCHMARKS, load_instance, validate
 
 
 @pytest.mark.parametrize("name", BENCHMARKS[::4])

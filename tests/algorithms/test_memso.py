@@ -5,14 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hyperdvrp.algorithms import make_algorithm
-from hyperdvrp.algorithms._memso import MEMSO, MEMSOParameters, decode, evaluate_swarm, migrate, multi_swarm
-from hyperdvrp.core import BENCHMARKS, load_instance
-from hyperdvrp.algorithms._kernels import path_length
-from hyperdvrp.core import SimulationConfig, Snapshot, simulate
-from hyperdvrp.algorithms import default_config, solve
-from hyperdvrp.core import validate
 from helpers import simulate_algorithm
+from hyperdvrp.algorithms import default_config, make_algorithm, solve
+from hyperdvrp.algorithms._kernels import path_length
+from hyperdvrp.algorithms._memso import MEMSO, MEMSOParameters, decode, evaluate_swarm, migrate, multi_swarm
+from hyperdvrp.core import BENCHMARKS, SimulationConfig, Snapshot, load_instance, simulate, validate
 
 
 def _run(name: str, budget: int, seed: int = 1, **params):

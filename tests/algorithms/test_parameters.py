@@ -7,13 +7,17 @@ from dataclasses import fields
 
 import pytest
 
-from hyperdvrp.algorithms import ALGORITHMS, algorithm_class, make_algorithm
-from hyperdvrp.algorithms import ParameterError, parameter_specs, parse_params
-from hyperdvrp.cli.experiment import grid_params
-from hyperdvrp.experiments import plan_grid
-from hyperdvrp.experiments import ResultsStore
-
 from helpers import one_line_error, run_cli
+from hyperdvrp.algorithms import (
+    ALGORITHMS,
+    ParameterError,
+    algorithm_class,
+    make_algorithm,
+    parameter_specs,
+    parse_params,
+)
+from hyperdvrp.cli.experiment import grid_params
+from hyperdvrp.experiments import ResultsStore, plan_grid
 
 
 @pytest.mark.parametrize("name", sorted(ALGORITHMS))

@@ -67,8 +67,7 @@ def test_a_nan_instance_never_gives_a_nan_result():
 
 
 def test_experiment_api_refuses_bad_values_with_a_sentence(tmp_path):
-    from hyperdvrp.experiments import ExperimentError, plan_grid, run_experiment
-    from hyperdvrp.experiments import ResultsStore
+    from hyperdvrp.experiments import ExperimentError, ResultsStore, plan_grid, run_experiment
 
     with pytest.raises(TypeError, match="collections of names"):
         plan_grid(None, ["greedy"])

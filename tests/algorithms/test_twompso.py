@@ -5,14 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import hyperdvrp.algorithms.twompso as twompso
-from hyperdvrp.algorithms import make_algorithm
-from hyperdvrp.algorithms.twompso import TwoMPSO, TwoMPSOParameters, capacitated_clustering
-from hyperdvrp.core import BENCHMARKS, load_instance
-from hyperdvrp.core import simulate
-from hyperdvrp.algorithms import default_config, solve
-from hyperdvrp.core import validate
 from helpers import simulate_algorithm
+from hyperdvrp.algorithms import make_algorithm, solve
+from hyperdvrp.algorithms.twompso import TwoMPSO, TwoMPSOParameters, capacitated_clustering
+from hyperdvrp.core import BENCHMARKS, load_instance, validate
 
 
 def _run(name: str, budget: int, seed: int = 1, **params):

@@ -8,10 +8,10 @@ import json
 
 import pytest
 
+from helpers import one_line_error, run_cli
 from hyperdvrp.cli import main
 from hyperdvrp.core import paper_table2, paper_table3
 from hyperdvrp.selection import PAPER_MODEL_FEATURES
-from helpers import one_line_error, run_cli
 
 #: the sources that reproduce the paper (the defaults are the store and computed features)
 PAPER = ("--results", "paper", "--features", "paper")

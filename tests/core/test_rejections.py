@@ -25,10 +25,7 @@ import numpy as np
 import pytest
 
 from hyperdvrp.algorithms import Greedy
-from hyperdvrp.core import Instance
-from hyperdvrp.core import Rejection, Schedule
-from hyperdvrp.core import SimulationConfig, simulate
-from hyperdvrp.core import validate
+from hyperdvrp.core import Instance, Rejection, Schedule, SimulationConfig, simulate, validate
 
 
 def day() -> Instance:

@@ -4,17 +4,18 @@ import numpy as np
 import pytest
 
 from hyperdvrp.algorithms import Greedy
-from hyperdvrp.core import BENCHMARKS, load_instance
 from hyperdvrp.core import (
+    BENCHMARKS,
     ConfigError,
     Plan,
     PlanError,
     SimulationConfig,
     known_at_start,
+    load_instance,
     reveal_slices,
     simulate,
+    validate,
 )
-from hyperdvrp.core import validate
 
 # requests with a_i > 0.5 T, from the benchmarks' SOURCE.md
 AFTER_CUTOFF = {"c50": 27, "c75": 36, "c100": 41, "c199": 105, "f134": 57, "tai150a": 81}

@@ -3,10 +3,17 @@ from dataclasses import replace
 import pytest
 
 from hyperdvrp.algorithms import Greedy
-from hyperdvrp.core import load_instance
-from hyperdvrp.core import Route, Schedule, Stop
-from hyperdvrp.core import SimulationConfig, simulate
-from hyperdvrp.core import InfeasibleScheduleError, check_schedule, validate
+from hyperdvrp.core import (
+    InfeasibleScheduleError,
+    Route,
+    Schedule,
+    SimulationConfig,
+    Stop,
+    check_schedule,
+    load_instance,
+    simulate,
+    validate,
+)
 
 CFG = SimulationConfig(dispatch="early")
 

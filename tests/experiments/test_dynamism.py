@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from hyperdvrp.experiments import dynamism_cells, dynamism_table, write_dynamism
-from hyperdvrp.experiments import plan_grid, run_experiment
 from hyperdvrp.algorithms import solve
+from hyperdvrp.experiments import dynamism_cells, dynamism_table, plan_grid, run_experiment, write_dynamism
 
 
 def test_cells_tables_and_figure_from_a_store(tmp_path):

@@ -14,15 +14,22 @@ from pathlib import Path
 
 import pytest
 
+from helpers import record, snapshot
 from hyperdvrp.algorithms import UnknownAlgorithmError
 from hyperdvrp.cli import main
-from hyperdvrp.experiments import ExperimentError, plan_grid, run_experiment
-from hyperdvrp.core._instance import BENCHMARKS, UnknownInstanceError, shipped_path
 from hyperdvrp.core import paper_table3, static_bks
-from hyperdvrp.experiments import Column, render_table, summary_rows
-from hyperdvrp.experiments import ResultsStore, RunKey, StoreNotFoundError
-
-from helpers import record, snapshot
+from hyperdvrp.core._instance import BENCHMARKS, UnknownInstanceError, shipped_path
+from hyperdvrp.experiments import (
+    Column,
+    ExperimentError,
+    ResultsStore,
+    RunKey,
+    StoreNotFoundError,
+    plan_grid,
+    render_table,
+    run_experiment,
+    summary_rows,
+)
 
 GREEDY = ["--algorithms", "greedy", "--no-progress"]
 

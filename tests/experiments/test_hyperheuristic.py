@@ -8,24 +8,21 @@ from dataclasses import replace
 
 import pytest
 from scipy.stats import ttest_ind
-from helpers import fill, paper_like_runs, records, twin
 
-from hyperdvrp.core import HyperdvrpError
-from hyperdvrp.experiments import plan_grid
-from hyperdvrp.selection import compute_features
+from helpers import fill, one_line_error, paper_like_runs, records, run_cli, twin
+from hyperdvrp.algorithms import solve
+from hyperdvrp.core import HyperdvrpError, known_at_start
+from hyperdvrp.core._instance import BENCHMARKS, instance_key, load_instance, shipped_path
 from hyperdvrp.experiments import (
     MIN_FIT,
     HyperHeuristic,
+    ResultsStore,
     computed_features,
+    plan_grid,
     published_spec,
     training_data,
 )
-from hyperdvrp.core._instance import BENCHMARKS, instance_key, load_instance, shipped_path
-from hyperdvrp.core import known_at_start
-from hyperdvrp.selection import fit_model, paper_features, paper_results
-from hyperdvrp.algorithms import solve
-from hyperdvrp.experiments import ResultsStore
-from helpers import one_line_error, run_cli
+from hyperdvrp.selection import compute_features, fit_model, paper_features, paper_results
 
 BUDGET = 2000  # evaluations per run of the tests that solve: a fraction of a second each
 

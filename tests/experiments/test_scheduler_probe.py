@@ -143,8 +143,9 @@ def test_the_cli_answers_for_an_http_server_within_the_timeout(capsys, tmp_path)
 
 
 def test_a_real_scheduler_passes_the_probe():
-    from distributed import Scheduler
     import asyncio
+
+    from distributed import Scheduler
 
     async def main() -> None:
         async with Scheduler(host="127.0.0.1", port=0, dashboard_address=None) as s:

@@ -6,9 +6,8 @@ import sqlite3
 from dataclasses import replace
 
 import pytest
-from helpers import record, snapshot
 
-from hyperdvrp.experiments import execute_run, plan_grid
+from helpers import record, snapshot
 from hyperdvrp.core import Schedule
 from hyperdvrp.experiments import (
     APPLICATION_ID,
@@ -18,6 +17,8 @@ from hyperdvrp.experiments import (
     RunKey,
     StoreNotFoundError,
     config_hash,
+    execute_run,
+    plan_grid,
 )
 
 

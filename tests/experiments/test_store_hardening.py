@@ -9,17 +9,18 @@ from pathlib import Path
 
 import pytest
 
-from helpers import one_line_error, run_cli
-from hyperdvrp.experiments import ExperimentInterrupted, plan_grid, run_experiment
+from helpers import one_line_error, record, run_cli
 from hyperdvrp.experiments import (
+    ExperimentInterrupted,
     ResultsStore,
     StoreError,
     StoreWriteError,
     append_side_file,
+    plan_grid,
     read_side_file,
+    run_experiment,
     side_file_path,
 )
-from helpers import record
 
 GREEDY = ["--algorithms", "greedy", "--budget", "0", "--workers", "1", "--no-progress"]
 
@@ -150,10 +151,9 @@ def test_a_store_locked_for_longer_than_the_busy_timeout(capsys, tmp_path, monke
 def test_racing_writers_counts_add_up(tmp_path):
     store = tmp_path / "r.sqlite"
     specs = plan_grid(["c50"], ["greedy"], 3, budget=0)
-    from hyperdvrp.experiments import execute_run
-
     # another process stored run 1 after this one read the keys: simulate by storing it during the run
     import hyperdvrp.experiments._runner as ex
+    from hyperdvrp.experiments import execute_run
 
     original = ex._keep
     stolen = execute_run(specs[1])

@@ -7,19 +7,17 @@ import math
 
 import pytest
 from scipy.stats import ttest_ind
-from helpers import fill, paper_like_runs
 
-from hyperdvrp.core import BENCHMARKS
-from hyperdvrp.core import paper_table3
-from hyperdvrp.experiments import ResultsStore
+from helpers import fill, one_line_error, paper_like_runs, run_cli
+from hyperdvrp.core import BENCHMARKS, paper_table3
 from hyperdvrp.experiments import (
     FILES,
     PAPER_CONCLUSIONS,
+    ResultsStore,
     build,
     improvement,
     improvements,
 )
-from helpers import one_line_error, run_cli
 
 BUDGET = 2000
 

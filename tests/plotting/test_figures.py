@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
-from helpers import record
 
 import hyperdvrp
+from helpers import record
 from hyperdvrp.experiments import DynamismCell, gap_series
 from hyperdvrp.plotting import plot_dynamism, plot_gains, plot_gaps, plot_predictions, plot_routes
 

@@ -8,10 +8,9 @@ import warnings
 
 import numpy as np
 import pytest
-
-from hyperdvrp.core import HyperdvrpError
 from scipy.stats import skew
 
+from hyperdvrp.core import BENCHMARKS, HyperdvrpError, Instance, known_at_start, load_instance, paper_table2
 from hyperdvrp.selection import (
     FEATURES,
     MOMENTS,
@@ -20,9 +19,6 @@ from hyperdvrp.selection import (
     gap_curve,
     gap_statistic,
 )
-from hyperdvrp.core import BENCHMARKS, Instance, load_instance
-from hyperdvrp.core import paper_table2
-from hyperdvrp.core import known_at_start
 
 TOL = 0.005 + 1e-9  # "equal to two decimals"
 

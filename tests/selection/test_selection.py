@@ -7,8 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from hyperdvrp.core import HyperdvrpError
-from hyperdvrp.core import paper_table3
+from hyperdvrp.core import HyperdvrpError, paper_table3
 from hyperdvrp.selection import (
     PAPER_LISTING1_EXCLUDED,
     PAPER_MODEL_FEATURES,
