@@ -33,9 +33,9 @@ from pathlib import Path
 import httpx
 import numpy as np
 
-from hyperdvrp.instance import load_instance
-from hyperdvrp.simulation import instance_request, known_at_start
-from hyperdvrp.solver import default_config
+from hyperdvrp.core import load_instance
+from hyperdvrp.core import instance_request, known_at_start
+from hyperdvrp.algorithms import default_config
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 

@@ -16,8 +16,8 @@ import time
 
 import pytest
 
-from hyperdvrp.instance import load_instance
-from hyperdvrp.simulation import instance_request, known_at_start
+from hyperdvrp.core import load_instance
+from hyperdvrp.core import instance_request, known_at_start
 
 httpx = pytest.importorskip("httpx", reason="the live page tests need httpx")
 if importlib.util.find_spec("hyperdvrp.service") is None:

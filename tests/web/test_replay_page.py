@@ -7,8 +7,8 @@ import re
 import pytest
 
 from hyperdvrp.cli import main
-from hyperdvrp.instance import load_instance
-from hyperdvrp.solver import solve
+from hyperdvrp.core import load_instance
+from hyperdvrp.algorithms import solve
 from hyperdvrp.web.export import write_day_html
 
 

@@ -11,17 +11,26 @@ import argparse
 import importlib
 import sys
 
-from ..errors import HyperdvrpError, printable
+from ..core._errors import HyperdvrpError, printable
 
 #: sub-command modules, in the order ``--help`` lists them
 COMMANDS = (
-    "instances", "algorithms", "solve", "validate", "show", "features", "hh", "experiment", "serve", "replay", "train",
+    "instances",
+    "algorithms",
+    "solve",
+    "validate",
+    "show",
+    "features",
+    "hh",
+    "experiment",
+    "serve",
+    "replay",
+    "train",
 )
 
 
 def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
-
     from .common import Parser
 
     parser = Parser(

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..algorithms import ALGORITHMS, algorithm_class
-from ..algorithms.parameters import parameter_specs
-from ..solver import default_config
+from ..algorithms._parameters import parameter_specs
+from ..algorithms._registry import ALGORITHMS, algorithm_class
+from ..algorithms._solve import default_config
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -19,8 +19,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "type, its default and what it does. Any parameter can be set with --param NAME=VALUE in "
         "'hyperdvrp solve' and --param ALGORITHM.NAME=VALUE in 'hyperdvrp experiment run'.",
     )
-    p.add_argument("names", nargs="*", metavar="ALGORITHM", type=str.lower,
-                   help=f"algorithms to show, of {', '.join(ALGORITHMS)} (default: all)")
+    p.add_argument(
+        "names",
+        nargs="*",
+        metavar="ALGORITHM",
+        type=str.lower,
+        help=f"algorithms to show, of {', '.join(ALGORITHMS)} (default: all)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=run)
 
@@ -33,7 +38,7 @@ def describe(name: str) -> dict:
         "summary": cls.__doc__.strip().splitlines()[0] if cls.__doc__ else "",
         "simulation": default_config(name).to_dict(),
         "parameters": [
-            {"name": s.name, "type": s.type, "default": s.default, "description": s.description}
+            {"name": s.name, "type": s.type, "default": s.default, "range": s.range, "description": s.description}
             for s in parameter_specs(name)
         ],
     }
@@ -56,10 +61,10 @@ def run(args: argparse.Namespace) -> int:
             console.print("  no parameters\n")
             continue
         table = Table(show_edge=False, pad_edge=False, box=None)
-        for col in ("parameter", "type", "default", "what it does"):
+        for col in ("parameter", "type", "default", "range", "what it does"):
             table.add_column(col, overflow="fold")
         for prm in algo["parameters"]:
-            table.add_row(prm["name"], prm["type"], str(prm["default"]), prm["description"])
+            table.add_row(prm["name"], prm["type"], str(prm["default"]), prm["range"], prm["description"])
         console.print(table)
         console.print()
     return 0

@@ -6,7 +6,7 @@
 reached, before the store is opened, so a mistake leaves no file behind.
 ``experiment table3`` runs what that grid lacks and writes the paper's
 Tables 2 and 3, the hyper-heuristic's accuracy and improvements, and two
-figures (:mod:`hyperdvrp.table3`).
+figures (:mod:`hyperdvrp.experiments._table3`).
 """
 
 from __future__ import annotations
@@ -14,14 +14,18 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from ..algorithms.parameters import ParameterError, parse_params, split_assignment
-from ..errors import HyperdvrpError, printable
-from ..limits import MAX_SLICES
-from ..hyperheuristic import MIN_LOO, PAPER_BUDGET
-from ..instance import BENCHMARKS, UnknownInstanceError, instance_key
-from ..store import DEFAULT_STORE, ResultsStore, StoreError, check_store
+from ..algorithms._parameters import ParameterError, parse_params, split_assignment
+from ..core._errors import HyperdvrpError, printable
+from ..core._instance import BENCHMARKS, UnknownInstanceError, instance_key
+from ..core._limits import MAX_SLICES
+from ..experiments._hyperheuristic import MIN_LOO, PAPER_BUDGET
+from ..experiments._store import DEFAULT_STORE, ResultsStore, StoreError, check_store
 from .common import Outputs, budget_arg, positive_int_arg, seed_arg, slices_arg, timeout_arg
+
+if TYPE_CHECKING:
+    from ..experiments._runner import ExperimentReport
 
 __all__ = ["register", "run", "summary", "table3", "parse_runs", "grid_params"]
 
@@ -37,7 +41,9 @@ def parse_runs(text: str) -> int | dict[str, int]:
             out[name.strip().lower()] = int(count)
         return out
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected N or ALGORITHM=N,... (like memso=30,2mpso=20), got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"expected N or ALGORITHM=N,... (like memso=30,2mpso=20), got {text!r}"
+        ) from None
 
 
 def _names(text: str) -> list[str]:
@@ -55,9 +61,11 @@ def grid_params(items: list[str], algorithms: list[str]) -> dict[str, dict]:
         algorithm, dot, _ = key.rpartition(".")
         if not dot:
             if len(algorithms) != 1:
-                raise ParameterError(f"--param {item}: name the algorithm, like "
-                                     f"{algorithms[0] if algorithms else '2mpso'}.{key}={value.strip()}, "
-                                     "when the grid has several")
+                raise ParameterError(
+                    f"--param {item}: name the algorithm, like "
+                    f"{algorithms[0] if algorithms else '2mpso'}.{key}={value.strip()}, "
+                    "when the grid has several"
+                )
             algorithm = algorithms[0]
         if algorithm not in algorithms:
             raise ParameterError(f"--param {item}: {algorithm} is not in the grid ({', '.join(algorithms)})")
@@ -73,7 +81,32 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.set_defaults(func=lambda args: parser.print_help() or 0)
     sub = parser.add_subparsers(dest="experiment_command", metavar="ACTION")
+    _register_run(sub)
+    _register_summary(sub)
+    _register_table3(sub)
 
+
+def _add_where_options(p: argparse.ArgumentParser) -> None:
+    """Where the runs run: local workers or a Dask scheduler, and how long to wait for it."""
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers", type=positive_int_arg, metavar="N", help="local worker processes (default: one per core)"
+    )
+    where.add_argument(
+        "--scheduler", metavar="tcp://HOST:PORT", help="run on the Dask cluster of this scheduler instead of locally"
+    )
+    p.add_argument(
+        "--connect-timeout",
+        type=timeout_arg,
+        default=10.0,
+        metavar="S",
+        help="seconds to wait for the scheduler; whatever answers (or not) at the address is "
+        "reported within them (default: 10)",
+    )
+
+
+def _register_run(sub: argparse._SubParsersAction) -> None:
+    """experiment run: the grid, where it runs, the store."""
     p = sub.add_parser(
         "run",
         help="run the runs of a grid that the store does not hold yet",
@@ -84,42 +117,67 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "again resumes it. Run k of a cell has seed SEED_START + k."
         ),
     )
-    p.add_argument("--instances", default="all", metavar="all|NAME|FILE,...",
-                   help="shipped benchmarks or instance files to run (default: all 21 benchmarks); a "
-                        "file's runs are stored under its absolute path")
-    p.add_argument("--algorithms", default="2mpso,memso", metavar="NAME,...",
-                   help="algorithms to run (default: 2mpso,memso)")
-    p.add_argument("--runs", type=parse_runs, default=None, metavar="N|ALG=N,...",
-                   help="runs per instance, for all algorithms or each (default: the paper's, "
-                        "2mpso=20 and memso=30; 30 for other algorithms)")
-    p.add_argument("--param", "-p", action="append", default=[], metavar="[ALGORITHM.]NAME=VALUE",
-                   help="set a parameter of one algorithm of the grid, e.g. --param 2mpso.particles=40 "
-                        "(repeatable; the algorithm may be left out when the grid has one; 'hyperdvrp "
-                        "algorithms' lists the parameters). Runs with other parameters are another "
-                        "configuration in the store, summarized apart")
-    p.add_argument("--seed-start", type=seed_arg, default=1, metavar="N",
-                   help="seed of run 0, a non-negative integer (default: 1)")
-    p.add_argument("--budget", type=budget_arg, metavar="N",
-                   help="fitness evaluations per run; 1e6 is 1000000 (default: the algorithm's)")
-    p.add_argument("--slices", type=slices_arg, metavar="N",
-                   help=f"number of time slices, at most {MAX_SLICES} (default: the algorithm's)")
+    p.add_argument(
+        "--instances",
+        default="all",
+        metavar="all|NAME|FILE,...",
+        help="shipped benchmarks or instance files to run (default: all 21 benchmarks); a "
+        "file's runs are stored under its absolute path",
+    )
+    p.add_argument(
+        "--algorithms", default="2mpso,memso", metavar="NAME,...", help="algorithms to run (default: 2mpso,memso)"
+    )
+    p.add_argument(
+        "--runs",
+        type=parse_runs,
+        default=None,
+        metavar="N|ALG=N,...",
+        help="runs per instance, for all algorithms or each (default: the paper's, "
+        "2mpso=20 and memso=30; 30 for other algorithms)",
+    )
+    p.add_argument(
+        "--param",
+        "-p",
+        action="append",
+        default=[],
+        metavar="[ALGORITHM.]NAME=VALUE",
+        help="set a parameter of one algorithm of the grid, e.g. --param 2mpso.particles=40 "
+        "(repeatable; the algorithm may be left out when the grid has one; 'hyperdvrp "
+        "algorithms' lists the parameters). Runs with other parameters are another "
+        "configuration in the store, summarized apart",
+    )
+    p.add_argument(
+        "--seed-start", type=seed_arg, default=1, metavar="N", help="seed of run 0, a non-negative integer (default: 1)"
+    )
+    p.add_argument(
+        "--budget",
+        type=budget_arg,
+        metavar="N",
+        help="fitness evaluations per run; 1e6 is 1000000 (default: the algorithm's)",
+    )
+    p.add_argument(
+        "--slices",
+        type=slices_arg,
+        metavar="N",
+        help=f"number of time slices, at most {MAX_SLICES} (default: the algorithm's)",
+    )
     p.add_argument("--cutoff", type=float, metavar="X", help="cut-off ratio (default: the algorithm's)")
     p.add_argument("--advance", type=float, metavar="X", help="advance-commitment ratio (default: the algorithm's)")
     p.add_argument("--dispatch", choices=("early", "late"), help="dispatch policy (default: the algorithm's)")
-    where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=positive_int_arg, metavar="N",
-                       help="local worker processes (default: one per core)")
-    where.add_argument("--scheduler", metavar="tcp://HOST:PORT",
-                       help="run on the Dask cluster of this scheduler instead of locally")
-    p.add_argument("--connect-timeout", type=timeout_arg, default=10.0, metavar="S",
-                   help="seconds to wait for the scheduler; whatever answers (or not) at the address is "
-                        "reported within them (default: 10)")
-    p.add_argument("--store", default=DEFAULT_STORE, metavar="PATH",
-                   help=f"results store, created if missing in an existing folder (default: {DEFAULT_STORE}); "
-                        "runs it cannot take are kept in PATH.unsaved.jsonl, imported by the next run")
+    _add_where_options(p)
+    p.add_argument(
+        "--store",
+        default=DEFAULT_STORE,
+        metavar="PATH",
+        help=f"results store, created if missing in an existing folder (default: {DEFAULT_STORE}); "
+        "runs it cannot take are kept in PATH.unsaved.jsonl, imported by the next run",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
+
+def _register_summary(sub: argparse._SubParsersAction) -> None:
+    """experiment summary: which runs, in which format, the gap plot."""
     s = sub.add_parser(
         "summary",
         help="statistics of the stored runs next to the paper's values",
@@ -129,18 +187,30 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "best-known value and the gap of the mean to it."
         ),
     )
-    s.add_argument("--store", default=DEFAULT_STORE, metavar="PATH",
-                   help=f"results store (default: {DEFAULT_STORE})")
-    s.add_argument("--instances", default="all", metavar="all|NAME|FILE,...",
-                   help="only these instances (default: every stored one)")
-    s.add_argument("--algorithms", default="all", metavar="all|NAME,...",
-                   help="only these algorithms (default: every stored one)")
-    s.add_argument("--budget", type=budget_arg, metavar="N", help="only the runs of this budget (default: every budget)")
+    s.add_argument("--store", default=DEFAULT_STORE, metavar="PATH", help=f"results store (default: {DEFAULT_STORE})")
+    s.add_argument(
+        "--instances",
+        default="all",
+        metavar="all|NAME|FILE,...",
+        help="only these instances (default: every stored one)",
+    )
+    s.add_argument(
+        "--algorithms", default="all", metavar="all|NAME,...", help="only these algorithms (default: every stored one)"
+    )
+    s.add_argument(
+        "--budget", type=budget_arg, metavar="N", help="only the runs of this budget (default: every budget)"
+    )
     s.add_argument("--format", choices=("md", "csv", "latex"), default="md", help="table format (default: md)")
-    s.add_argument("--plot", metavar="FILE.png",
-                   help="also draw the gaps to the static best-known value, per instance and algorithm")
+    s.add_argument(
+        "--plot",
+        metavar="FILE.png",
+        help="also draw the gaps to the static best-known value, per instance and algorithm",
+    )
     s.set_defaults(func=summary)
 
+
+def _register_table3(sub: argparse._SubParsersAction) -> None:
+    """experiment table3: the paper's grid, the store, where the tables go."""
     t = sub.add_parser(
         "table3",
         help="the paper's whole experiment: run what is missing, write Tables 2 and 3, accuracy, figures",
@@ -156,31 +226,58 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "tables are written without the hyper-heuristic's columns."
         ),
     )
-    t.add_argument("--store", default=DEFAULT_STORE, metavar="PATH",
-                   help=f"results store, created if missing unless --no-run (default: {DEFAULT_STORE})")
-    t.add_argument("--instances", default="all", metavar="all|NAME,...",
-                   help="benchmarks of the grid and the tables (default: all 21)")
-    t.add_argument("--runs", type=parse_runs, default=None, metavar="N|ALG=N,...",
-                   help="runs per instance (default: the paper's, memso=30,2mpso=20)")
-    t.add_argument("--budget", type=budget_arg, default=PAPER_BUDGET, metavar="N",
-                   help=f"fitness evaluations per run; the tables use the runs of this budget (default: {PAPER_BUDGET})")
-    where = t.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=positive_int_arg, metavar="N", help="local worker processes (default: one per core)")
-    where.add_argument("--scheduler", metavar="tcp://HOST:PORT",
-                       help="run on the Dask cluster of this scheduler instead of locally")
-    t.add_argument("--connect-timeout", type=timeout_arg, default=10.0, metavar="S",
-                   help="seconds to wait for the scheduler (default: 10)")
+    t.add_argument(
+        "--store",
+        default=DEFAULT_STORE,
+        metavar="PATH",
+        help=f"results store, created if missing unless --no-run (default: {DEFAULT_STORE})",
+    )
+    t.add_argument(
+        "--instances",
+        default="all",
+        metavar="all|NAME,...",
+        help="benchmarks of the grid and the tables (default: all 21)",
+    )
+    t.add_argument(
+        "--runs",
+        type=parse_runs,
+        default=None,
+        metavar="N|ALG=N,...",
+        help="runs per instance (default: the paper's, memso=30,2mpso=20)",
+    )
+    t.add_argument(
+        "--budget",
+        type=budget_arg,
+        default=PAPER_BUDGET,
+        metavar="N",
+        help=f"fitness evaluations per run; the tables use the runs of this budget (default: {PAPER_BUDGET})",
+    )
+    _add_where_options(t)
     t.add_argument("--out", default="docs", metavar="DIR", help="where to write the files (default: docs)")
     t.add_argument("--no-run", action="store_true", help="run nothing: write from what is stored")
-    t.add_argument("--seed", type=seed_arg, default=0, metavar="N",
-                   help="seed of the gap statistic for the features (default: 0)")
+    t.add_argument(
+        "--seed", type=seed_arg, default=0, metavar="N", help="seed of the gap statistic for the features (default: 0)"
+    )
     t.add_argument("--no-progress", action="store_true", help="no progress bar")
     t.set_defaults(func=table3)
 
 
+def _interrupted(done: ExperimentReport, store: str) -> int:
+    """Say on Ctrl-C how many runs are stored (and kept aside) and how to resume; exit status 130."""
+    print(
+        f"hyperdvrp: interrupted: {done.stored} runs stored by this command, "
+        f"{done.stored + done.skipped + done.duplicates} of {done.planned} planned now in "
+        f"{printable(store)}"
+        + (f" ({done.unsaved} kept in {printable(done.side_file)})" if done.unsaved else "")
+        + "; run the same command again to resume",
+        file=sys.stderr,
+    )
+    return 130
+
+
 def run(args: argparse.Namespace) -> int:
     """Plan the grid (checking every name), then run what the store lacks."""
-    from ..experiment import ExperimentInterrupted, plan_grid, run_experiment
+    from ..experiments._runner import ExperimentInterrupted, plan_grid, run_experiment
 
     if args.scheduler is not None:
         check_scheduler_address(args.scheduler)
@@ -208,17 +305,15 @@ def run(args: argparse.Namespace) -> int:
             progress=not args.no_progress,
         )
     except ExperimentInterrupted as stop:
-        done = stop.report
-        print(f"hyperdvrp: interrupted: {done.stored} runs stored by this command, "
-              f"{done.stored + done.skipped + done.duplicates} of {done.planned} planned now in "
-              f"{printable(args.store)}" + (f" ({done.unsaved} kept in {printable(done.side_file)})" if done.unsaved else "")
-              + "; run the same command again to resume", file=sys.stderr)
-        return 130
+        return _interrupted(stop.report, args.store)
     print(printable(report.summary(args.store)))
     if report.unsaved:
-        print(f"hyperdvrp: note: {report.unsaved} finished runs could not be written to {printable(args.store)}; "
-              f"they are kept in {printable(report.side_file)}, which the next 'experiment run' on this store "
-              "imports", file=sys.stderr)
+        print(
+            f"hyperdvrp: note: {report.unsaved} finished runs could not be written to {printable(args.store)}; "
+            f"they are kept in {printable(report.side_file)}, which the next 'experiment run' on this store "
+            "imports",
+            file=sys.stderr,
+        )
     if report.failures and args.no_progress:
         for spec, why in report.failures:
             print(f"failed: {printable(spec)}: {printable(why)}", file=sys.stderr)
@@ -241,18 +336,21 @@ def _only(runs: list, field: str, text: str, store: str) -> list:
     stored = list(dict.fromkeys(getattr(r, field) for r in runs))
     absent = [n for n in wanted if n not in stored]
     if absent:
-        raise StoreError(f"--{field}s: the store {store} holds no runs of {', '.join(absent)}; "
-                         f"it holds {', '.join(stored)}")
+        raise StoreError(
+            f"--{field}s: the store {store} holds no runs of {', '.join(absent)}; it holds {', '.join(stored)}"
+        )
     return [r for r in runs if getattr(r, field) in wanted]
 
 
 def check_scheduler_address(address: str) -> None:
     """Refuse, before any work, an address the command line can never reach (only tcp:// can)."""
-    from ..experiment import _check_address
+    from ..experiments._runner import _check_address
 
     if _check_address(address, inproc=True) is None:
-        raise HyperdvrpError(f"--scheduler {printable(address)}: an inproc:// address names a scheduler inside "
-                             "another Python process; use the scheduler's tcp://HOST:PORT")
+        raise HyperdvrpError(
+            f"--scheduler {printable(address)}: an inproc:// address names a scheduler inside "
+            "another Python process; use the scheduler's tcp://HOST:PORT"
+        )
 
 
 def _stored_name(name: str) -> str:
@@ -265,7 +363,8 @@ def _stored_name(name: str) -> str:
 
 def summary(args: argparse.Namespace) -> int:
     """Print the summary table; with ``--plot``, draw the figure too."""
-    from ..report import SUMMARY_COLUMNS, plot_gaps, render_table, summary_rows
+    from ..experiments._report import SUMMARY_COLUMNS, gap_series, render_table, summary_rows
+    from ..plotting import plot_gaps
 
     plot = Outputs([args.store]).figure("--plot", args.plot)
     with ResultsStore(args.store, create=False) as store:
@@ -273,18 +372,23 @@ def summary(args: argparse.Namespace) -> int:
         bad = store.bad_rows
     if bad:
         shown = ", ".join(f"{run_id} ({why})" for run_id, why in bad[:10]) + (" ..." if len(bad) > 10 else "")
-        print(f"hyperdvrp: note: {len(bad)} damaged rows of {printable(args.store)} are left out of the summary; "
-              f"run ids: {shown}", file=sys.stderr)
+        print(
+            f"hyperdvrp: note: {len(bad)} damaged rows of {printable(args.store)} are left out of the summary; "
+            f"run ids: {shown}",
+            file=sys.stderr,
+        )
     if not runs:
-        raise StoreError(f"the store {args.store} holds no runs yet"
-                         + (f" at budget {args.budget}" if args.budget is not None else ""))
+        raise StoreError(
+            f"the store {args.store} holds no runs yet"
+            + (f" at budget {args.budget}" if args.budget is not None else "")
+        )
     runs = _only(runs, "instance", args.instances, args.store)
     runs = _only(runs, "algorithm", args.algorithms, args.store)
     table = render_table(summary_rows(runs), SUMMARY_COLUMNS, args.format)
     sys.stdout.write("\n".join(printable(line) for line in table.split("\n")))  # file names may hold escapes
     if plot:
         try:
-            plot_gaps(runs, plot.path)
+            plot_gaps(*gap_series(runs), plot.path)
         except OSError as exc:
             raise HyperdvrpError(f"cannot write {plot}: {exc.strerror or exc}") from None
         note = " (replaced the previous one)" if plot.replaces else ""
@@ -294,7 +398,8 @@ def summary(args: argparse.Namespace) -> int:
 
 def table3(args: argparse.Namespace) -> int:
     """Run the missing runs (unless ``--no-run``), then write the tables, the summary and the figures."""
-    from .. import table3 as t3
+    from ..experiments import _table3 as t3
+    from ..experiments._table3_render import write
 
     if args.scheduler is not None:
         check_scheduler_address(args.scheduler)
@@ -309,19 +414,21 @@ def table3(args: argparse.Namespace) -> int:
     if args.no_run:
         check_store(args.store)  # a foreign file is refused by name, a missing one below
     else:
-        from ..experiment import ExperimentInterrupted
+        from ..experiments._runner import ExperimentInterrupted
 
         try:
             report = t3.run_missing(
-                args.store, instances, args.runs, args.budget, workers=args.workers, scheduler=args.scheduler,
-                connect_timeout=args.connect_timeout, progress=not args.no_progress,
+                args.store,
+                instances,
+                args.runs,
+                args.budget,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                connect_timeout=args.connect_timeout,
+                progress=not args.no_progress,
             )
         except ExperimentInterrupted as stop:
-            done = stop.report
-            print(f"hyperdvrp: interrupted: {done.stored} runs stored by this command, "
-                  f"{done.stored + done.skipped + done.duplicates} of {done.planned} planned now in "
-                  f"{printable(args.store)}; run the same command again to resume", file=sys.stderr)
-            return 130
+            return _interrupted(stop.report, args.store)
         failures = len(report.failures) + report.unsaved
         print(printable(report.summary(args.store)))
         if report.failures and args.no_progress:
@@ -330,7 +437,7 @@ def table3(args: argparse.Namespace) -> int:
     result = t3.build(args.store, instances, args.budget, random_state=args.seed)
     for text in result.notes:
         print(f"hyperdvrp: note: {text}", file=sys.stderr)
-    for path in t3.write(result, out):
+    for path in write(result, out):
         print(f"wrote {path}")
     loo = result.loo
     if loo is not None:

@@ -6,7 +6,7 @@ import argparse
 import json
 
 from ..algorithms import ALGORITHMS
-from ..instance import load_instance
+from ..core import load_instance
 from .common import add_simulation_options, simulation_overrides, writable, write_json
 
 
@@ -22,16 +22,30 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("instance", help="a shipped benchmark name or a .vrp file")
     p.add_argument("--url", required=True, help="the service, e.g. http://127.0.0.1:8000")
-    p.add_argument("--algorithm", "-a", default="greedy", choices=sorted(ALGORITHMS) + ["auto"], type=str.lower,
-                   help="optimizer, or 'auto' for the hyper-heuristic's morning choice (default greedy)")
+    p.add_argument(
+        "--algorithm",
+        "-a",
+        default="greedy",
+        choices=sorted(ALGORITHMS) + ["auto"],
+        type=str.lower,
+        help="optimizer, or 'auto' for the hyper-heuristic's morning choice (default greedy)",
+    )
     add_simulation_options(p)
-    p.add_argument("--clock", choices=("manual", "real"), default="manual",
-                   help="manual: the client sets the clock (exact, as fast as planning goes); real: wall time")
+    p.add_argument(
+        "--clock",
+        choices=("manual", "real"),
+        default="manual",
+        help="manual: the client sets the clock (exact, as fast as planning goes); real: wall time",
+    )
     p.add_argument("--speed", type=float, default=1.0, help="real clock: day time units per second (default 1)")
     p.add_argument("--time-limit", type=float, help="real clock: seconds of planning per slice at most")
     p.add_argument("--token", help="bearer token of the server")
-    p.add_argument("--patience", type=float, default=120.0,
-                   help="seconds to keep retrying while the server cannot be reached (default 120)")
+    p.add_argument(
+        "--patience",
+        type=float,
+        default=120.0,
+        help="seconds to keep retrying while the server cannot be reached (default 120)",
+    )
     p.add_argument("--output", "-o", metavar="FILE.json", help="write the result JSON")
     p.add_argument("--json", action="store_true", help="print the result JSON instead of the summary")
     p.set_defaults(func=run)
@@ -45,8 +59,17 @@ def run(args: argparse.Namespace) -> int:
     if not args.speed > 0:
         raise ReplayError(f"--speed must be positive, got {args.speed:g}")
     settings = {**simulation_overrides(args), "time_limit": args.time_limit}
-    result = replay(instance, args.url, algorithm=args.algorithm, seed=args.seed, clock=args.clock,
-                    speed=args.speed, settings=settings, token=args.token, patience=args.patience)
+    result = replay(
+        instance,
+        args.url,
+        algorithm=args.algorithm,
+        seed=args.seed,
+        clock=args.clock,
+        speed=args.speed,
+        settings=settings,
+        token=args.token,
+        patience=args.patience,
+    )
     if output:
         write_json(output, result)
     if args.json:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import ipaddress
 
-from ..errors import HyperdvrpError
-from ..store import DEFAULT_STORE, check_store
+from ..core import HyperdvrpError
+from ..experiments import DEFAULT_STORE, check_store
 
 
 class ServeError(HyperdvrpError):
@@ -26,11 +26,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1, loopback only)")
     p.add_argument("--port", type=int, default=8000, help="port (default 8000)")
     p.add_argument("--token", help="require 'Authorization: Bearer TOKEN' on every write; needed off loopback")
-    p.add_argument("--max-body", type=int, default=None, metavar="BYTES",
-                   help="largest request body accepted (default 2 MiB)")
-    p.add_argument("--planner", choices=("process", "thread"), default="process",
-                   help="where each day plans: a process of its own, so the API never waits on the optimizer "
-                        "(default), or a thread of the server")
+    p.add_argument(
+        "--max-body", type=int, default=None, metavar="BYTES", help="largest request body accepted (default 2 MiB)"
+    )
+    p.add_argument(
+        "--planner",
+        choices=("process", "thread"),
+        default="process",
+        help="where each day plans: a process of its own, so the API never waits on the optimizer "
+        "(default), or a thread of the server",
+    )
     p.set_defaults(func=run)
 
 
@@ -55,7 +60,12 @@ def run(args: argparse.Namespace) -> int:
 
     from ..service.app import DEFAULT_MAX_BODY, create_app
 
-    app = create_app(args.store, token=args.token, max_body=args.max_body or DEFAULT_MAX_BODY,
-                     warmup=args.planner == "thread", planner=args.planner)
+    app = create_app(
+        args.store,
+        token=args.token,
+        max_body=args.max_body or DEFAULT_MAX_BODY,
+        warmup=args.planner == "thread",
+        planner=args.planner,
+    )
     uvicorn.run(app, host=args.host, port=args.port, log_level="info", timeout_graceful_shutdown=2)
     return 0

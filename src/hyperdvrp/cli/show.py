@@ -5,8 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..errors import HyperdvrpError
-from ..instance import load_instance
+from ..core import HyperdvrpError, load_instance
 from .common import writable
 
 
@@ -24,8 +23,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("result", metavar="RESULT.json", help="a result of 'hyperdvrp solve --output'")
     p.add_argument("--html", metavar="FILE.html", required=True, help="the page to write")
-    p.add_argument("--instance", metavar="INSTANCE",
-                   help="the benchmark or .vrp file the run was made on (default: the one the result names)")
+    p.add_argument(
+        "--instance",
+        metavar="INSTANCE",
+        help="the benchmark or .vrp file the run was made on (default: the one the result names)",
+    )
     p.set_defaults(func=run)
 
 
@@ -37,8 +39,11 @@ def read_result(path: str) -> dict:
         raise ResultFileError(f"{path}: cannot read ({exc.strerror})") from None
     except ValueError as exc:
         raise ResultFileError(f"{path}: not JSON ({exc})") from None
-    missing = [k for k in ("instance", "algorithm", "config", "routes", "total_distance") if k not in data] \
-        if isinstance(data, dict) else ["everything"]
+    missing = (
+        [k for k in ("instance", "algorithm", "config", "routes", "total_distance") if k not in data]
+        if isinstance(data, dict)
+        else ["everything"]
+    )
     if missing:
         raise ResultFileError(f"{path}: not a hyperdvrp result (no {', '.join(missing)})")
     return data
@@ -48,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
     from ..web.export import write_day_html
 
     html = writable(args.html)
+    assert html is not None  # --html is required
     result = read_result(args.result)
     try:
         instance = load_instance(args.instance or result["instance"])

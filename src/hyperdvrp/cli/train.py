@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..store import DEFAULT_STORE, StoreNotFoundError, check_store
+from ..experiments import DEFAULT_STORE, StoreNotFoundError, check_store
 
 
 def register(sub: argparse._SubParsersAction) -> None:

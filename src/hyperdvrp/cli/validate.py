@@ -19,17 +19,15 @@ from numbers import Real
 from pathlib import Path
 from typing import Any
 
-from ..errors import HyperdvrpError, path_is_file, printable, shorten
-from ..instance import load_instance
-from ..schedule import Rejection, Route, Schedule, Stop
-from ..schedule_checks import finite_violations
-from ..simulation import SimulationConfig
-from ..validate import validate
+from ..core._errors import HyperdvrpError, path_is_file, printable, shorten
+from ..core._instance import load_instance
+from ..core._schedule import Rejection, Route, Schedule, Stop
+from ..core._schedule_checks import finite_violations
+from ..core._simulation import SimulationConfig
+from ..core._validate import validate
+from ..core.constants import VALIDATION_TOLERANCE
 
 __all__ = ["register", "run", "read_schedule_json", "ScheduleFormatError"]
-
-#: absolute slack between the reported total and the sum of the route distances
-_TOTAL_TOLERANCE = 1e-6
 
 
 class ScheduleFormatError(HyperdvrpError, ValueError):
@@ -75,8 +73,11 @@ def _request_id(value: Any) -> Any:
 def _config(data: dict, path: Path) -> SimulationConfig:
     cfg = data.get("config")
     if not isinstance(cfg, dict):
-        raise _fail(path, "the document", "has no 'config' object (the validator needs its slices and cutoff "
-                    "to know when each request was revealed)")
+        raise _fail(
+            path,
+            "the document",
+            "has no 'config' object (the validator needs its slices and cutoff to know when each request was revealed)",
+        )
     known = {f.name for f in fields(SimulationConfig)}
     missing = [k for k in ("slices", "cutoff") if k not in cfg]
     if missing:
@@ -116,8 +117,9 @@ def read_schedule_json(path: str | Path) -> tuple[Schedule, SimulationConfig, di
     try:
         text = path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError:
-        raise ScheduleFormatError(f"{shorten(path)}: not a UTF-8 text file; expected the schedule JSON "
-                                  "described in docs/format.md") from None
+        raise ScheduleFormatError(
+            f"{shorten(path)}: not a UTF-8 text file; expected the schedule JSON described in docs/format.md"
+        ) from None
     except OSError as exc:
         raise ScheduleFormatError(f"{shorten(path)}: {exc.strerror or exc}") from None
     try:
@@ -165,7 +167,10 @@ def check(instance_name: str, schedule_path: str) -> tuple[list[str], Schedule]:
     total = data.get("total_distance")
     if isinstance(total, Real) and not isinstance(total, bool):
         recomputed = sum(float(r.distance) for r in schedule.routes)
-        if not (math.isfinite(float(total)) and abs(float(total) - recomputed) <= _TOTAL_TOLERANCE * max(1.0, recomputed)):
+        if not (
+            math.isfinite(float(total))
+            and abs(float(total) - recomputed) <= VALIDATION_TOLERANCE * max(1.0, recomputed)
+        ):
             violations.append(f"total_distance {float(total):g} is not the sum of the route distances {recomputed:g}")
     return list(dict.fromkeys(violations)), schedule  # validate() may report the finite checks too
 
@@ -177,6 +182,7 @@ def run(args: argparse.Namespace) -> int:
             print(printable(v))
         return 3
     served = sum(len(r.stops) for r in schedule.routes)
-    print(f"valid: total distance {schedule.total_distance:.2f}, {schedule.vehicles} vehicles, "
-          f"{served} requests served")
+    print(
+        f"valid: total distance {schedule.total_distance:.2f}, {schedule.vehicles} vehicles, {served} requests served"
+    )
     return 0

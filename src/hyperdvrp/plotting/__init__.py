@@ -1,5 +1,9 @@
-"""Figures: routes of a schedule, and (in :mod:`hyperdvrp.report`) results."""
+"""Figures, one per module: they draw data the layers below compute, and import nothing above ``core``."""
 
-from .routes import plot_routes
+from ._dynamism import plot_dynamism
+from ._gains import plot_gains
+from ._gaps import plot_gaps
+from ._predictions import plot_predictions
+from ._routes import plot_routes
 
-__all__ = ["plot_routes"]
+__all__ = ["plot_dynamism", "plot_gains", "plot_gaps", "plot_predictions", "plot_routes"]

@@ -15,9 +15,10 @@ import math
 import secrets
 import time
 import uuid
+from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from pathlib import Path
-from typing import Any, AsyncIterator
+from typing import Annotated, Any
 
 from fastapi import Depends, FastAPI, Header, Request
 from fastapi.exceptions import RequestValidationError
@@ -25,12 +26,10 @@ from fastapi.responses import JSONResponse, StreamingResponse
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from ..errors import HyperdvrpError
-from ..interface import ConfigError
-from ..solver import default_config
+from ..algorithms import default_config
+from ..core import ConfigError, HyperdvrpError
 from ..web.live import mount as mount_pages
 from .day import Day, ServiceError, request_from
-from .planner import warm_up
 from .models import (
     Admissions,
     ClockIn,
@@ -43,6 +42,7 @@ from .models import (
     RequestState,
     VehiclePlan,
 )
+from .planner import warm_up
 from .storage import DayRow, GroupCommit, ServiceStorage
 
 __all__ = ["create_app", "DEFAULT_MAX_BODY", "Service"]
@@ -134,24 +134,35 @@ class Service:
 
 def _morning_choice(store: Path, body: DayCreate) -> dict[str, Any]:
     """The hyper-heuristic's choice from the morning alone: the requests known at creation, or the area."""
-    from ..hyperheuristic import HyperHeuristic
-
     import numpy as np
 
-    budget = body.settings.budget if body.settings.budget is not None else None
-    hh = HyperHeuristic(store=store, **({"budget": budget} if budget is not None else {})).fit()
+    from ..experiments import HyperHeuristic
+
+    hh = (
+        HyperHeuristic(store=store)
+        if body.settings.budget is None
+        else HyperHeuristic(store=store, budget=body.settings.budget)
+    ).fit()
     coords = np.array([[r.x, r.y] for r in body.requests], dtype=float).reshape(-1, 2)
     demand = np.array([r.demand for r in body.requests], dtype=float)
     try:
         choice = hh.choose_day(
-            (body.depot.x, body.depot.y), body.capacity, coords, demand,
-            area=tuple(body.area) if body.area else None, name=body.name or "day",
+            (body.depot.x, body.depot.y),
+            body.capacity,
+            coords,
+            demand,
+            area=(body.area[0], body.area[1], body.area[2], body.area[3]) if body.area else None,
+            name=body.name or "day",
         )
     except HyperdvrpError as exc:
         raise ServiceError(422, f"auto cannot choose: {exc}") from None
     features = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in choice.features.items()}
-    return {"algorithm": choice.algorithm, "prediction": choice.prediction, "features": features,
-            "model_source": choice.model_source}
+    return {
+        "algorithm": choice.algorithm,
+        "prediction": choice.prediction,
+        "features": features,
+        "model_source": choice.model_source,
+    }
 
 
 class _BodyLimit:
@@ -188,8 +199,13 @@ class _BodyLimit:
 
 async def _too_large(limit: int, send: Any) -> None:
     body = json.dumps({"detail": f"the request body is over the limit of {limit} bytes"}).encode()
-    await send({"type": "http.response.start", "status": 413,
-                "headers": [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode())]})
+    await send(
+        {
+            "type": "http.response.start",
+            "status": 413,
+            "headers": [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode())],
+        }
+    )
     await send({"type": "http.response.body", "body": body})
 
 
@@ -221,7 +237,11 @@ def _one_sentence(exc: RequestValidationError) -> str:
 
 
 def create_app(
-    store: str | Path, *, token: str | None = None, max_body: int = DEFAULT_MAX_BODY, warmup: bool = False,
+    store: str | Path,
+    *,
+    token: str | None = None,
+    max_body: int = DEFAULT_MAX_BODY,
+    warmup: bool = False,
     planner: str = "thread",
 ) -> FastAPI:
     """The dispatch service over the store at ``store`` (created if missing).
@@ -256,7 +276,7 @@ def create_app(
     def svc() -> Service:
         return service_box["service"]
 
-    def write_access(credentials: HTTPAuthorizationCredentials | None = Depends(_bearer)) -> None:
+    def write_access(credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)]) -> None:
         if token is None:
             return
         given = credentials.credentials if credentials is not None else ""
@@ -330,7 +350,9 @@ def create_app(
         """The result, exactly the JSON of ``hyperdvrp solve --output``; 409 until the day is closed."""
         day = svc().day(day_id)
         if day.view.result is None:
-            raise ServiceError(409, f"day {day_id} is not over: slice {day.view.planned} of {day.config.slices} is next")
+            raise ServiceError(
+                409, f"day {day_id} is not over: slice {day.view.planned} of {day.config.slices} is next"
+            )
         return day.view.result
 
     @app.get("/days/{day_id}/events", tags=["days"], response_class=StreamingResponse)
@@ -352,8 +374,9 @@ def create_app(
                 else:
                     yield f"id: {ev.id}\nevent: {ev.name}\ndata: {json.dumps(ev.data)}\n\n"
 
-        return StreamingResponse(stream(), media_type="text/event-stream",
-                                 headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"})
+        return StreamingResponse(
+            stream(), media_type="text/event-stream", headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"}
+        )
 
     mount_pages(app)
 

@@ -20,10 +20,8 @@ from typing import Any
 
 import httpx
 
-from ..errors import HyperdvrpError
-from ..instance import Instance, load_instance
-from ..simulation import instance_request, known_at_start
-from ..solver import default_config
+from ..algorithms import default_config
+from ..core import HyperdvrpError, Instance, instance_request, known_at_start, load_instance
 
 __all__ = ["ReplayError", "Replay", "replay"]
 
@@ -69,7 +67,9 @@ class Replay:
                 return self._answer(method, path, self.client.request(method, path, **kw))
             except httpx.TransportError as exc:
                 if time.monotonic() > give_up:
-                    raise ReplayError(f"{self.url} cannot be reached ({exc}); gave up after {self.patience:g} s") from None
+                    raise ReplayError(
+                        f"{self.url} cannot be reached ({exc}); gave up after {self.patience:g} s"
+                    ) from None
                 time.sleep(0.2)
 
     @staticmethod
@@ -104,8 +104,9 @@ class Replay:
         inst = self.instance
         morning = known_at_start(inst, self._cutoff())
         first = [r for r in range(1, inst.n_requests + 1) if morning[r]]
-        later = sorted((r for r in range(1, inst.n_requests + 1) if not morning[r]),
-                       key=lambda r: (float(inst.available[r]), r))
+        later = sorted(
+            (r for r in range(1, inst.n_requests + 1) if not morning[r]), key=lambda r: (float(inst.available[r]), r)
+        )
         clock: dict[str, Any] = {"mode": "manual"} if self.clock == "manual" else {"mode": "real", "speed": self.speed}
         body = {
             "name": inst.name,

@@ -26,11 +26,12 @@ import asyncio
 import logging
 import math
 import time as _time
+from collections.abc import AsyncIterator
 from dataclasses import dataclass, field
-from typing import Any, AsyncIterator
+from typing import Any
 
-from ..interface import EPS, SimulationConfig
-from ..simulation import Admission, CommittedStop, Request
+from ..core import Admission, CommittedStop, Request, SimulationConfig
+from ..core.constants import SLACK
 from .planner import Planner, make_planner
 from .storage import DayRow, GroupCommit, RequestRow, ServiceStorage, SliceRow
 
@@ -122,8 +123,9 @@ class DayView:
             self.distance += math.dist(prev, self._point(c.request))
             route.append(c)
             self.requests[c.request].stop = c
-            self.emit("committed", {"vehicle": c.vehicle, "request": c.request, "depart": c.depart,
-                                    "arrival": c.arrival})
+            self.emit(
+                "committed", {"vehicle": c.vehicle, "request": c.request, "depart": c.depart, "arrival": c.arrival}
+            )
         self.tentative = row.tentative
         if result is not None:
             self.result = result
@@ -135,7 +137,7 @@ class DayView:
         if not req.accepted:
             return "rejected"
         if req.stop is not None:
-            return "served" if req.stop.arrival <= now + EPS else "committed"
+            return "served" if req.stop.arrival <= now + SLACK else "committed"
         return "pending" if req.slice is not None and req.slice < self.planned else "known"
 
     def counts(self, now: float) -> dict[str, int]:
@@ -148,8 +150,14 @@ class DayView:
 
     def request_list(self, now: float) -> list[dict[str, Any]]:
         return [
-            {"id": r.id, **r.body, "posted": r.posted, "state": self.state(r, now), "slice": r.slice,
-             "reason": r.reason}
+            {
+                "id": r.id,
+                **r.body,
+                "posted": r.posted,
+                "state": self.state(r, now),
+                "slice": r.slice,
+                "reason": r.reason,
+            }
             for r in self.requests.values()
         ]
 
@@ -194,8 +202,9 @@ class DayView:
 class Day:
     """A day in progress: its simulation, its view, its clock, and the lock between them."""
 
-    def __init__(self, row: DayRow, storage: ServiceStorage, writer: GroupCommit | None = None,
-                 planner: str = "thread"):
+    def __init__(
+        self, row: DayRow, storage: ServiceStorage, writer: GroupCommit | None = None, planner: str = "thread"
+    ):
         spec = row.spec
         self.id = row.id
         self.spec = spec
@@ -256,8 +265,12 @@ class Day:
         assert self.sim is not None
         why = self.sim.restore([r for r in requests if r.source == "sim"], slices, exact=self.mode == "manual")
         if why is not None and self.mode == "manual":
-            log.warning("day %s: %s; restored from its stored plans instead (it keeps every commitment but "
-                        "will no longer equal an offline run)", self.id, why)
+            log.warning(
+                "day %s: %s; restored from its stored plans instead (it keeps every commitment but "
+                "will no longer equal an offline run)",
+                self.id,
+                why,
+            )
         log.info("day %s restored at slice %d of %d", self.id, self.sim.next_slice, self.config.slices)
 
     def stored_result(self) -> dict[str, Any] | None:
@@ -291,8 +304,11 @@ class Day:
         for req in requests:
             adm = self.sim.submit(req)
             self._seq += 1
-            rows.append(RequestRow(self.id, self._seq, req.id, _body(req), 0.0, "sim", adm.accepted, adm.slice,
-                                   adm.reason or None))
+            rows.append(
+                RequestRow(
+                    self.id, self._seq, req.id, _body(req), 0.0, "sim", adm.accepted, adm.slice, adm.reason or None
+                )
+            )
         return rows
 
     async def post(self, requests: list[Request]) -> list[dict[str, Any]]:
@@ -325,12 +341,12 @@ class Day:
                     answers.append(row)
                     waits.append(fut)
                     continue
-                row = await self._admit(req, rows, waits)
-                if row is None:
+                admitted = await self._admit(req, rows, waits)
+                if admitted is None:
                     answers.append({"request": req.id, "status": "rejected", "reason": REASON_CLOSED})
                     continue
-                rows.append(row)
-                answers.append(row)
+                rows.append(admitted)
+                answers.append(admitted)
             self._enqueue(rows, waits)
         if waits:
             await asyncio.gather(*waits)
@@ -399,8 +415,7 @@ class Day:
             self._enqueue(rows, waits)  # what is decided goes to disk while this one waits for the planner
             await self.cond.wait()
         self._seq += 1  # posted: when it came, even if it then waited for the planner
-        return RequestRow(self.id, self._seq, req.id, _body(req), t, "sim", adm.accepted, adm.slice,
-                          adm.reason or None)
+        return RequestRow(self.id, self._seq, req.id, _body(req), t, "sim", adm.accepted, adm.slice, adm.reason or None)
 
     # -- planning -----------------------------------------------------------------------------------
 
@@ -415,8 +430,7 @@ class Day:
         planned = self.sim.plan(deadline)
         report = planned.report
         late = next_wall is not None and _time.time() > next_wall
-        row = SliceRow(report.slice, report.time, report.evaluations, planned.tentative, late,
-                       list(report.committed))
+        row = SliceRow(report.slice, report.time, report.evaluations, planned.tentative, late, list(report.committed))
         self.storage.add_slice(self.id, row, _time.time(), planned.result)
         return row, planned.result
 
@@ -430,7 +444,9 @@ class Day:
         for req, pred in backlog:
             adm = self.sim.submit(req)
             if (adm.accepted, adm.slice, adm.reason) != (pred.accepted, pred.slice, pred.reason):
-                raise RuntimeError(f"request {req.id}: admitted otherwise than answered while slice {row.slice} planned")
+                raise RuntimeError(
+                    f"request {req.id}: admitted otherwise than answered while slice {row.slice} planned"
+                )
 
     async def advance(self, t: float) -> None:
         """Manual clock: plan every slice boundary before ``t`` (all of them from the end of the day)."""
@@ -439,7 +455,7 @@ class Day:
         async with self.cond:
             if self.view.closed:
                 raise ServiceError(409, f"day {self.id} is closed")
-            if t < self.manual_time - EPS:
+            if t < self.manual_time - SLACK:
                 raise ServiceError(409, f"the clock reads {self.manual_time:g}; it cannot go back to {t:g}")
             target = self.config.slices if t >= self.day_length else self._slice_of(t)
             assert self.sim is not None
@@ -527,7 +543,7 @@ class Day:
             while True:
                 try:
                     ev = await asyncio.wait_for(q.get(), heartbeat)
-                except asyncio.TimeoutError:
+                except TimeoutError:
                     yield None
                     continue
                 yield ev
@@ -544,4 +560,3 @@ def _body(req: Request) -> dict[str, float]:
 def request_from(x: Any) -> Request:
     """A :class:`Request` from a validated ``RequestIn`` (or anything with its fields)."""
     return Request(int(x.id), float(x.x), float(x.y), float(x.demand), float(x.service))
-

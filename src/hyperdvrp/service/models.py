@@ -7,7 +7,7 @@ than a silently ignored setting.
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -84,7 +84,7 @@ class RealClock(_Strict):
     )
 
 
-Clock = Annotated[Union[ManualClock, RealClock], Field(discriminator="mode")]
+Clock = Annotated[ManualClock | RealClock, Field(discriminator="mode")]
 
 
 class DayCreate(_Strict):
@@ -97,14 +97,14 @@ class DayCreate(_Strict):
     area: Annotated[list[Finite], Field(min_length=4, max_length=4)] | None = Field(
         None, description="service area [xmin, ymin, xmax, ymax], for the morning features of 'auto'"
     )
-    settings: Settings = Field(default_factory=Settings)
+    settings: Settings = Field(default_factory=lambda: Settings())
     algorithm: Algorithm = "greedy"
     seed: Annotated[int, Field(ge=0, le=2**32 - 1)] = 1
     clock: Clock = Field(default_factory=lambda: ManualClock(mode="manual"))
     requests: Annotated[list[RequestIn], Field(max_length=10_000)] = Field(default_factory=list)
 
     @model_validator(mode="after")
-    def _check(self) -> "DayCreate":
+    def _check(self) -> DayCreate:
         if self.area is not None and not (self.area[0] < self.area[2] and self.area[1] < self.area[3]):
             raise ValueError("area must be [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax")
         ids = [r.id for r in self.requests]
@@ -125,7 +125,7 @@ class Rejected(BaseModel):
     reason: str = Field(description="why, in one sentence")
 
 
-Admission = Annotated[Union[Accepted, Rejected], Field(discriminator="status")]
+Admission = Annotated[Accepted | Rejected, Field(discriminator="status")]
 
 
 class Admissions(BaseModel):

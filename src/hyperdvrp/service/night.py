@@ -21,15 +21,13 @@ skipped, so the job can run every night.
 from __future__ import annotations
 
 import socket
+from collections.abc import Callable
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
-from typing import Callable
 
 from .. import __version__
-from ..experiment import execute_run
-from ..hyperheuristic import LABELS, published_spec
-from ..store import ResultsStore, RunRecord
+from ..experiments import LABELS, ResultsStore, RunRecord, execute_run, published_spec
 from .storage import DayRow, RequestRow, ServiceStorage
 
 __all__ = ["NightRun", "day_file", "write_day_file", "train"]
@@ -101,18 +99,29 @@ def _day_record(day: DayRow, key: str, digest: str, number: dict[int, int]) -> R
     res = day.result
     assert res is not None
     routes = [{**r, "stops": [{**s, "request": number[s["request"]]} for s in r["stops"]]} for r in res["routes"]]
-    stamp = datetime.fromtimestamp(day.created, timezone.utc).isoformat(timespec="milliseconds")
+    stamp = datetime.fromtimestamp(day.created, UTC).isoformat(timespec="milliseconds")
     return RunRecord(
-        instance=key, algorithm=res["algorithm"], config_hash=digest, seed=res["seed"],
-        simulation=res["config"], params=res["params"], total_distance=res["total_distance"],
-        vehicles=res["vehicles"], evaluations=res["evaluations"], wall_time_s=res["wall_time_s"],
-        routes=routes, version=__version__, started_at=stamp,
-        finished_at=datetime.now(timezone.utc).isoformat(timespec="milliseconds"), host=socket.gethostname(),
+        instance=key,
+        algorithm=res["algorithm"],
+        config_hash=digest,
+        seed=res["seed"],
+        simulation=res["config"],
+        params=res["params"],
+        total_distance=res["total_distance"],
+        vehicles=res["vehicles"],
+        evaluations=res["evaluations"],
+        wall_time_s=res["wall_time_s"],
+        routes=routes,
+        version=__version__,
+        started_at=stamp,
+        finished_at=datetime.now(UTC).isoformat(timespec="milliseconds"),
+        host=socket.gethostname(),
     )
 
 
-def train(store: str | Path, *, algorithms: tuple[str, ...] = tuple(LABELS),
-          report: Callable[[NightRun], None] | None = None) -> list[NightRun]:
+def train(
+    store: str | Path, *, algorithms: tuple[str, ...] = tuple(LABELS), report: Callable[[NightRun], None] | None = None
+) -> list[NightRun]:
     """Run the paper's pair on every finished day of ``store`` and store the runs there."""
     path = Path(store)
     storage = ServiceStorage(path)
@@ -135,8 +144,12 @@ def train(store: str | Path, *, algorithms: tuple[str, ...] = tuple(LABELS),
                     if spec.key in done:
                         run = NightRun(day.id, alg, key, "stored already")
                     else:
-                        own = (alg == day.spec["chosen"] and day.result is not None
-                               and day.result["config"] == spec.config.to_dict() and day.result["params"] == spec.params)
+                        own = (
+                            alg == day.spec["chosen"]
+                            and day.result is not None
+                            and day.result["config"] == spec.config.to_dict()
+                            and day.result["params"] == spec.params
+                        )
                         record = _day_record(day, key, spec.config_hash, number) if own else execute_run(spec)
                         results.add(record)
                         run = NightRun(day.id, alg, key, "from the day" if own else "ran", record.total_distance)
@@ -146,5 +159,3 @@ def train(store: str | Path, *, algorithms: tuple[str, ...] = tuple(LABELS),
     finally:
         storage.close()
     return out
-
-

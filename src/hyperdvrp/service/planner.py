@@ -25,12 +25,19 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..algorithms import make_algorithm
-from ..interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
-from ..simulation import Admission, DaySimulation, Request, SliceReport
+from ..core import Admission, Algorithm, DaySimulation, KnownDay, Plan, Request, SimulationConfig, SliceReport, Snapshot
 from .storage import RequestRow, SliceRow
 
-__all__ = ["Planned", "Planner", "LocalPlanner", "ProcessPlanner", "Resumed", "RecoveryMismatch",
-           "build_simulation", "make_planner"]
+__all__ = [
+    "Planned",
+    "Planner",
+    "LocalPlanner",
+    "ProcessPlanner",
+    "Resumed",
+    "RecoveryMismatch",
+    "build_simulation",
+    "make_planner",
+]
 
 
 @dataclass(frozen=True)
@@ -61,7 +68,7 @@ class Resumed(Algorithm):
     def __init__(self, inner: Algorithm, plans: dict[int, tuple[list[list[int]], int]]):
         super().__init__()
         self.inner = inner
-        self.name = inner.name  # the result names the algorithm that planned the day
+        self.name = inner.name  # type: ignore[misc]  # the result names the algorithm that planned the day
         self._plans = plans  # slice -> (routes as known indices, evaluations)
         self._started = False
 
@@ -84,8 +91,15 @@ class Resumed(Algorithm):
 def build_simulation(spec: dict[str, Any], algorithm: Algorithm | None = None) -> DaySimulation:
     """The day's simulation from its stored spec (what ``POST /days`` normalized)."""
     algo = algorithm or make_algorithm(spec["chosen"], **spec.get("params", {}))
-    return DaySimulation((spec["depot"]["x"], spec["depot"]["y"]), spec["capacity"], spec["day_length"], algo,
-                         SimulationConfig(**spec["config"]), spec["seed"], spec["name"])
+    return DaySimulation(
+        (spec["depot"]["x"], spec["depot"]["y"]),
+        spec["capacity"],
+        spec["day_length"],
+        algo,
+        SimulationConfig(**spec["config"]),
+        spec["seed"],
+        spec["name"],
+    )
 
 
 def _request(row: RequestRow) -> Request:
@@ -130,8 +144,9 @@ def resumed_algorithm(spec: dict[str, Any], sim_rows: list[RequestRow], slices: 
     return Resumed(make_algorithm(spec["chosen"], **spec.get("params", {})), plans)
 
 
-def restore_simulation(spec: dict[str, Any], sim_rows: list[RequestRow], slices: list[SliceRow],
-                       exact: bool) -> tuple[DaySimulation, str | None]:
+def restore_simulation(
+    spec: dict[str, Any], sim_rows: list[RequestRow], slices: list[SliceRow], exact: bool
+) -> tuple[DaySimulation, str | None]:
     """The day's simulation where the storage left it, and why it could not be recomputed (``None``: it was).
 
     ``exact``: recompute every slice with the same seed and check it
@@ -182,8 +197,8 @@ class Planner(ABC):
     def restore(self, sim_rows: list[RequestRow], slices: list[SliceRow], exact: bool) -> str | None:
         """Rebuild the simulation from the storage (blocking); see :func:`restore_simulation`."""
 
-    def close(self) -> None:
-        pass
+    def close(self) -> None:  # noqa: B027 -- optional hook: only a planner holding a process has something to end
+        """Release what the planner holds; an in-process planner holds nothing."""
 
 
 class LocalPlanner(Planner):
@@ -251,8 +266,9 @@ class ProcessPlanner(Planner):
         super().__init__(spec)
         ctx = multiprocessing.get_context("spawn")
         self._conn, child = ctx.Pipe()
-        self._proc = ctx.Process(target=_child, args=(child, spec, warm), daemon=True,
-                                 name=f"hyperdvrp-planner-{spec['name']}")
+        self._proc = ctx.Process(
+            target=_child, args=(child, spec, warm), daemon=True, name=f"hyperdvrp-planner-{spec['name']}"
+        )
         self._proc.start()
         child.close()
         self._lock = threading.Lock()
@@ -296,8 +312,7 @@ def warm_up() -> None:
     seconds) happens before the server listens rather than during a real day's first slices."""
     import numpy as np
 
-    from ..algorithms import ALGORITHMS
-    from ..solver import default_config
+    from ..algorithms import ALGORITHMS, default_config
 
     rng = np.random.default_rng(0)
     for name in ALGORITHMS:
@@ -317,4 +332,3 @@ def make_planner(spec: dict[str, Any], kind: str) -> Planner:
     if kind == "thread":
         return LocalPlanner(spec)
     raise ValueError(f"planner must be 'process' or 'thread', got {kind!r}")
-

@@ -19,12 +19,13 @@ import asyncio
 import json
 import sqlite3
 import threading
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
-from ..simulation import CommittedStop
-from ..store import ResultsStore
+from ..core import CommittedStop
+from ..experiments import ResultsStore
 
 __all__ = ["DayRow", "RequestRow", "SliceRow", "ServiceStorage", "GroupCommit"]
 
@@ -139,8 +140,12 @@ class ServiceStorage:
         """The day and its morning requests, in one transaction: a day exists with all of them or not at all."""
         seq = "(SELECT coalesce(max(seq), 0) + 1 FROM service_days)"
         self._tx(
-            [(f"INSERT INTO service_days (id, seq, spec, created) VALUES (?, {seq}, ?, ?)",
-              (day_id, json.dumps(spec), created))]
+            [
+                (
+                    f"INSERT INTO service_days (id, seq, spec, created) VALUES (?, {seq}, ?, ?)",
+                    (day_id, json.dumps(spec), created),
+                )
+            ]
             + [_request_insert(r) for r in requests]
         )
 
@@ -148,22 +153,26 @@ class ServiceStorage:
         if rows:
             self._tx([_request_insert(r) for r in rows])
 
-    def add_slice(
-        self, day: str, row: SliceRow, planned_at: float, result: dict[str, Any] | None = None
-    ) -> None:
+    def add_slice(self, day: str, row: SliceRow, planned_at: float, result: dict[str, Any] | None = None) -> None:
         """A planned slice with its commits (and, for the last one, the day's result), atomically."""
-        statements = [
-            ("INSERT INTO service_slices (day, slice, time, evaluations, tentative, planned_at, late) "
-             "VALUES (?, ?, ?, ?, ?, ?, ?)",
-             (day, row.slice, row.time, row.evaluations, json.dumps(row.tentative), planned_at, int(row.late))),
+        statements: list[tuple[str, tuple]] = [
+            (
+                "INSERT INTO service_slices (day, slice, time, evaluations, tentative, planned_at, late) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?)",
+                (day, row.slice, row.time, row.evaluations, json.dumps(row.tentative), planned_at, int(row.late)),
+            ),
         ] + [
-            ("INSERT INTO service_commits (day, slice, seq, vehicle, request, depart, arrival) "
-             "VALUES (?, ?, ?, ?, ?, ?, ?)", (day, row.slice, k, c.vehicle, c.request, c.depart, c.arrival))
+            (
+                "INSERT INTO service_commits (day, slice, seq, vehicle, request, depart, arrival) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?)",
+                (day, row.slice, k, c.vehicle, c.request, c.depart, c.arrival),
+            )
             for k, c in enumerate(row.commits)
         ]
         if result is not None:
-            statements.append(("UPDATE service_days SET closed = 1, result = ? WHERE id = ?",
-                               (json.dumps(result), day)))
+            statements.append(
+                ("UPDATE service_days SET closed = 1, result = ? WHERE id = ?", (json.dumps(result), day))
+            )
         self._tx(statements)
 
     def set_time(self, day: str, time: float) -> None:
@@ -187,7 +196,9 @@ class ServiceStorage:
     def requests(self, day: str) -> list[RequestRow]:
         rows = self._rows(
             "SELECT day, seq, id, body, posted, source, accepted, slice, reason "
-            "FROM service_requests WHERE day = ? ORDER BY seq", (day,))
+            "FROM service_requests WHERE day = ? ORDER BY seq",
+            (day,),
+        )
         return [RequestRow(d, s, i, json.loads(b), p, src, bool(a), sl, r) for d, s, i, b, p, src, a, sl, r in rows]
 
     def slices(self, day: str) -> list[SliceRow]:

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import HyperdvrpError
-from ..instance import Instance, load_instance
+from ..core import HyperdvrpError, Instance, load_instance
 from .page import day_page, json_script
 from .timeline import day_timeline
 

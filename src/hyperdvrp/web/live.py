@@ -23,8 +23,13 @@ def days_html() -> str:
 
 def day_view_html(day_id: str) -> str:
     """The live view of day ``day_id``; its script finds the day in ``data-day``."""
-    return day_page(f"day {day_id}", "live.js", distance="distance committed", body={"data-day": day_id},
-                    nav='<a href="/">all days</a>')
+    return day_page(
+        f"day {day_id}",
+        "live.js",
+        distance="distance committed",
+        body={"data-day": day_id},
+        nav='<a href="/">all days</a>',
+    )
 
 
 def mount(app: FastAPI) -> None:

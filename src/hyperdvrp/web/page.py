@@ -44,14 +44,17 @@ def day_page(
     ``nav``, ``controls`` and ``data`` are trusted HTML made by the callers.
     """
     attrs = "".join(f' {k}="{html.escape(v)}"' for k, v in (body or {}).items())
-    return fill(static_text("day.html"), {
-        "title": html.escape(title),
-        "style": static_text("day.css"),
-        "body": attrs,
-        "nav": nav,
-        "distance": html.escape(distance),
-        "note": html.escape(note),
-        "controls": controls,
-        "data": data,
-        "script": static_text("day.js") + "\n" + static_text(script),
-    })
+    return fill(
+        static_text("day.html"),
+        {
+            "title": html.escape(title),
+            "style": static_text("day.css"),
+            "body": attrs,
+            "nav": nav,
+            "distance": html.escape(distance),
+            "note": html.escape(note),
+            "controls": controls,
+            "data": data,
+            "script": static_text("day.js") + "\n" + static_text(script),
+        },
+    )

@@ -9,11 +9,9 @@ revealed, and never before the stop ahead of it on the same vehicle.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
-from ..errors import HyperdvrpError
-from ..instance import Instance
-from ..simulation import SimulationConfig, reveal_slices
+from ..core import HyperdvrpError, Instance, SimulationConfig, reveal_slices
 
 __all__ = ["ResultMismatchError", "commit_slices", "day_timeline"]
 
@@ -98,10 +96,25 @@ def day_timeline(result: dict, instance: Instance) -> dict:
         for stop, d, s in zip(route["stops"], departs, slices):
             req = requests[int(stop["request"])]
             req.update(vehicle=k, commit_slice=s, committed=config.slice_start(s, T), arrival=float(stop["arrival"]))
-            stops.append({"request": req["id"], "depart": d, "arrival": float(stop["arrival"]),
-                          "start": float(stop["start"]), "committed": req["committed"]})
-        vehicles.append({"vehicle": k, "depart": float(route["depart"]), "return": float(route["return"]),
-                         "distance": float(route["distance"]), "load": float(route["load"]), "stops": stops})
+            stops.append(
+                {
+                    "request": req["id"],
+                    "depart": d,
+                    "arrival": float(stop["arrival"]),
+                    "start": float(stop["start"]),
+                    "committed": req["committed"],
+                }
+            )
+        vehicles.append(
+            {
+                "vehicle": k,
+                "depart": float(route["depart"]),
+                "return": float(route["return"]),
+                "distance": float(route["distance"]),
+                "load": float(route["load"]),
+                "stops": stops,
+            }
+        )
     for rej in result.get("rejected", []):
         entry(int(rej["request"])).update(rejected=float(rej["time"]), reason=str(rej["reason"]))
     missing = sorted(set(requests) - seen)

@@ -1,0 +1,67 @@
+"""2MPSO: feasible on every benchmark, seedable, within its budget, better than greedy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from helpers import simulate_algorithm
+from hyperdvrp.algorithms import make_algorithm, solve
+from hyperdvrp.algorithms.twompso import TwoMPSO, TwoMPSOParameters, capacitated_clustering
+from hyperdvrp.core import BENCHMARKS, load_instance, validate
+
+
+def _run(name: str, budget: int, seed: int = 1, **params):
+    return simulate_algorithm("2mpso", name, budget, seed, **params)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", BENCHMARKS)
+def test_every_benchmark_feasible_within_budget(name):
+    result = solve(name, "2mpso", seed=1, budget=3_000)  # raises if the validator objects
+    assert validate(load_instance(name), result.schedule, result.config) == []
+    assert 0 < result.evaluations <= 3_000
+
+
+@pytest.mark.parametrize("name", ["c50", "f71", "tai75b", "tai150d"])
+def test_repair_is_not_needed(name):
+    """The best feasible particle or the greedy continuation is returned: the safety net stays unused."""
+    _, _, algo, _ = _run(name, budget=20_000)
+    assert algo.repairs == 0
+
+
+def test_solve_validates_and_reports():
+    r = solve("c50", "2mpso", seed=3, budget=4_000)
+    assert r.algorithm == "2mpso"
+    assert r.config.slices == 40 and r.config.advance == 0.04 and r.config.dispatch == "late"
+    assert r.params == TwoMPSOParameters().__dict__
+    assert validate(load_instance("c50"), r.schedule, r.config) == []
+    d = r.to_dict()
+    assert d["evaluations"] == r.evaluations <= 4_000
+    assert sorted(s["request"] for route in d["routes"] for s in route["stops"]) == list(range(1, 51))
+
+
+def test_better_than_greedy_on_c50():
+    greedy = solve("c50", "greedy", seed=1, slices=40, advance=0.04)
+    inst, cfg, algo, result = _run("c50", budget=100_000, seed=1)
+    assert result.total_distance < 0.85 * greedy.total_distance
+    assert algo.greedy_wins < cfg.slices
+
+
+def test_registry_and_parameters():
+    algo = make_algorithm("2mpso", particles=12, clusters=3)
+    assert isinstance(algo, TwoMPSO)
+    assert algo.params()["particles"] == 12 and algo.params()["clusters"] == 3
+    for bad in ({"particles": 1}, {"clusters": 0}, {"route_share": 1.0}, {"spare_vehicles": -1}):
+        with pytest.raises(ValueError):
+            TwoMPSOParameters(**bad)
+
+
+def test_capacitated_clustering_respects_capacity_when_it_can():
+    inst = load_instance("tai100a")
+    req = np.arange(1, inst.n_requests + 1)
+    n = int(np.ceil(inst.demand.sum() / inst.capacity)) + 1
+    labels = capacitated_clustering(inst, req, np.zeros(0, dtype=np.int64), np.zeros(0), n)
+    loads = np.bincount(labels, weights=inst.demand[req], minlength=n)
+    assert labels.min() >= 0 and labels.max() < n
+    assert (loads <= inst.capacity + 1e-9).all()
