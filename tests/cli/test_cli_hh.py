@@ -136,7 +136,7 @@ def test_non_numeric_cell(capsys, tmp_path):
     res = _write_results(tmp_path / "res.csv", rows)
     rc, _, err = run_cli(capsys, ["hh", "model", "--results", res])
     line = one_line_error(rc, err)
-    assert f"{res}:3:" in line and "memso_avg" in line and "'lots'" in line
+    assert f"{res}:3:" in line and "memso_avg is not a number" in line and "lots" not in line  # never the file's content
 
 
 def test_wrong_cell_count(capsys, tmp_path):
@@ -157,14 +157,14 @@ def test_instance_in_one_file_only(capsys, tmp_path):
     rc, _, err = run_cli(capsys, ["hh", "loo", "--results", res, "--features", feat])
     line = one_line_error(rc, err)
     # tai150d is on line 22 of the results file and missing from the features file
-    assert f"{res}:22:" in line and "tai150d" in line and feat in line
+    assert f"{res}:22:" in line and "the instance on this line is not in" in line and feat in line
     # the other way round: an extra instance in the features file, named with its line
     with feat_path.open("a") as fh:
         fh.write("tai150d," + ",".join("0.5" for _ in PAPER_MODEL_FEATURES) + "\n")
         fh.write("extra," + ",".join("0.5" for _ in PAPER_MODEL_FEATURES) + "\n")
     rc, _, err = run_cli(capsys, ["hh", "loo", "--results", res, "--features", feat])
     line = one_line_error(rc, err)
-    assert f"{feat}:23:" in line and "'extra'" in line and res in line
+    assert f"{feat}:23:" in line and "extra" not in line and res in line
 
 
 def test_results_file_instance_unknown_to_paper_features(capsys, tmp_path):
@@ -173,11 +173,11 @@ def test_results_file_instance_unknown_to_paper_features(capsys, tmp_path):
     res = _write_results(tmp_path / "res.csv", rows)
     rc, _, err = run_cli(capsys, ["hh", "model", "--results", res, "--features", "paper"])
     line = one_line_error(rc, err)
-    assert f"{res}:23:" in line and "mystery" in line and "Table 2" in line
+    assert f"{res}:23:" in line and "mystery" not in line and "Table 2" in line
     # computed features: the name is neither shipped nor a file, said with the line too
     rc, _, err = run_cli(capsys, ["hh", "model", "--results", res])
     line = one_line_error(rc, err)
-    assert f"{res}:23:" in line and "mystery" in line
+    assert f"{res}:23:" in line and "mystery" not in line
 
 
 def test_missing_file_and_duplicates(capsys, tmp_path):

@@ -141,7 +141,10 @@ def load_tables(args: argparse.Namespace, needed: int, purpose: str) -> tuple[di
     if features.skipped and results.is_file:
         key, why = next(iter(features.skipped.items()))
         raise TableFormatError(
-            results.source, results.lines.get(key), f"cannot compute the features of {key!r} ({why})"
+            results.source,
+            results.lines.get(key),
+            "cannot compute the features of the instance on this line: its name is not a shipped benchmark, "
+            "or its file cannot be read or has fewer than two requests known in the morning",
         )
     for key, why in features.skipped.items():  # stale rows of a store (a file since moved)
         note(f"left out {key}: {why}")

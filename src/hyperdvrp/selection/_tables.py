@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..algorithms._registry import column, label
-from ..core._errors import LocatedError
+from ..core._errors import LocatedError, printable
 from ._features import MOMENTS
 
 __all__ = [
@@ -48,6 +48,11 @@ CHOICES: tuple[str, str] = ("memso", "2mpso")
 MEMSO, TWOMPSO = (label(a) for a in CHOICES)
 
 
+def _who(name: str, line: int | None) -> str:
+    """An instance in a message: by its line when it comes from a file (whose content is never quoted)."""
+    return "the instance on this line" if line is not None else f"instance {printable(name)}"
+
+
 class TableFormatError(LocatedError):
     """A malformed features or results table; the message names the file, the line and the problem."""
 
@@ -56,9 +61,9 @@ def _finite(value, source, line, what) -> float:
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise TableFormatError(source, line, f"{what} is not a number: {value!r}") from None
+        raise TableFormatError(source, line, f"{what} is not a number") from None
     if not math.isfinite(x):
-        raise TableFormatError(source, line, f"{what} is not finite: {value!r}")
+        raise TableFormatError(source, line, f"{what} is not finite")
     return x
 
 
@@ -95,22 +100,23 @@ def results_from_mapping(
     lines = lines or {}
     for name, entry in mapping.items():
         line = lines.get(name)
+        who = _who(name, line)
         e: dict[str, Any] = {}
         for alg in (column(a) for a in CHOICES):
             runs = entry.get(f"{alg}_runs")
             if runs is not None:
-                runs = [_finite(v, source, line, f"{name}: a {alg} run") for v in runs]
+                runs = [_finite(v, source, line, f"{who}: a {alg} run") for v in runs]
                 if not runs:
-                    raise TableFormatError(source, line, f"{name}: {alg}_runs is empty")
+                    raise TableFormatError(source, line, f"{who}: {alg}_runs is empty")
                 e[f"{alg}_runs"] = runs
             avg = entry.get(f"{alg}_avg")
             if avg is None:
                 if runs is None:
-                    raise TableFormatError(source, line, f"{name}: no {alg}_avg")
+                    raise TableFormatError(source, line, f"{who}: no {alg}_avg")
                 avg = float(np.mean(runs))
-            avg = _finite(avg, source, line, f"{name}: {alg}_avg")
+            avg = _finite(avg, source, line, f"{who}: {alg}_avg")
             if avg <= 0:
-                raise TableFormatError(source, line, f"{name}: {alg}_avg must be positive, got {avg:g}")
+                raise TableFormatError(source, line, f"{who}: {alg}_avg must be positive")
             e[f"{alg}_avg"] = avg
         if entry.get("significant") is not None:
             e["significant"] = bool(entry["significant"])
@@ -189,7 +195,7 @@ def _instances(rows, p):
         if not name:
             raise TableFormatError(p, line, "empty instance name")
         if name in seen:
-            raise TableFormatError(p, line, f"instance {name!r} repeated (first on line {seen[name]})")
+            raise TableFormatError(p, line, f"the instance on this line is repeated (first on line {seen[name]})")
         seen[name] = line
     return seen
 
@@ -254,12 +260,12 @@ def check_same_instances(
             raise TableFormatError(
                 results_source,
                 results_lines.get(name),
-                f"instance {name!r} is not in {features_source}",
+                f"{_who(name, results_lines.get(name))} is not in {features_source}",
             )
     for name in features_table:
         if name not in results_table:
             raise TableFormatError(
                 features_source,
                 features_lines.get(name),
-                f"instance {name!r} is not in {results_source}",
+                f"{_who(name, features_lines.get(name))} is not in {results_source}",
             )
