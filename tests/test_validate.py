@@ -1,6 +1,7 @@
 from dataclasses import replace
 
 import pytest
+from helpers import day
 
 from hyperdvrp.algorithms.greedy import Greedy
 from hyperdvrp.instance import load_instance
@@ -98,3 +99,134 @@ def test_check_raises_with_all_violations(solved):
         check_schedule(inst, broken, CFG)
     assert len(err.value.violations) == 2
     assert "and 1 more" in str(err.value)
+
+
+# --------------------------------------------------------------------------- rule by rule, on a hand-built day
+#
+# T = 100, 4 slices (boundaries 0, 25, 50, 75), cut-off 0.5 (50), capacity 10, every service 5:
+#   request 1 at (10, 0),  a = 0      -> known at 0          demand 4
+#   request 2 at (20, 0),  a = 50     -> at the cut-off: 50  demand 6
+#   request 3 at (0, 10),  a = 25     -> on a boundary: 25   demand 1
+#   request 4 at (0, 20),  a = 25.25  -> just after it: 50   demand 1
+#   request 5 at (0, -10), a = 50.25  -> after the cut-off: 0 demand 1
+# Each schedule below is inside every rule, most of them exactly on its boundary.
+
+HAND = day(
+    [(10, 0), (20, 0), (0, 10), (0, 20), (0, -10)],
+    available=[0.0, 50.0, 25.0, 25.25, 50.25],
+    demand=[4, 6, 1, 1, 1],
+    service=[5] * 5,
+    capacity=10,
+)
+HAND_CFG = SimulationConfig(slices=4, cutoff=0.5)
+# leaves at 0; serves 1 at 10-15, waits there, leaves at 50 (reveal of 2), serves 2 at 60-65, back at 85; load 10 = c
+A = Route(depart=0.0, return_time=85.0, load=10.0, distance=40.0, stops=(Stop(1, 10.0, 10.0), Stop(2, 60.0, 60.0)))
+# leaves at 25 (reveal of 3); 3 at 35-40; leaves at 50 (reveal of 4); 4 at 60-65, back at 85
+B = Route(depart=25.0, return_time=85.0, load=2.0, distance=40.0, stops=(Stop(3, 35.0, 35.0), Stop(4, 60.0, 60.0)))
+# leaves at 0, arrives at 10, waits, serves 5 at 85-90, back exactly at T = 100
+C = Route(depart=0.0, return_time=100.0, load=1.0, distance=20.0, stops=(Stop(5, 10.0, 85.0),))
+
+
+def _violations(a=A, b=B, c=C, *more, inst=HAND):
+    return validate(inst, Schedule((a, b, c, *more)), HAND_CFG)
+
+
+def _only(violations, needle):
+    assert len(violations) == 1 and needle in violations[0], violations
+    return violations[0]
+
+
+def test_hand_day_is_valid_on_every_boundary():
+    assert _violations() == []
+    assert _violations(A, B, C, Route(0.0, 0.0, 0.0, 0.0, ())) == []  # an empty route is no breach
+
+
+def test_leaving_the_depot_before_the_day_starts():
+    c = replace(C, depart=-0.25)
+    assert _only(_violations(c=c), "leaves the depot at -0.25, before the day starts")
+
+
+def test_unknown_request():
+    for r in (0, 6):
+        c = replace(C, stops=(Stop(r, 10.0, 85.0),))
+        msgs = _violations(c=c)
+        assert f"route 2 visits unknown request {r}" in msgs and "1 requests are never served: 5" in msgs
+
+
+def test_served_twice():
+    d = Route(0.0, 25.0, 4.0, 20.0, (Stop(1, 10.0, 10.0),))
+    assert _only(_violations(A, B, C, d), "request 1 is served twice (routes 0 and 3)")
+
+
+def test_never_served():
+    assert _only(validate(HAND, Schedule((A, B)), HAND_CFG), "1 requests are never served: 5")
+
+
+def test_travel_time_between_stops():
+    """C leaves at 0 and arrives at 10 over a leg of 10: exact.  Leaving at 0.25 it cannot arrive at 10."""
+    c = replace(C, depart=0.25)
+    assert _only(_violations(c=c), "arrives at request 5 at 10, but cannot leave its previous location before 0.25")
+
+
+def test_waiting_at_a_customer_then_leaving_before_a_reveal():
+    """A waits at request 1 and leaves for request 2 (revealed at 50) at 50: allowed.
+
+    Leaving at 49.75 breaks the rule although it arrives at 59.75, after the
+    reveal: the rule is on the departure, not the arrival.
+    """
+    a = replace(A, stops=(A.stops[0], Stop(2, 59.75, 59.75)))
+    assert _only(_violations(a=a), "leaves toward request 2 at 49.75, before it is revealed at 50")
+
+
+def test_reveal_exactly_on_a_slice_boundary():
+    """Request 3 (a = 25 = t_1) may be left for at 25 (B does); at 24.75 it is not revealed yet."""
+    b = replace(B, depart=24.75, stops=(Stop(3, 34.75, 35.0), B.stops[1]))
+    assert _only(_violations(b=b), "leaves toward request 3 at 24.75, before it is revealed at 25")
+
+
+def test_reveal_just_after_a_slice_boundary():
+    """Request 4 (a = 25.25) waits for the next boundary, 50: B leaves for it at 50, not 49.75."""
+    b = replace(B, stops=(B.stops[0], Stop(4, 59.75, 60.0)))
+    assert _only(_violations(b=b), "leaves toward request 4 at 49.75, before it is revealed at 50")
+
+
+def test_reveal_at_and_after_the_cutoff():
+    """a = 50 = T_co*T is revealed at 50 (A, above); a = 50.25 is known at 0, so C may leave for it at 0.
+
+    With a cut-off of 0.2 (20), requests 3 (a = 25) and 4 (a = 25.25) are known
+    at 0 too: leaving for them at 0 and 25 is then allowed, at 0.5 it is not.
+    """
+    early = Route(0.0, 30.0, 1.0, 20.0, (Stop(3, 10.0, 15.0),))
+    later = Route(25.0, 85.0, 1.0, 40.0, (Stop(4, 45.0, 60.0),))
+    schedule = Schedule((A, early, later, C))
+    assert validate(HAND, schedule, SimulationConfig(slices=4, cutoff=0.2)) == []
+    assert validate(HAND, schedule, HAND_CFG) == [
+        "route 1 leaves toward request 3 at 0, before it is revealed at 25",
+        "route 2 leaves toward request 4 at 25, before it is revealed at 50",
+    ]
+
+
+def test_service_starts_before_arrival():
+    c = replace(C, stops=(Stop(5, 10.0, 9.75),), return_time=100.0)
+    assert _only(_violations(c=c), "starts serving request 5 at 9.75, before arriving at 10")
+
+
+def test_back_sooner_than_possible():
+    c = replace(C, return_time=99.75)
+    assert _only(_violations(c=c), "is back at 99.75, but cannot be back before 100")
+
+
+def test_back_after_the_end_of_the_day():
+    c = replace(C, stops=(Stop(5, 10.0, 85.25),), return_time=100.25)
+    assert _only(_violations(c=c), "returns at 100.25, after the day ends at 100")
+
+
+def test_capacity_exactly_and_over():
+    """A carries 4 + 6 = 10 = c; with c = 9.75 it carries too much."""
+    assert _only(_violations(inst=replace(HAND, capacity=9.75)), "route 0 carries 10, more than the capacity 9.75")
+
+
+def test_reported_load_and_distance_must_match():
+    assert _only(_violations(a=replace(A, load=9.75)), "reports load 9.75, but its requests total 10")
+    assert _only(_violations(a=replace(A, distance=40.25)), "reports distance 40.25, recomputed 40")
+    assert _only(_violations(A, B, C, Route(0.0, 0.0, 0.0, 1.0, ())), "reports distance 1, recomputed 0")
