@@ -179,3 +179,42 @@ def test_parameters_are_checked():
         MEMSOParameters(neighbourhood=2.0)
     with pytest.raises(TypeError):
         make_algorithm("memso", nonsense=1)
+
+
+@pytest.mark.parametrize("budget", [25 * 7 + 3, 25 * 95 + 13])
+def test_every_decoded_particle_is_counted(monkeypatch, budget):
+    """Counted from outside: the rows through the fitness kernel are the evaluations each slice reports.
+
+    The first budget gives every slice 7 or 8 evaluations, below the 40 particles
+    (only the first ones are decoded); the second, 95 or 96: the initial
+    population and one iteration, with an unused remainder.
+    """
+    from hyperdvrp.algorithms import memso
+
+    rows: list[int] = []
+    kernel = memso.evaluate_swarm
+
+    def counted(*args):
+        rows[-1] += args[-1].shape[0]
+        return kernel(*args)
+
+    monkeypatch.setattr(memso, "evaluate_swarm", counted)
+    algo = MEMSO()
+    optimize = algo.optimize
+    reported: list[tuple[int, int]] = []
+
+    def watched(snapshot):
+        rows.append(0)
+        plan = optimize(snapshot)
+        reported.append((plan.evaluations, snapshot.budget))
+        return plan
+
+    algo.optimize = watched
+    cfg = default_config("memso", budget=budget)
+    result = simulate(load_instance("c50"), algo, cfg, seed=1)
+    size = algo.parameters.swarms * algo.parameters.particles
+    assert [e for e, _ in reported] == rows
+    assert result.evaluations == sum(rows)
+    assert all(e <= b for e, b in reported)
+    busy = [(e, b) for e, b in reported if e]  # slices with requests to plan
+    assert busy and all(e == (b if b < size else b - b % size) for e, b in busy)
