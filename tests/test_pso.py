@@ -86,7 +86,11 @@ def test_discrete_mode_stays_in_z_m():
         assert x.dtype.kind == "i"
         assert (x >= 0).all() and (x < m).all()
         swarm.tell(hamming(x))
-    assert swarm.best()[1] <= hamming(x0).min()
+    # 840 positions, 2400 evaluations: the swarm finds the target (it does from 8 to 110
+    # iterations on seeds 0-9), and every personal best is a position with the fitness recorded
+    best_x, best_f = swarm.best()
+    assert best_f == 0.0 and np.array_equal(best_x, target)
+    assert np.array_equal(swarm.best_f, hamming(swarm.best_x))
 
 
 def test_groups_cut_the_neighbourhood_to_the_own_group():
