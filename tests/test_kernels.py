@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -34,15 +35,34 @@ def test_two_opt_never_lengthens_and_keeps_stops(case):
     assert tour[0] == 0 and tour[-1] == 0
 
 
-@settings(max_examples=50, deadline=None)
-@given(st.integers(0, 10**6))
-def test_two_opt_untangles_a_crossing(seed):
-    # the square 1-2-3-4 visited in crossing order must come out uncrossed
+def test_two_opt_untangles_a_crossing():
+    """The square 0-1-2-3 (with 4 on the edge 0-1) visited 0,1,3,2,4: the diagonals cross; 2-OPT
+    must give the perimeter, 40, with the depot's neighbours kept at both ends."""
     xy = np.array([[0, 0], [0, 10], [10, 10], [10, 0], [0, 5]], dtype=float)
     D = distance_matrix(xy)
     tour = np.array([0, 1, 3, 2, 4, 0], dtype=np.int64)
-    two_opt(D, tour, 1, 4)
-    assert path_length(D, tour, 6) < path_length(D, np.array([0, 1, 3, 2, 4, 0]), 6)
+    before = path_length(D, tour, 6)
+    saved = two_opt(D, tour, 1, 4)
+    assert path_length(D, tour, 6) == pytest.approx(40.0)
+    assert saved == pytest.approx(before - 40.0)
+    assert tour.tolist() in ([0, 4, 1, 2, 3, 0], [0, 3, 2, 1, 4, 0])
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.integers(0, 10**6), st.integers(4, 12))
+def test_two_opt_finds_the_polygon_of_points_in_convex_position(seed, n):
+    """Points on a circle in a random order: any crossing can be undone by a shorter reversal, so
+    a 2-OPT local optimum has none, and the only such tour is the polygon, in either direction."""
+    rng = np.random.default_rng(seed)
+    angles = np.sort(rng.uniform(0, 2 * np.pi, n))
+    if np.min(np.diff(np.r_[angles, angles[0] + 2 * np.pi])) < 1e-3:
+        return  # nearly coincident points: the polygon is not unique enough to compare
+    xy = rng.uniform(-50, 50, 2) + rng.uniform(1, 100) * np.c_[np.cos(angles), np.sin(angles)]
+    D = distance_matrix(xy)
+    tour = np.array([0, *rng.permutation(np.arange(1, n)), 0], dtype=np.int64)
+    two_opt(D, tour, 1, n - 1)
+    polygon = list(range(n)) + [0]
+    assert tour.tolist() in (polygon, polygon[::-1])
 
 
 @settings(max_examples=150, deadline=None)
