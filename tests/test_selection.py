@@ -163,22 +163,41 @@ def test_listing1_fit_statistics(listing1):
     assert int(r.df_resid) == 12 and int(r.df_model) == 7
     assert math.sqrt(r.ssr / r.df_resid) == pytest.approx(0.03915, abs=1e-5)
     assert r.rsquared_adj == pytest.approx(0.7764, abs=1e-4)
-    # the listing prints "0.86", but its adjusted R^2 0.7764 implies 0.8588
-    assert 1 - (1 - r.rsquared) * 19 / 12 == pytest.approx(0.7764, abs=1e-4)
+    # the listing prints "Multiple R-squared: 0.86"; its adjusted 0.7764 on 19 and 12 df implies 0.8588
+    assert round(r.rsquared, 2) == 0.86
+    assert r.rsquared == pytest.approx(1 - (1 - 0.7764) * 12 / 19, abs=1e-4)
     assert round(r.fvalue, 2) == 10.43
     assert r.f_pvalue == pytest.approx(0.000286, rel=2e-3)
+
+
+# Four numbers of Listing 1 as the paper prints them (the independent reference): the
+# intercept's and sd_x's standard errors, skew_y's p-value and the residual standard error.
+LISTING1_PRINTED = {"se_intercept": 0.15676, "se_sd_x": 0.26551, "p_skew_y": 0.089977, "rse": 0.03915}
+# REGRESSION values: what our summary() prints for them, from a run of our own code on the
+# paper's Tables 2 and 3 as printed.  They differ from Listing 1 in the last printed digit
+# because both tables are rounded to two decimals (the features and the averages the ratio is
+# taken of), while the paper fitted on the unrounded values: the residual standard error comes
+# out 0.039144 instead of 0.03915, and the standard errors and p-values, which scale with it,
+# follow.  The estimates and t values agree to the printed digits (test_listing1_coefficients).
+REGRESSION_LISTING1 = {"se_intercept": 0.15675, "se_sd_x": 0.26549, "p_skew_y": 0.089957, "rse": 0.03914}
 
 
 def test_listing1_summary_looks_like_r(listing1):
     s = listing1.summary()
     assert "lm(formula = ratio ~ sd_x + mu_y + sd_y + skew_y + mu_s + sd_s + skew_s)" in s
     assert "            Estimate Std. Error t value Pr(>|t|)    " in s
-    assert "(Intercept)  1.42899    0.15675   9.116 9.64e-07 ***" in s
-    assert "sd_x         1.23119    0.26549   4.637 0.000573 ***" in s
-    assert "skew_y      -0.04576    0.02481  -1.844 0.089957 .  " in s
-    assert "Residual standard error: 0.03914 on 12 degrees of freedom" in s
+    reg = REGRESSION_LISTING1
+    assert f"(Intercept)  1.42899    {reg['se_intercept']:.5f}   9.116 9.64e-07 ***" in s
+    assert f"sd_x         1.23119    {reg['se_sd_x']:.5f}   4.637 0.000573 ***" in s
+    assert f"skew_y      -0.04576    0.02481  -1.844 {reg['p_skew_y']:.6f} .  " in s
+    assert f"Residual standard error: {reg['rse']:.5f} on 12 degrees of freedom" in s
     assert "F-statistic: 10.43 on 7 and 12 DF,  p-value: 0.0002862" in s
     assert "Signif. codes:  0 '***' 0.001 '**' 0.01 '*' 0.05 '.' 0.1 ' ' 1" in s
+    # and the fit itself is within the rounding's reach of the paper's printed values: 3 parts in 10^4
+    r = listing1.result
+    fitted = {"se_intercept": r.bse[0], "se_sd_x": r.bse[1], "p_skew_y": r.pvalues[4], "rse": math.sqrt(r.scale)}
+    for key, paper in LISTING1_PRINTED.items():
+        assert fitted[key] == pytest.approx(paper, rel=3e-4), key  # 1.5e-4 at most (rse)
 
 
 def test_full_21_fit_selects_the_listing1_variables(paper_tables):
