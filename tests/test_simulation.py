@@ -66,17 +66,17 @@ def test_snapshots_follow_the_rules():
     result = simulate(inst, algo, cfg, seed=3)
     snaps = algo.snapshots
     assert len(snaps) == 20
-    assert [s.budget for s in snaps] == [cfg.slice_budget(k) for k in range(20)]
-    assert sum(s.budget for s in snaps) == 1003
-    reveal_time = reveal_slices(inst, 20, 0.5) * inst.day_length / 20
+    assert [s.budget for s in snaps] == [51] * 3 + [50] * 17  # 1003 = 20 * 50 + 3, the 3 to the first slices
+    avail, T = inst.available, inst.day_length
     for prev, cur in zip(snaps, snaps[1:]):
         assert cur.time > prev.time
         # committed stops never change vehicle or position
         assert len(cur.vehicles) >= len(prev.vehicles)
         for a, b in zip(prev.vehicles, cur.vehicles):
             assert b.committed[: len(a.committed)] == a.committed
-        # nothing pending is unrevealed
-        assert np.all(reveal_time[cur.pending] <= cur.time + 1e-9)
+        # nothing pending is unrevealed: it arrived by now, or is known from the start (a = 0 or a > 0.5 T)
+        p = avail[cur.pending]
+        assert np.all((p <= cur.time) | (p == 0) | (p > 0.5 * T))
     assert validate(inst, result.schedule, cfg) == []
 
 
