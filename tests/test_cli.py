@@ -1,8 +1,11 @@
+import itertools
 import json
+import math
 
 import pytest
 
 from hyperdvrp.cli import main
+from hyperdvrp.instance import load_instance
 
 KEYS = {"instance", "algorithm", "seed", "config", "total_distance", "vehicles", "evaluations", "wall_time_s", "routes"}
 
@@ -22,7 +25,13 @@ def test_solve_writes_json_and_plot(tmp_path, capsys):
     assert set(route["stops"][0]) >= {"request", "arrival", "start"}
     served = sorted(s["request"] for r in data["routes"] for s in r["stops"])
     assert served == list(range(1, 51))
-    assert abs(sum(r["distance"] for r in data["routes"]) - data["total_distance"]) < 1e-6
+    # the total is the length of the routes driven, recomputed here from the file's coordinates
+    xy = load_instance("c50").coords
+    driven = 0.0
+    for r in data["routes"]:
+        nodes = [0, *(s["request"] for s in r["stops"]), 0]
+        driven += sum(math.dist(xy[a], xy[b]) for a, b in itertools.pairwise(nodes))
+    assert data["total_distance"] == pytest.approx(driven, abs=1e-6)
     assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
 
 
