@@ -118,11 +118,28 @@ def test_table3_no_run_writes_every_file(capsys, tmp_path, store21):
         assert text.startswith("% Table") and r"\begin{tabular}" in text and r"c100b" in text
 
 
-def test_build_matches_the_written_improvements(store21):
+def test_build_on_paper_like_runs_gives_the_papers_averages_and_gains(store21):
+    """The synthetic runs are 0.99, 1 and 1.01 times the paper's averages, so each row's average
+    is the paper's, its best 0.99 of it, and the gains follow from the paper's Table 3 by hand."""
     t3 = build(store21)
     assert t3.loo is not None and len(t3.rows) == 21
-    assert t3.improvements == improvements(t3.rows)
-    assert all(r["chosen"] in ("MEMSO", "2MPSO") for r in t3.rows)
+    paper = paper_table3()
+    for r in t3.rows:
+        for alg in ("memso", "twompso"):
+            assert r[f"{alg}_avg"] == pytest.approx(paper[r["instance"]][f"{alg}_avg"], rel=1e-12)
+            assert r[f"{alg}_min"] == pytest.approx(0.99 * paper[r["instance"]][f"{alg}_avg"], rel=1e-12)
+    # every choice right does not depend on the model: 1.505% from the paper's Table 3 (its text: 1.5%)
+    assert t3.improvements.vs_twompso_avg_all_right == pytest.approx(1.505, abs=5e-4)
+    chosen = [paper[r["instance"]]["memso_avg" if r["chosen"] == "MEMSO" else "twompso_avg"] for r in t3.rows]
+    by_hand = {
+        alg: 100 * sum((paper[r["instance"]][f"{alg}_avg"] - c) / c for r, c in zip(t3.rows, chosen)) / 21
+        for alg in ("memso", "twompso")
+    }
+    assert t3.improvements.vs_memso_avg == pytest.approx(by_hand["memso"])
+    assert t3.improvements.vs_twompso_avg == pytest.approx(by_hand["twompso"])
+    # the bests are all 0.99 times the averages: the same relative gains
+    assert t3.improvements.vs_memso_best == pytest.approx(by_hand["memso"])
+    assert t3.improvements.vs_twompso_best == pytest.approx(by_hand["twompso"])
 
 
 def test_table3_tiny_grid_runs_and_says_leave_one_out_needs_13(capsys, tmp_path):
