@@ -21,6 +21,7 @@ from hyperdvrp.hyperheuristic import (
     training_data,
 )
 from hyperdvrp.instance import BENCHMARKS, instance_key, shipped_path
+from hyperdvrp.reference import paper_table3
 from hyperdvrp.selection import fit_model, paper_features, paper_results
 from hyperdvrp.solver import solve
 from hyperdvrp.store import ResultsStore
@@ -101,15 +102,29 @@ def test_shortfall_names_the_count_and_other_budgets(tmp_path):
 # --------------------------------------------------------------------------- hh model / loo on a store
 
 
+# REGRESSION values: hh model on the 13-instance paper-like store, from a run of our own code
+# (features computed from the files, the paper's Table 3 averages as responses); no paper reference.
+REGRESSION_HH_MODEL13 = (
+    "lm(formula = ratio ~ mu_x + sd_x + skew_x + mu_y + sd_y + mu_s + sd_s + skew_s + nc)",
+    "(Intercept)  0.697501   0.247312   2.820   0.0667 .  ",
+    "Residual standard error: 0.02879 on 3 degrees of freedom",
+)
+
+
 def test_hh_model_from_store_is_the_fit_on_computed_features(capsys, store13):
     rc, out, err = run_cli(capsys, ["hh", "model", "--store", str(store13)])
     assert rc == 0
+    # the responses are the paper's ratios: the paper-like runs average to its Table 3
     results = _averages(store13)
+    paper = paper_table3()
+    for name, row in results.items():
+        for alg in ("memso", "twompso"):
+            assert sum(row[f"{alg}_runs"]) / 3 == pytest.approx(paper[name][f"{alg}_avg"], rel=1e-12)
     features, skipped = computed_features(results)
-    assert not skipped
-    expected = fit_model(features, results)
-    assert f"lm(formula = ratio ~ {' + '.join(expected.selected)})" in out
-    assert "n = 13." in out
+    assert not skipped and sorted(features) == sorted(BENCHMARKS[:13])
+    for line in REGRESSION_HH_MODEL13:
+        assert line in out
+    assert "n = 13." in out  # and 9 variables + intercept leave the 3 residual df above
     assert "published settings" in err and "13 instances with both" in err
 
 
