@@ -16,7 +16,7 @@ import pytest
 
 from hyperdvrp.algorithms import UnknownAlgorithmError
 from hyperdvrp.cli import main
-from hyperdvrp.experiment import ExperimentError, plan_grid, run_experiment
+from hyperdvrp.experiment import ExperimentError, execute_run, plan_grid, run_experiment
 from hyperdvrp.instance import BENCHMARKS, UnknownInstanceError, shipped_path
 from hyperdvrp.reference import paper_table3, static_bks
 from hyperdvrp.report import Column, render_table, summary_rows
@@ -129,6 +129,32 @@ def test_dask_cluster_with_two_workers(tmp_path):
         assert db.keys() == {s.key for s in specs}
 
 
+def _outcomes(path: Path) -> dict[RunKey, tuple]:
+    """What the store holds of each run that a seed decides: total, evaluations, the routes driven."""
+    with ResultsStore(path, create=False) as db:
+        return {r.key: (r.total_distance, r.evaluations, r.routes) for r in db.runs(schedules=True)}
+
+
+def test_seeds_decide_the_stored_result_locally_and_on_dask(tmp_path):
+    """2MPSO and MEMSO at 2,000 evaluations use their seed: the same seed stores the same result
+    whichever runner ran it (2 local processes, 2 Dask workers), another seed another result."""
+    from distributed import LocalCluster
+
+    specs = plan_grid(["c50", "c75"], ["2mpso", "memso"], 2, budget=2000)
+    assert sorted({s.seed for s in specs}) == [1, 2]
+    local = run_experiment(specs, tmp_path / "local.sqlite", workers=2, progress=False)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        dask = run_experiment(specs, tmp_path / "dask.sqlite", scheduler=cluster.scheduler_address, progress=False)
+    assert (local.stored, local.failures, dask.stored, dask.failures) == (8, [], 8, [])
+    here, there = _outcomes(tmp_path / "local.sqlite"), _outcomes(tmp_path / "dask.sqlite")
+    assert set(here) == {s.key for s in specs}
+    assert here == there
+    for s in specs:
+        if s.seed == 1:
+            other = RunKey(s.instance, s.algorithm, s.config_hash, 2)
+            assert here[s.key][0] != here[other][0] and here[s.key][2] != here[other][2], s
+
+
 def _count(path: Path) -> int:
     try:
         with ResultsStore(path, create=False) as db:
@@ -137,11 +163,21 @@ def _count(path: Path) -> int:
         return 0
 
 
+#: the command line, with Python's own Ctrl-C handler put back first: a test runner that ignores
+#: SIGINT (pytest started in the background) hands that on, and a Python started with SIGINT
+#: ignored never raises KeyboardInterrupt, so the SIGINT below would be lost
+_CLI = "import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); " \
+       "from hyperdvrp.cli import main; sys.exit(main(sys.argv[1:]))"
+#: a seed-sensitive grid: 2MPSO at 2,000 evaluations on every benchmark
+RESUME_GRID = ["--instances", "all", "--algorithms", "2mpso", "--budget", "2000", "--no-progress"]
+
+
 def _start(store: Path, runs: int, workers: int = 1) -> subprocess.Popen:
     """The command line in its own process, one worker by default so that it is slow enough to catch."""
-    cmd = [sys.executable, "-m", "hyperdvrp", "experiment", "run", "--instances", "all", "--runs", str(runs),
-           "--workers", str(workers), "--store", str(store), *GREEDY]
-    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=store.parent)
+    cmd = [sys.executable, "-c", _CLI, "experiment", "run", *RESUME_GRID, "--runs", str(runs),
+           "--workers", str(workers), "--store", str(store)]
+    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=store.parent,
+                            start_new_session=True)
 
 
 def _wait_for_more_than(proc: subprocess.Popen, store: Path, n: int, timeout: float = 60.0) -> None:
@@ -153,8 +189,10 @@ def _wait_for_more_than(proc: subprocess.Popen, store: Path, n: int, timeout: fl
 
 
 def test_interrupted_and_killed_experiments_resume_with_every_run_once(tmp_path):
+    """Ctrl-C, then SIGKILL, then a resume on 2 workers: every run stored once, and the runs of
+    each session are the ones their seed gives (the first and last stored, rerun here)."""
     store = tmp_path / "r.sqlite"
-    runs = 5
+    runs = 2
     total = len(BENCHMARKS) * runs
 
     proc = _start(store, runs)  # Ctrl-C
@@ -176,11 +214,16 @@ def test_interrupted_and_killed_experiments_resume_with_every_run_once(tmp_path)
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err
     assert f"{total - after_kill} runs stored, {after_kill} already in the store, 0 failed" in out
-    specs = plan_grid(BENCHMARKS, ["greedy"], runs)
+    specs = plan_grid(BENCHMARKS, ["2mpso"], runs, budget=2000)
     with ResultsStore(store) as db:
-        rows = db.runs()
+        rows = db.runs(schedules=True)
     keys = [RunKey(r.instance, r.algorithm, r.config_hash, r.seed) for r in rows]
     assert len(keys) == total and set(keys) == {s.key for s in specs}
+    by_key = {s.key: s for s in specs}
+    order = sorted(rows, key=lambda r: r.finished_at)
+    for row in (order[0], order[-1]):  # stored before the interrupt, and by the resume
+        again = execute_run(by_key[row.key])
+        assert (again.total_distance, again.evaluations, again.routes) == (row.total_distance, row.evaluations, row.routes)
 
 
 # --- errors: one line, status 2, nothing written ----------------------------------------------
