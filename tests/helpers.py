@@ -58,6 +58,8 @@ class Scripted(Algorithm):
         ``"chain-then-alone"``: ``"chain"`` at the first slice, ``"alone"`` after:
         a request still pending at the second slice moves to a vehicle of its own,
         so the schedule shows whether the first slice committed it.
+        Protocol breaches: ``"nothing"`` plans no request, ``"twice"`` chains every
+        pending request twice.
     spend
         Evaluations reported per slice: ``snapshot.budget + spend`` (0: exactly the budget).
 
@@ -88,6 +90,8 @@ class Scripted(Algorithm):
                 routes.append(pending)
         elif rule == "alone":
             routes += [[r] for r in pending]
+        elif rule == "twice" and pending:
+            routes.append(pending + pending)
         return Plan(routes=routes, evaluations=snapshot.budget + self.spend)
 
 

@@ -117,6 +117,34 @@ def test_route_back_exactly_at_the_end_of_the_day_and_one_later():
         run(day([(10, 0)], service=[80.5]), "chain", **{**RULES, "cutoff": 0.0})
 
 
+def test_every_route_of_a_plan_is_checked():
+    """The late-day route is the second of the plan, after the empty route of the vehicle
+    already out: request 1 (x=10) is committed at t_0; request 2 (x=20, service 40, revealed
+    at 25) alone on a new vehicle at t_1 = 25 would be back at 25 + 20 + 40 + 20 = 105."""
+    inst = day([(10, 0), (20, 0)], available=[0.0, 25.0], service=[0, 40])
+    with pytest.raises(PlanError, match="slice 1: route 1 is infeasible.*back at 105 of 100"):
+        run(inst, "alone", **RULES)
+
+
+def test_time_adds_up_over_the_stops():
+    """[1 at x=10, service 40; 2 at x=20, service 30]: 10 + 40 + 10 + 30 + 20 = 110 > 100."""
+    with pytest.raises(PlanError, match="back at 110 of 100"):
+        run(day([(10, 0), (20, 0)], service=[40, 30]), "chain", **{**RULES, "cutoff": 0.0})
+
+
+@pytest.mark.parametrize(
+    "rule,match",
+    [
+        ("nothing", r"slice 0: plan must hold each pending request once \(missing \[1, 2, 3, 4, 5\], not pending \[\], duplicates 0\)"),
+        ("twice", r"\(missing \[\], not pending \[\], duplicates 6\)"),
+    ],
+)
+def test_a_plan_must_hold_each_pending_request_once(rule, match):
+    """Six requests known at 0: a plan of none lists the first five missing; one of each twice, six duplicates."""
+    with pytest.raises(PlanError, match=match):
+        run(day([(k, 0) for k in range(1, 7)]), rule, **{**RULES, "cutoff": 0.0})
+
+
 # --------------------------------------------------------------------------- budget
 
 

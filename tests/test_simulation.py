@@ -137,11 +137,42 @@ def test_protocol_breaches_are_caught(how, match):
         simulate(load_instance("c50"), Broken(how), SimulationConfig(budget=100), seed=1)
 
 
-@pytest.mark.parametrize("kwargs", [{"slices": 0}, {"cutoff": 1.0}, {"cutoff": -0.1}, {"advance": 2.0},
-                                    {"budget": -1}, {"dispatch": "noon"}, {"slices": 1}])
-def test_bad_config(kwargs):
-    with pytest.raises(ConfigError):
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        ({"slices": 0}, "slices must be a positive integer, got 0"),
+        ({"slices": 2.5}, "slices must be a positive integer, got 2.5"),
+        ({"cutoff": 1.0}, r"cutoff must be in \[0, 1\), got 1.0"),
+        ({"cutoff": -0.1}, r"cutoff must be in \[0, 1\), got -0.1"),
+        ({"advance": 1.5}, r"advance must be in \[0, 1\], got 1.5"),
+        ({"advance": -0.5}, r"advance must be in \[0, 1\], got -0.5"),
+        ({"budget": -1}, "budget must be a non-negative integer, got -1"),
+        ({"budget": 2.0}, "budget must be a non-negative integer, got 2.0"),
+        ({"dispatch": "noon"}, "dispatch must be 'early' or 'late', got 'noon'"),
+        ({"slices": 1}, "cutoff 0.5 with 1 slices reveals requests at the last slice boundary or later"),
+        # ceil(0.76 * 4) = 4: a request at 0.76 T would be revealed at t_4 = T
+        ({"slices": 4, "cutoff": 0.76}, "leaving no time to serve them; use more slices or an earlier cut-off"),
+    ],
+)
+def test_bad_config(kwargs, match):
+    with pytest.raises(ConfigError, match=match):
         SimulationConfig(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"slices": 1, "cutoff": 0.0},  # one slice, a static day
+        {"slices": 4, "cutoff": 0.75},  # ceil(0.75 * 4) = 3: revealed at the last slice, t_3
+        {"budget": 0},
+        {"advance": 0.0},
+        {"advance": 1.0},
+        {"cutoff": 0.0},
+    ],
+)
+def test_config_on_its_boundaries_is_accepted(kwargs):
+    config = SimulationConfig(**kwargs)
+    assert all(getattr(config, k) == v for k, v in kwargs.items())
 
 
 def test_config_round_trip():
