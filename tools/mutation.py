@@ -42,7 +42,11 @@ MODULES: dict[str, tuple[str, list[str] | None, list[str]]] = {
     ),
     "validate": ("validate.py", None, ["tests/test_validate.py", "tests/test_rules.py"]),
     "features": ("features.py", None, ["tests/test_features.py"]),
-    "selection": ("selection.py", None, ["tests/test_selection.py"]),
+    "selection": (
+        "selection.py",
+        None,
+        ["tests/test_selection.py", "tests/test_hyperheuristic.py", "tests/test_cli_hh.py"],
+    ),
 }
 
 KILLED = {"killed", "timeout", "caught by type check"}
@@ -61,25 +65,25 @@ def _toml_value(v) -> str:
     raise TypeError(f"cannot write {v!r} to TOML")
 
 
-def _pyproject_for(module_file: str, tests: list[str]) -> str:
-    """The work tree's pyproject.toml with [tool.mutmut] narrowed to one file and its tests."""
+def _pyproject_for(module_file: str, tests: list[str], tree: Path) -> str:
+    """The work tree's pyproject.toml with [tool.mutmut] narrowed to one file and its tests (those in ``tree``)."""
     text = (ROOT / "pyproject.toml").read_text()
     conf = dict(tomllib.loads(text)["tool"]["mutmut"])
     conf["only_mutate"] = [f"*/hyperdvrp/{module_file}"]
-    conf["pytest_add_cli_args_test_selection"] = [t for t in tests if (ROOT / t).exists()]
+    conf["pytest_add_cli_args_test_selection"] = [t for t in tests if (tree / t).exists()]
     kept = re.sub(r"(?ms)^\[tool\.mutmut\].*?(?=^\[|\Z)", "", text)
     return kept.rstrip() + "\n\n[tool.mutmut]\n" + "".join(f"{k} = {_toml_value(v)}\n" for k, v in conf.items())
 
 
-def _prepare(workdir: Path, module_file: str, tests: list[str]) -> None:
+def _prepare(workdir: Path, module_file: str, tests: list[str], tree: Path) -> None:
     workdir.mkdir(parents=True, exist_ok=True)
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".hypothesis", ".pytest_cache")
     for name in ("src", "tests"):
         dst = workdir / name
         if dst.exists():
             shutil.rmtree(dst)
-        shutil.copytree(ROOT / name, dst, ignore=ignore)
-    (workdir / "pyproject.toml").write_text(_pyproject_for(module_file, tests))
+        shutil.copytree(tree / name, dst, ignore=ignore)
+    (workdir / "pyproject.toml").write_text(_pyproject_for(module_file, tests, tree))
 
 
 def _statuses(workdir: Path, mutmut: str, patterns: list[str] | None) -> dict[str, str]:
@@ -102,6 +106,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("modules", nargs="*", help=f"of {', '.join(MODULES)} (default: all but budget)")
     ap.add_argument("--workdir", type=Path, default=Path("/tmp/hyperdvrp-mutation"))
     ap.add_argument("--max-children", type=int, default=1)
+    ap.add_argument("--tree", type=Path, default=ROOT,
+                    help="take src/ and tests/ from this directory (e.g. an older commit's, for a score before)")
     ap.add_argument("--survivors", action="store_true", help="list every surviving mutant")
     ap.add_argument("--report-only", action="store_true", help="print the scores of the last run, run nothing")
     args = ap.parse_args(argv)
@@ -115,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
         module_file, patterns, tests = MODULES[module]
         workdir = args.workdir / module
         if not args.report_only:
-            _prepare(workdir, module_file, tests)
+            _prepare(workdir, module_file, tests, args.tree)
             cmd = ["nice", "-n", "19", mutmut, "run", "--max-children", str(args.max_children), *(patterns or [])]
             print(f"== {module}: {' '.join(cmd[3:])} (in {workdir})", flush=True)
             subprocess.run(cmd, cwd=workdir, stdout=subprocess.DEVNULL, check=False)
