@@ -149,3 +149,121 @@ def test_gap_statistic_rejects_bad_input():
         gap_statistic(np.zeros((1, 2)), k_max=3, n_refs=5, random_state=0)
     with pytest.raises(ValueError):
         gap_statistic(np.zeros((5, 2)), k_max=3, n_refs=0, random_state=0)
+
+
+# --------------------------------------------------------------------------- by hand, and every parameter reaches its use
+
+
+def test_moments_by_hand():
+    """Known requests at (4,0), (0,4), (4,4) in the frame [0, 8]^2 (depot at 0, an unknown request at
+    (8, 8)): x = y = (1/2, 0, 1/2) scaled, mean 1/3, sd sqrt(1/12), g1 = -1/sqrt(2).  Demands 2, 3, 5
+    of c = 10: mean 1/3, sd sqrt(21)/30, g1 = sqrt(450/7)/21; 10 of 10 is m_v = 1 vehicle."""
+    inst = _instance(
+        coords=[[0, 0], [4, 0], [0, 4], [4, 4], [8, 8]],
+        demand=[0, 2, 3, 5, 7],
+        available=[0, 0, 0, 60, 10],  # request 3 left from yesterday (60 > 0.5 T), request 4 arrives at 10
+    )
+    f = compute_features(inst, k_max=1)
+    for axis in ("x", "y"):
+        assert f[f"mu_{axis}"] == pytest.approx(1 / 3)
+        assert f[f"sd_{axis}"] == pytest.approx(math.sqrt(1 / 12))
+        assert f[f"skew_{axis}"] == pytest.approx(-1 / math.sqrt(2))
+    assert f["mu_s"] == pytest.approx(1 / 3)
+    assert f["sd_s"] == pytest.approx(math.sqrt(21) / 30)
+    assert f["skew_s"] == pytest.approx(math.sqrt(450 / 7) / 21)
+    assert (f["m_v"], f["k_gap"], f["nc"]) == (1, 1, 0.0)
+    # the cut-off is a parameter: at 0.05 the request arriving at 10 is known too, the default is 0.5
+    assert compute_features(inst, cutoff=0.05, k_max=1)["mu_x"] == pytest.approx((0.5 + 0 + 0.5 + 1) / 4)
+    assert compute_features(inst, k_max=1) == compute_features(inst, cutoff=0.5, k_max=1)
+
+
+def test_one_known_request_leaves_the_spread_undefined():
+    inst = _instance(coords=[[0, 0], [1, 3], [4, 4]], demand=[0, 4, 4], available=[0, 0, 10])
+    f = compute_features(inst)
+    assert f["mu_x"] == 0.25 and f["mu_y"] == 0.75 and f["mu_s"] == 0.4 and f["m_v"] == 1
+    undefined = ["sd_x", "skew_x", "sd_y", "skew_y", "sd_s", "skew_s", "k_gap", "nc"]
+    assert all(math.isnan(f[k]) for k in undefined)
+    assert list(f) == list(FEATURES)
+
+
+def test_a_degenerate_axis_scales_to_zero():
+    """Every location on y = 3: the y axis has no extent, so it maps to 0 rather than 0/0."""
+    inst = _instance(coords=[[0, 3], [2, 3], [4, 3]], demand=[0, 1, 1], available=[0, 0, 0])
+    f = compute_features(inst)
+    assert (f["mu_y"], f["sd_y"], f["skew_y"]) == (0.0, 0.0, 0.0)
+    assert f["mu_x"] == 0.75
+
+
+def test_nc_of_two_clusters_and_one_vehicle():
+    """Two tight clusters far apart, total demand one load: k_gap = 2, m_v = 1, nc = |1 - 1/2| = 1/2."""
+    coords = [[0, 0], [0, 0], [1, 0], [0, 1], [99, 100], [100, 99], [100, 100]]
+    inst = _instance(coords=coords, demand=[0, 1, 1, 1, 1, 1, 1], available=[0] * 7)
+    f = compute_features(inst, k_max=4, n_refs=20)
+    assert (f["m_v"], f["k_gap"], f["nc"]) == (1, 2, 0.5)
+    assert compute_features(inst, k_max=1)["k_gap"] == 1  # k_max reaches the gap statistic
+
+
+# twelve uniform points whose cluster count depends on the seed with two reference sets:
+# seed 0 gives 1, seed 1 gives 2; with the default 50 reference sets seed 1 gives 1
+UNIFORM12 = np.random.default_rng(2).uniform(0, 1, (12, 2))
+
+
+def test_the_seed_and_the_reference_sets_reach_the_gap_statistic():
+    assert gap_statistic(UNIFORM12, n_refs=2, random_state=0) == 1
+    assert gap_statistic(UNIFORM12, n_refs=2, random_state=1) == 2
+    assert gap_statistic(UNIFORM12, n_refs=2) == 1  # the default seed is 0
+    assert gap_statistic(UNIFORM12, random_state=1) == 1
+
+
+def test_every_parameter_reaches_compute_features_and_feature_table():
+    """The twelve points in the unit square framed by the depot at (0, 0) and an unknown request at
+    (1, 1) scale to themselves, so their k_gap is the one above."""
+    coords = [[0, 0], *UNIFORM12.tolist(), [1, 1]]
+    inst = _instance(coords=coords, demand=[0] + [1] * 13, available=[0] * 13 + [10])
+    assert compute_features(inst, random_state=1, n_refs=2)["k_gap"] == 2
+    assert compute_features(inst, n_refs=2)["k_gap"] == 1
+    assert compute_features(inst, random_state=1)["k_gap"] == 1
+    for kwargs in ({"random_state": 1, "n_refs": 2}, {"cutoff": 0.05, "k_max": 1}, {}):
+        assert feature_table([inst], **kwargs) == {"toy": compute_features(inst, **kwargs)}
+    assert feature_table([inst], random_state=1, n_refs=2)["toy"]["k_gap"] == 2
+
+
+@pytest.mark.filterwarnings("ignore::sklearn.exceptions.ConvergenceWarning")
+def test_identical_points_are_one_cluster():
+    """W_k = 0 for every k, and the references (drawn in a zero-size box) too: Gap = 0 = Gap - s, k = 1."""
+    assert gap_statistic(np.ones((6, 2)), k_max=4, n_refs=3) == 1
+
+
+def test_gap_curve_follows_tibshirani():
+    """Gap(k) = mean_b log W*_kb - log W_k, s(k) = sd_b(log W*_kb) (1/B) * sqrt(1 + 1/B), on the
+    reference sets and k-means seeds the function draws; log W_1 by hand for 4 points."""
+    from hyperdvrp.features import _log_wk, _prepare
+
+    square = np.array([[0, 0], [1, 0], [0, 0.5], [1, 0.5]])
+    assert _log_wk(square, 1, 0) == pytest.approx(math.log(4 * (0.25 + 0.0625)))
+    assert _log_wk(square, 2, 0) == pytest.approx(math.log(4 * 0.0625))  # {left}, {right}
+    pts, k_max, refs, seeds = _prepare(UNIFORM12, 4, 5, 3)
+    gap, s = gap_curve(UNIFORM12, k_max=4, n_refs=5, random_state=3)
+    assert len(gap) == len(s) == k_max == 4
+    for k in range(1, 5):
+        ref = np.array([_log_wk(r, k, int(seeds[b + 1, k])) for b, r in enumerate(refs)])
+        assert gap[k - 1] == pytest.approx(ref.mean() - _log_wk(pts, k, int(seeds[0, k])))
+        assert s[k - 1] == pytest.approx(np.sqrt(np.mean((ref - ref.mean()) ** 2)) * math.sqrt(1 + 1 / 5))
+    assert np.array_equal(gap_curve(UNIFORM12, k_max=4, n_refs=5)[0], gap_curve(UNIFORM12, 4, 5, 0)[0])
+    assert len(gap_curve(UNIFORM12, k_max=None, n_refs=2)[0]) == 10  # the default 10 (12 points allow 11)
+    assert np.all(gap_curve(UNIFORM12, k_max=3, n_refs=1)[1] == 0.0)  # one reference set: no spread
+
+
+@pytest.mark.parametrize(
+    "points,kwargs,match",
+    [
+        (np.zeros((1, 2)), {}, r"needs an \(n >= 2, d\) array of points, got shape \(1, 2\)"),
+        (np.zeros(5), {}, r"got shape \(5,\)"),
+        (np.zeros((5, 2)), {"n_refs": 0}, "n_refs must be at least 1"),
+        (np.zeros((5, 2)), {"k_max": 0}, "k_max must be at least 1"),
+    ],
+)
+def test_gap_statistic_errors_say_what_is_wrong(points, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        gap_statistic(points, **kwargs)
+    assert gap_statistic(np.arange(10.0).reshape(5, 2), k_max=1, n_refs=1) == 1  # the smallest valid values
