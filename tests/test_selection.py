@@ -300,3 +300,97 @@ def test_too_few_instances_is_a_user_error(paper_tables):
     few = dict(list(R.items())[:8])
     with pytest.raises(HyperdvrpError, match="cannot fit"):
         fit_model(F, few)
+
+
+# ----------------------------------------------------------------- boundaries and messages (from the mutation run)
+
+from hyperdvrp import selection
+
+
+def test_listing1_aic_is_rs_extract_aic(listing1):
+    """extractAIC.lm: n log(RSS/n) + 2 edf, with 8 coefficients and n = 20 instances."""
+    r = listing1.result
+    assert listing1.aic == pytest.approx(20 * math.log(r.ssr / 20) + 2 * 8)
+    assert listing1.trace and all(t.action in ("-", "+") for t in listing1.trace)
+
+
+def test_aic_of_a_perfect_fit_is_minus_infinity():
+    assert selection._aic(0.0, 10, 3, 2.0) == -math.inf
+    assert selection._aic(10.0, 10, 3, 2.0) == pytest.approx(6.0)  # 10 log 1 + 2 * 3
+
+
+def test_enough_instances_for_the_full_model():
+    """p candidates need p + 2 instances (p + 1 coefficients and one residual degree of freedom)."""
+    selection._check_enough(12, 10)
+    with pytest.raises(HyperdvrpError, match="11 instances for 10 candidate variables .*needs at least 12"):
+        selection._check_enough(11, 10)
+
+
+@pytest.mark.filterwarnings("ignore:Precision loss:RuntimeWarning")
+def test_significance_by_welch_with_two_runs_each_else_the_flag():
+    """Two runs per algorithm are enough for Welch's test (p < alpha, not <=); fewer fall back to the flag."""
+    from scipy.stats import ttest_ind
+
+    m, t = [100.0, 101.0], [110.0, 112.0]
+    p = ttest_ind(m, t, equal_var=False).pvalue
+    assert 0.02 < p < 0.05 and ttest_ind(m, t).pvalue < 0.02  # Welch's 0.027, Student's 0.011
+    assert selection._significance({"memso_runs": m, "twompso_runs": t, "significant": False}, 0.05) is True
+    assert selection._significance({"memso_runs": m, "twompso_runs": t}, p) is False  # p < alpha, strictly
+    assert selection._significance({"memso_runs": m, "twompso_runs": t}, 0.02) is False  # Student's would say yes
+    assert selection._significance({"memso_runs": m[:1], "twompso_runs": t, "significant": True}, 0.05) is True
+    assert selection._significance({"memso_runs": m, "twompso_runs": t[:1], "significant": False}, 0.05) is False
+    assert selection._significance({"memso_runs": m}, 0.05) is None
+    assert selection._significance({"significant": 1}, 0.05) is True
+    same = [5.0, 5.0]  # zero variance: the test is undefined, taken as not significant
+    assert selection._significance({"memso_runs": same, "twompso_runs": same}, 0.05) is False
+
+
+@pytest.mark.parametrize(
+    "entry,message",
+    [
+        ({"memso_runs": [1.0, "x"], "twompso_avg": 1.0}, "results:7: day: a memso run is not a number: 'x'"),
+        ({"memso_runs": [], "twompso_avg": 1.0}, "results:7: day: memso_runs is empty"),
+        ({"twompso_avg": 1.0}, "results:7: day: no memso_avg"),
+        ({"memso_avg": float("inf"), "twompso_avg": 1.0}, "results:7: day: memso_avg is not finite: inf"),
+        ({"memso_avg": 1.0, "twompso_avg": 0.0}, "results:7: day: twompso_avg must be positive, got 0"),
+    ],
+)
+def test_results_errors_name_the_source_line_and_problem(entry, message):
+    with pytest.raises(TableFormatError) as err:
+        results_from_mapping({"day": entry}, lines={"day": 7})
+    assert str(err.value) == message
+
+
+def test_results_from_runs_and_flags():
+    out = results_from_mapping({"day": {"memso_runs": [1, 3], "twompso_avg": 0.5, "significant": 0}})
+    assert out == {"day": {"memso_runs": [1.0, 3.0], "memso_avg": 2.0, "twompso_avg": 0.5, "significant": False}}
+    with pytest.raises(TableFormatError, match="^results: day: no twompso_avg$"):
+        results_from_mapping({"day": {"memso_avg": 1.0}})
+
+
+def test_fit_errors_name_the_instance(paper_tables):
+    F, R = paper_tables
+    with pytest.raises(HyperdvrpError, match="instance 'nowhere' has results but no features"):
+        fit_model(F, {**R, "nowhere": R["c50"]})
+    with pytest.raises(HyperdvrpError, match="features of 'c50' lack 'sd_x'"):
+        fit_model({**F, "c50": {k: v for k, v in F["c50"].items() if k != "sd_x"}}, R)
+    bad = {**F, "c75": {**F["c75"], "mu_y": math.nan}, "c50": {**F["c50"], "nc": math.inf}}
+    with pytest.raises(HyperdvrpError, match="^non-finite feature values for c50, c75$"):
+        fit_model(bad, R)
+    with pytest.raises(HyperdvrpError, match="instance 'nowhere' has no results"):
+        fit_model(F, R, instances=["c50", "nowhere"])
+
+
+def test_predict_errors_say_what_is_missing(listing1):
+    with pytest.raises(HyperdvrpError, match=r"^features row lacks sd_x, mu_y \(the model uses them\)$"):
+        listing1.predict({k: 0.0 for k in PAPER_MODEL_FEATURES if k not in ("sd_x", "mu_y")})
+    with pytest.raises(HyperdvrpError, match=r"features row has 2 values, expected 10 \(mu_x, sd_x, skew_x, "):
+        listing1.predict([0.0, 0.0])
+
+
+def test_step_aic_input_errors():
+    X, y = np.eye(4), np.arange(4.0)
+    with pytest.raises(ValueError, match="^direction must be 'backward' or 'both', not 'forward'$"):
+        step_aic(X, y, list("abcd"), direction="forward")
+    with pytest.raises(ValueError, match="^names must name every column of X$"):
+        step_aic(X, y, list("abc"))
