@@ -34,7 +34,8 @@ ROOT = Path(__file__).resolve().parents[1]
 #: module -> (file to mutate, mutant-name patterns or None for all, tests that pin it)
 MODULES: dict[str, tuple[str, list[str] | None, list[str]]] = {
     "instance": ("instance.py", None, ["tests/test_instance.py"]),
-    "simulation": ("simulation.py", None, ["tests/test_rules.py", "tests/test_simulation.py"]),
+    # without the 42 greedy days of test_simulation: they cover every line and take minutes per mutant
+    "simulation": ("simulation.py", None, ["tests/test_rules.py", "tests/test_simulation.py", "-k", "not every_benchmark"]),
     "budget": (
         "simulation.py",
         ["hyperdvrp.simulation.xǁSimulationConfigǁ*", "hyperdvrp.simulation.x__check_plan__mutmut_*"],
@@ -70,7 +71,8 @@ def _pyproject_for(module_file: str, tests: list[str], tree: Path) -> str:
     text = (ROOT / "pyproject.toml").read_text()
     conf = dict(tomllib.loads(text)["tool"]["mutmut"])
     conf["only_mutate"] = [f"*/hyperdvrp/{module_file}"]
-    conf["pytest_add_cli_args_test_selection"] = [t for t in tests if (tree / t).exists()]
+    # test files missing from ``tree`` (an older commit) are left out; options are kept
+    conf["pytest_add_cli_args_test_selection"] = [t for t in tests if not t.startswith("tests/") or (tree / t).exists()]
     kept = re.sub(r"(?ms)^\[tool\.mutmut\].*?(?=^\[|\Z)", "", text)
     return kept.rstrip() + "\n\n[tool.mutmut]\n" + "".join(f"{k} = {_toml_value(v)}\n" for k, v in conf.items())
 
