@@ -43,11 +43,9 @@ MODULES: dict[str, tuple[str, list[str] | None, list[str]]] = {
     ),
     "validate": ("validate.py", None, ["tests/test_validate.py", "tests/test_rules.py"]),
     "features": ("features.py", None, ["tests/test_features.py"]),
-    "selection": (
-        "selection.py",
-        None,
-        ["tests/test_selection.py", "tests/test_hyperheuristic.py", "tests/test_cli_hh.py"],
-    ),
+    # test_cli_hh reads the CSV tables; test_hyperheuristic is left out: its store fixtures make a
+    # looping step_aic mutant take minutes to time out
+    "selection": ("selection.py", None, ["tests/test_selection.py", "tests/test_cli_hh.py"]),
 }
 
 KILLED = {"killed", "timeout", "caught by type check"}
