@@ -177,6 +177,11 @@ def test_moments_by_hand():
     assert compute_features(inst, k_max=1) == compute_features(inst, cutoff=0.5, k_max=1)
 
 
+def test_a_benchmark_by_name_or_as_an_instance():
+    assert compute_features("c50", k_max=1) == compute_features(load_instance("c50"), k_max=1)
+    assert feature_table(["c50"], k_max=1) == {"c50": compute_features("c50", k_max=1)}
+
+
 def test_one_known_request_leaves_the_spread_undefined():
     inst = _instance(coords=[[0, 0], [1, 3], [4, 4]], demand=[0, 4, 4], available=[0, 0, 10])
     f = compute_features(inst)
@@ -200,6 +205,7 @@ def test_nc_of_two_clusters_and_one_vehicle():
     inst = _instance(coords=coords, demand=[0, 1, 1, 1, 1, 1, 1], available=[0] * 7)
     f = compute_features(inst, k_max=4, n_refs=20)
     assert (f["m_v"], f["k_gap"], f["nc"]) == (1, 2, 0.5)
+    assert compute_features(inst, k_max=2, n_refs=20)["k_gap"] == 2  # k_max = 2 is searched, not taken as 1
     assert compute_features(inst, k_max=1)["k_gap"] == 1  # k_max reaches the gap statistic
 
 
@@ -223,7 +229,9 @@ def test_every_parameter_reaches_compute_features_and_feature_table():
     assert compute_features(inst, random_state=1, n_refs=2)["k_gap"] == 2
     assert compute_features(inst, n_refs=2)["k_gap"] == 1
     assert compute_features(inst, random_state=1)["k_gap"] == 1
-    for kwargs in ({"random_state": 1, "n_refs": 2}, {"cutoff": 0.05, "k_max": 1}, {}):
+    assert compute_features(inst, random_state=1, n_refs=2, k_max=1)["k_gap"] == 1
+    for kwargs in ({"random_state": 1, "n_refs": 2}, {"n_refs": 2}, {"random_state": 1, "n_refs": 2, "k_max": 1},
+                   {"cutoff": 0.05}, {}):
         assert feature_table([inst], **kwargs) == {"toy": compute_features(inst, **kwargs)}
     assert feature_table([inst], random_state=1, n_refs=2)["toy"]["k_gap"] == 2
 
