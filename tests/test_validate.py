@@ -230,3 +230,33 @@ def test_reported_load_and_distance_must_match():
     assert _only(_violations(a=replace(A, load=9.75)), "reports load 9.75, but its requests total 10")
     assert _only(_violations(a=replace(A, distance=40.25)), "reports distance 40.25, recomputed 40")
     assert _only(_violations(A, B, C, Route(0.0, 0.0, 0.0, 1.0, ())), "reports distance 1, recomputed 0")
+
+
+def test_a_stop_after_an_unknown_request_is_still_checked():
+    c = replace(C, stops=(Stop(6, 10.0, 10.0), C.stops[0]))
+    assert _violations(c=c) == ["route 2 visits unknown request 6"]
+
+
+def test_every_request_missing_is_listed_up_to_ten():
+    assert _only(validate(HAND, Schedule((B, C)), HAND_CFG), "2 requests are never served: 1, 2")
+    ten, eleven = (day([(k, 0) for k in range(1, n + 1)]) for n in (10, 11))
+    assert validate(ten, Schedule(()), HAND_CFG) == ["10 requests are never served: 1, 2, 3, 4, 5, 6, 7, 8, 9, 10"]
+    assert validate(eleven, Schedule(()), HAND_CFG) == [
+        "11 requests are never served: 1, 2, 3, 4, 5, 6, 7, 8, 9, 10 ..."
+    ]
+
+
+def test_distance_tolerance_is_relative_to_the_length():
+    """1e-6 of the route's length, but at least 1e-6: 2e-5 off on 40 passes, 1.5e-6 off on 0 does not."""
+    assert _violations(a=replace(A, distance=40.0 + 2e-5)) == []
+    assert _only(_violations(A, B, C, Route(0.0, 0.0, 0.0, 1.5e-6, ())), "route 3 reports distance 1.5e-06, recomputed 0")
+
+
+def test_the_error_names_the_first_violation_and_counts_the_others():
+    with pytest.raises(InfeasibleScheduleError) as one:
+        check_schedule(HAND, Schedule((A, B)), HAND_CFG)
+    assert str(one.value) == "infeasible schedule: 1 requests are never served: 5"
+    assert one.value.violations == ["1 requests are never served: 5"]
+    with pytest.raises(InfeasibleScheduleError) as two:
+        check_schedule(HAND, Schedule((replace(A, load=9.75), B)), HAND_CFG)
+    assert str(two.value) == "infeasible schedule: route 0 reports load 9.75, but its requests total 10 (and 1 more)"
