@@ -394,3 +394,39 @@ def test_step_aic_input_errors():
         step_aic(X, y, list("abcd"), direction="forward")
     with pytest.raises(ValueError, match="^names must name every column of X$"):
         step_aic(X, y, list("abc"))
+
+
+@pytest.mark.parametrize(
+    "values,digits,expected",
+    [
+        ([3.14159], 3, ["3.14"]),
+        ([1.5, 2.25], 3, ["1.50", "2.25"]),  # one number of decimals for the column
+        ([10.0, 2.5], 3, ["10.0", "2.5"]),  # (R pads to a common width; we do not)
+        ([0.000123], 3, ["0.000123"]),  # fixed is as narrow as 1.23e-04: fixed wins
+        ([0.0000123], 3, ["1.23e-05"]),
+        ([100000.0], 7, ["1e+05"]),
+        ([123456.0], 7, ["123456"]),
+        ([-2.5], 3, ["-2.5"]),
+        ([1e-300], 3, ["1e-300"]),
+        ([0.0, 1.0], 3, ["0", "1"]),
+        ([math.inf, -math.inf, 1.0], 3, ["Inf", "-Inf", "1"]),
+        ([math.inf, -math.inf], 3, ["Inf", "-Inf"]),
+    ],
+)
+def test_numbers_print_as_r_formats_them(values, digits, expected):
+    """R's ``format(x, digits=)`` on the same vectors (print(100000) is R's well-known 1e+05)."""
+    assert selection._r_format(values, digits) == expected
+
+
+@pytest.mark.parametrize("p,stars", [(0.0005, "***"), (0.005, "**"), (0.02, "*"), (0.07, "."), (0.5, " ")])
+def test_significance_stars(p, stars):
+    assert selection._stars(p) == stars
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="R's printCoefmat uses symnum(cutpoints = c(0, .001, .01, .05, .1, 1)), i.e. cut() with "
+    "right-closed intervals: p = 0.05 exactly is '*' in R; _stars uses p < 0.05 and prints '.'",
+)
+def test_significance_stars_on_the_cutpoints_as_r():
+    assert [selection._stars(p) for p in (0.001, 0.01, 0.05, 0.1)] == ["***", "**", "*", "."]
