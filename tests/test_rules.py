@@ -8,9 +8,9 @@ derives the expected schedule by hand.
 """
 
 import pytest
-from helpers import day, departures, routes_of, run
+from helpers import Scripted, day, departures, routes_of, run
 
-from hyperdvrp.simulation import PlanError, SimulationConfig
+from hyperdvrp.simulation import PlanError, SimulationConfig, simulate
 from hyperdvrp.validate import validate
 
 RULES = {"slices": 4, "cutoff": 0.5, "advance": 0.0, "dispatch": "early"}
@@ -199,3 +199,27 @@ def test_late_dispatch_recomputes_the_wait_when_a_request_joins():
     (route,) = result.schedule.routes
     assert (route.depart, [s.arrival for s in route.stops], route.return_time) == (50.0, [60.0, 80.0], 100.0)
     _valid(inst, result, dispatch="late")
+
+
+def test_the_last_slice_sends_even_a_vehicle_that_leaves_at_the_end_of_the_day():
+    """A request at the depot with no service takes 0: late dispatch waits until 100 - 0 = T,
+    which is >= every horizon, the last one (100 + 0) included; only the last-slice rule sends it."""
+    result, _ = run(day([(0, 0)]), "chain", **{**RULES, "cutoff": 0.0, "dispatch": "late"})
+    (route,) = result.schedule.routes
+    assert (route.depart, route.stops[0].arrival, route.return_time) == (100.0, 100.0, 100.0)
+
+
+def test_the_result_names_its_day_and_the_algorithm_gets_its_seed():
+    """The seed is the only randomness: the algorithm's generator is numpy's default_rng(seed)."""
+    import numpy as np
+
+    algo, calls = Scripted(), []
+    config = SimulationConfig(**{**RULES, "cutoff": 0.0})
+    result = simulate(day([(3, 4)]), algo, config, seed=5, progress=lambda done, n: calls.append((done, n)))
+    assert (result.instance, result.algorithm, result.seed, result.config, result.params) == (
+        "hand", "scripted", 5, config, {}
+    )
+    assert result.total_distance == 10.0 and result.evaluations == config.budget
+    assert algo.rng.random() == np.random.default_rng(5).random()
+    assert calls == [(1, 4), (2, 4), (3, 4), (4, 4)]
+    assert simulate(day([(3, 4)]), Scripted(), config).seed == 0  # the default seed
