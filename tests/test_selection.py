@@ -307,11 +307,16 @@ def test_too_few_instances_is_a_user_error(paper_tables):
 from hyperdvrp import selection
 
 
-def test_listing1_aic_is_rs_extract_aic(listing1):
-    """extractAIC.lm: n log(RSS/n) + 2 edf, with 8 coefficients and n = 20 instances."""
-    r = listing1.result
-    assert listing1.aic == pytest.approx(20 * math.log(r.ssr / 20) + 2 * 8)
-    assert listing1.trace and all(t.action in ("-", "+") for t in listing1.trace)
+def test_listing1_aic_is_rs_extract_aic(paper_tables):
+    """extractAIC.lm: n log(RSS/n) + 2 edf, with 8 coefficients and n = 20 instances.
+
+    Fitted here rather than through the module's ``listing1`` fixture: mutmut credits a
+    shared fixture's calls to the first test that builds it, and would not run this one."""
+    F, R = paper_tables
+    model = fit_model(F, R, instances=[n for n in R if n != PAPER_LISTING1_EXCLUDED])
+    assert model.aic == pytest.approx(20 * math.log(model.result.ssr / 20) + 2 * 8)
+    assert [t.action for t in model.trace] == ["-"] * 3  # mu_x, skew_x and nc dropped, one by one
+    assert sorted(t.term for t in model.trace) == ["mu_x", "nc", "skew_x"]
 
 
 def test_aic_of_a_perfect_fit_is_minus_infinity():
