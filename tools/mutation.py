@@ -10,7 +10,8 @@ Each module runs in a scratch copy of the work tree (``--workdir``, default
 ``/tmp/hyperdvrp-mutation/<module>``) whose ``[tool.mutmut]`` (from
 pyproject.toml) is narrowed to that module and to the tests that pin it, so a
 run never touches the work tree and one module's mutants only run its own tests.
-The copy is kept: a second run re-tests only what changed.
+The copy is kept: a second run re-tests the mutants of functions whose source changed,
+not the survivors of functions whose tests changed; ``--fresh`` starts over.
 
 Prints, per module, the mutants killed (a test failed or timed out) out of
 those checked, and with ``--survivors`` the name of every survivor
@@ -109,6 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--tree", type=Path, default=ROOT,
                     help="take src/ and tests/ from this directory (e.g. an older commit's, for a score before)")
     ap.add_argument("--survivors", action="store_true", help="list every surviving mutant")
+    ap.add_argument("--fresh", action="store_true", help="forget the scratch copy's earlier verdicts")
     ap.add_argument("--report-only", action="store_true", help="print the scores of the last run, run nothing")
     args = ap.parse_args(argv)
     unknown = sorted(set(args.modules) - set(MODULES))
@@ -121,6 +123,8 @@ def main(argv: list[str] | None = None) -> int:
         module_file, patterns, tests = MODULES[module]
         workdir = args.workdir / module
         if not args.report_only:
+            if args.fresh and (workdir / "mutants").exists():
+                shutil.rmtree(workdir / "mutants")
             _prepare(workdir, module_file, tests, args.tree)
             cmd = ["nice", "-n", "19", mutmut, "run", "--max-children", str(args.max_children), *(patterns or [])]
             print(f"== {module}: {' '.join(cmd[3:])} (in {workdir})", flush=True)
