@@ -162,22 +162,41 @@ def test_listing1_fit_statistics(listing1):
     assert int(r.df_resid) == 12 and int(r.df_model) == 7
     assert math.sqrt(r.ssr / r.df_resid) == pytest.approx(0.03915, abs=1e-5)
     assert r.rsquared_adj == pytest.approx(0.7764, abs=1e-4)
-    # the listing prints "0.86", but its adjusted R^2 0.7764 implies 0.8588
-    assert 1 - (1 - r.rsquared) * 19 / 12 == pytest.approx(0.7764, abs=1e-4)
+    # the listing prints "Multiple R-squared: 0.86"; its adjusted 0.7764 on 19 and 12 df implies 0.8588
+    assert round(r.rsquared, 2) == 0.86
+    assert r.rsquared == pytest.approx(1 - (1 - 0.7764) * 12 / 19, abs=1e-4)
     assert round(r.fvalue, 2) == 10.43
     assert r.f_pvalue == pytest.approx(0.000286, rel=2e-3)
+
+
+# Four numbers of Listing 1 as the paper prints them (the independent reference): the
+# intercept's and sd_x's standard errors, skew_y's p-value and the residual standard error.
+LISTING1_PRINTED = {"se_intercept": 0.15676, "se_sd_x": 0.26551, "p_skew_y": 0.089977, "rse": 0.03915}
+# REGRESSION values: what our summary() prints for them, from a run of our own code on the
+# paper's Tables 2 and 3 as printed.  They differ from Listing 1 in the last printed digit
+# because both tables are rounded to two decimals (the features and the averages the ratio is
+# taken of), while the paper fitted on the unrounded values: the residual standard error comes
+# out 0.039144 instead of 0.03915, and the standard errors and p-values, which scale with it,
+# follow.  The estimates and t values agree to the printed digits (test_listing1_coefficients).
+REGRESSION_LISTING1 = {"se_intercept": 0.15675, "se_sd_x": 0.26549, "p_skew_y": 0.089957, "rse": 0.03914}
 
 
 def test_listing1_summary_looks_like_r(listing1):
     s = listing1.summary()
     assert "lm(formula = ratio ~ sd_x + mu_y + sd_y + skew_y + mu_s + sd_s + skew_s)" in s
     assert "            Estimate Std. Error t value Pr(>|t|)    " in s
-    assert "(Intercept)  1.42899    0.15675   9.116 9.64e-07 ***" in s
-    assert "sd_x         1.23119    0.26549   4.637 0.000573 ***" in s
-    assert "skew_y      -0.04576    0.02481  -1.844 0.089957 .  " in s
-    assert "Residual standard error: 0.03914 on 12 degrees of freedom" in s
+    reg = REGRESSION_LISTING1
+    assert f"(Intercept)  1.42899    {reg['se_intercept']:.5f}   9.116 9.64e-07 ***" in s
+    assert f"sd_x         1.23119    {reg['se_sd_x']:.5f}   4.637 0.000573 ***" in s
+    assert f"skew_y      -0.04576    0.02481  -1.844 {reg['p_skew_y']:.6f} .  " in s
+    assert f"Residual standard error: {reg['rse']:.5f} on 12 degrees of freedom" in s
     assert "F-statistic: 10.43 on 7 and 12 DF,  p-value: 0.0002862" in s
     assert "Signif. codes:  0 '***' 0.001 '**' 0.01 '*' 0.05 '.' 0.1 ' ' 1" in s
+    # and the fit itself is within the rounding's reach of the paper's printed values: 3 parts in 10^4
+    r = listing1.result
+    fitted = {"se_intercept": r.bse[0], "se_sd_x": r.bse[1], "p_skew_y": r.pvalues[4], "rse": math.sqrt(r.scale)}
+    for key, paper in LISTING1_PRINTED.items():
+        assert fitted[key] == pytest.approx(paper, rel=3e-4), key  # 1.5e-4 at most (rse)
 
 
 def test_full_21_fit_selects_the_listing1_variables(paper_tables):
@@ -280,3 +299,134 @@ def test_too_few_instances_is_a_user_error(paper_tables):
     few = dict(list(R.items())[:8])
     with pytest.raises(HyperdvrpError, match="cannot fit"):
         fit_model(F, few)
+
+
+# ----------------------------------------------------------------- boundaries and messages (from the mutation run)
+
+from hyperdvrp.selection import _loo, _model, _stepwise, _summary
+
+
+def test_listing1_aic_is_rs_extract_aic(paper_tables):
+    """extractAIC.lm: n log(RSS/n) + 2 edf, with 8 coefficients and n = 20 instances.
+
+    Fitted here rather than through the module's ``listing1`` fixture: mutmut credits a
+    shared fixture's calls to the first test that builds it, and would not run this one."""
+    F, R = paper_tables
+    model = fit_model(F, R, instances=[n for n in R if n != PAPER_LISTING1_EXCLUDED])
+    assert model.aic == pytest.approx(20 * math.log(model.result.ssr / 20) + 2 * 8)
+    assert [t.action for t in model.trace] == ["-"] * 3  # mu_x, skew_x and nc dropped, one by one
+    assert sorted(t.term for t in model.trace) == ["mu_x", "nc", "skew_x"]
+
+
+def test_aic_of_a_perfect_fit_is_minus_infinity():
+    assert _stepwise._aic(0.0, 10, 3, 2.0) == -math.inf
+    assert _stepwise._aic(10.0, 10, 3, 2.0) == pytest.approx(6.0)  # 10 log 1 + 2 * 3
+
+
+def test_enough_instances_for_the_full_model():
+    """p candidates need p + 2 instances (p + 1 coefficients and one residual degree of freedom)."""
+    _model._check_enough(12, 10)
+    with pytest.raises(HyperdvrpError, match="11 instances for 10 candidate variables .*needs at least 12"):
+        _model._check_enough(11, 10)
+
+
+@pytest.mark.filterwarnings("ignore:Precision loss:RuntimeWarning")
+def test_significance_by_welch_with_two_runs_each_else_the_flag():
+    """Two runs per algorithm are enough for Welch's test (p < alpha, not <=); fewer fall back to the flag."""
+    from scipy.stats import ttest_ind
+
+    m, t = [100.0, 101.0], [110.0, 112.0]
+    p = ttest_ind(m, t, equal_var=False).pvalue
+    assert 0.02 < p < 0.05 and ttest_ind(m, t).pvalue < 0.02  # Welch's 0.027, Student's 0.011
+    assert _loo._significance({"memso_runs": m, "twompso_runs": t, "significant": False}, 0.05) is True
+    assert _loo._significance({"memso_runs": m, "twompso_runs": t}, p) is False  # p < alpha, strictly
+    assert _loo._significance({"memso_runs": m, "twompso_runs": t}, 0.02) is False  # Student's would say yes
+    assert _loo._significance({"memso_runs": m[:1], "twompso_runs": t, "significant": True}, 0.05) is True
+    assert _loo._significance({"memso_runs": m, "twompso_runs": t[:1], "significant": False}, 0.05) is False
+    assert _loo._significance({"memso_runs": m}, 0.05) is None
+    assert _loo._significance({"significant": 1}, 0.05) is True
+    same = [5.0, 5.0]  # zero variance: the test is undefined, taken as not significant
+    assert _loo._significance({"memso_runs": same, "twompso_runs": same}, 0.05) is False
+
+
+@pytest.mark.parametrize(
+    "entry,message",
+    [
+        ({"memso_runs": [1.0, "x"], "twompso_avg": 1.0}, "results:7: the instance on this line: a memso run is not a number"),
+        ({"memso_runs": [], "twompso_avg": 1.0}, "results:7: the instance on this line: memso_runs is empty"),
+        ({"twompso_avg": 1.0}, "results:7: the instance on this line: no memso_avg"),
+        ({"memso_avg": float("inf"), "twompso_avg": 1.0}, "results:7: the instance on this line: memso_avg is not finite"),
+        ({"memso_avg": 1.0, "twompso_avg": 0.0}, "results:7: the instance on this line: twompso_avg must be positive"),
+    ],
+)
+def test_results_errors_name_the_source_line_and_problem(entry, message):
+    with pytest.raises(TableFormatError) as err:
+        results_from_mapping({"day": entry}, lines={"day": 7})
+    assert str(err.value) == message
+
+
+def test_results_from_runs_and_flags():
+    out = results_from_mapping({"day": {"memso_runs": [1, 3], "twompso_avg": 0.5, "significant": 0}})
+    assert out == {"day": {"memso_runs": [1.0, 3.0], "memso_avg": 2.0, "twompso_avg": 0.5, "significant": False}}
+    with pytest.raises(TableFormatError, match="^results: day: no twompso_avg$"):
+        results_from_mapping({"day": {"memso_avg": 1.0}})
+
+
+def test_fit_errors_name_the_instance(paper_tables):
+    F, R = paper_tables
+    with pytest.raises(HyperdvrpError, match="instance 'nowhere' has results but no features"):
+        fit_model(F, {**R, "nowhere": R["c50"]})
+    with pytest.raises(HyperdvrpError, match="features of 'c50' lack 'sd_x'"):
+        fit_model({**F, "c50": {k: v for k, v in F["c50"].items() if k != "sd_x"}}, R)
+    bad = {**F, "c75": {**F["c75"], "mu_y": math.nan}, "c50": {**F["c50"], "nc": math.inf}}
+    with pytest.raises(HyperdvrpError, match="^non-finite feature values for c50, c75$"):
+        fit_model(bad, R)
+    with pytest.raises(HyperdvrpError, match="instance 'nowhere' has no results"):
+        fit_model(F, R, instances=["c50", "nowhere"])
+
+
+def test_predict_errors_say_what_is_missing(listing1):
+    with pytest.raises(HyperdvrpError, match=r"^features row lacks sd_x, mu_y \(the model uses them\)$"):
+        listing1.predict({k: 0.0 for k in PAPER_MODEL_FEATURES if k not in ("sd_x", "mu_y")})
+    with pytest.raises(HyperdvrpError, match=r"features row has 2 values, expected 10 \(mu_x, sd_x, skew_x, "):
+        listing1.predict([0.0, 0.0])
+
+
+def test_step_aic_input_errors():
+    X, y = np.eye(4), np.arange(4.0)
+    with pytest.raises(ValueError, match="^direction must be 'backward' or 'both', not 'forward'$"):
+        step_aic(X, y, list("abcd"), direction="forward")
+    with pytest.raises(ValueError, match="^names must name every column of X$"):
+        step_aic(X, y, list("abc"))
+
+
+@pytest.mark.parametrize(
+    "values,digits,expected",
+    [
+        ([3.14159], 3, ["3.14"]),
+        ([1.5, 2.25], 3, ["1.50", "2.25"]),  # one number of decimals for the column
+        ([10.0, 2.5], 3, ["10.0", "2.5"]),  # (R pads to a common width; we do not)
+        ([0.000123], 3, ["0.000123"]),  # fixed is as narrow as 1.23e-04: fixed wins
+        ([0.0000123], 3, ["1.23e-05"]),
+        ([100000.0], 7, ["1e+05"]),
+        ([123456.0], 7, ["123456"]),
+        ([-2.5], 3, ["-2.5"]),
+        ([1e-300], 3, ["1e-300"]),
+        ([0.0, 1.0], 3, ["0", "1"]),
+        ([math.inf, -math.inf, 1.0], 3, ["Inf", "-Inf", "1"]),
+        ([math.inf, -math.inf], 3, ["Inf", "-Inf"]),
+    ],
+)
+def test_numbers_print_as_r_formats_them(values, digits, expected):
+    """R's ``format(x, digits=)`` on the same vectors (print(100000) is R's well-known 1e+05)."""
+    assert _summary._r_format(values, digits) == expected
+
+
+@pytest.mark.parametrize("p,stars", [(0.0005, "***"), (0.005, "**"), (0.02, "*"), (0.07, "."), (0.5, " ")])
+def test_significance_stars(p, stars):
+    assert _summary._stars(p) == stars
+
+
+def test_significance_stars_on_the_cutpoints_as_r():
+    """R's printCoefmat uses symnum(cutpoints = c(0, .001, .01, .05, .1, 1)): right-closed intervals."""
+    assert [_summary._stars(p) for p in (0.001, 0.01, 0.05, 0.1)] == ["***", "**", "*", "."]

@@ -54,9 +54,7 @@ def validate(instance: Instance, schedule: Schedule, config: SimulationConfig) -
 
     seen: dict[int, int] = {}
     for k, route in enumerate(schedule.routes):
-        tag = f"route {k}"
-        if route.depart < -VALIDATION_TOLERANCE:
-            out.append(f"{tag} leaves the depot at {route.depart:g}, before the day starts")
+        tag = f"route {k}"  # a departure before the day starts is negative: finite_violations reports it
         prev, ready, load, length = 0, route.depart, 0.0, 0.0
         for stop in route.stops:
             r = stop.request

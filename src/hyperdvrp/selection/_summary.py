@@ -84,13 +84,14 @@ def _format_pvalues(pv: Sequence[float], digits: int) -> list[str]:
 
 
 def _stars(p: float) -> str:
-    if p < 0.001:
+    """R's significance codes: ``symnum`` cuts at 0.001, 0.01, 0.05, 0.1 with right-closed intervals."""
+    if p <= 0.001:
         return "***"
-    if p < 0.01:
+    if p <= 0.01:
         return "**"
-    if p < 0.05:
+    if p <= 0.05:
         return "*"
-    if p < 0.1:
+    if p <= 0.1:
         return "."
     return " "
 

@@ -50,6 +50,10 @@ MEMSO, TWOMPSO = (label(a) for a in CHOICES)
 
 def _who(name: str, line: int | None) -> str:
     """An instance in a message: by its line when it comes from a file (whose content is never quoted)."""
+    return "the instance on this line" if line is not None else printable(name)
+
+
+def _instance(name: str, line: int | None) -> str:
     return "the instance on this line" if line is not None else f"instance {printable(name)}"
 
 
@@ -260,12 +264,12 @@ def check_same_instances(
             raise TableFormatError(
                 results_source,
                 results_lines.get(name),
-                f"{_who(name, results_lines.get(name))} is not in {features_source}",
+                f"{_instance(name, results_lines.get(name))} is not in {features_source}",
             )
     for name in features_table:
         if name not in results_table:
             raise TableFormatError(
                 features_source,
                 features_lines.get(name),
-                f"{_who(name, features_lines.get(name))} is not in {results_source}",
+                f"{_instance(name, features_lines.get(name))} is not in {results_source}",
             )
