@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 from fastapi.testclient import TestClient
 
@@ -92,3 +94,25 @@ def test_auto_uses_choose_day_with_the_declared_area(tmp_path):
         body["area"] = [-500, -500, 500, 500]
         wide = c.post("/days", json=body).json()["choice"]["features"]
         assert narrow["sd_x"] != wide["sd_x"]  # the area is the frame of the min-max scaling
+
+
+def test_the_night_keeps_a_days_rejections_and_replays_them_offline(tmp_path):
+    """A c50 day with request 7 over the capacity (161 of 160): the rejection is stored with the day's
+    own run, under the request number of the day's file, and the offline run on the file rejects it too."""
+    store = tmp_path / "s.sqlite"
+    c50 = load_instance("c50")
+    demand = c50.demand.copy()
+    demand[7] = 161.0
+    inst = replace(c50, demand=demand)
+    with live_server(store) as url:
+        rp = Replay(inst, url, algorithm="memso", seed=1, settings={"budget": BUDGET})
+        day_result = rp.run()
+        day_id = rp.client.get("/days").json()[0]["id"]
+    assert [r["request"] for r in day_result["rejected"]] == [7]
+    train(store, algorithms=("memso",))
+    key = str(day_file(store, day_id))
+    with ResultsStore(store) as db:
+        (own,) = db.runs(instance=key, schedules=True)
+    again = execute_run(published_spec(key, "memso", 1, BUDGET))
+    assert own.rejected == again.rejected and len(own.rejected) == 1
+    assert again.total_distance == own.total_distance == day_result["total_distance"]

@@ -48,9 +48,9 @@ def day_file(store: Path, day_id: str) -> Path:
     return (store.parent / f"{store.stem}.days" / f"{day_id}.vrp").resolve()
 
 
-def _submitted(rows: list[RequestRow], capacity: float) -> list[RequestRow]:
-    """The requests the simulation saw and a file can hold (a demand over the capacity cannot be)."""
-    return [r for r in rows if r.source == "sim" and r.body["demand"] <= capacity]
+def _submitted(rows: list[RequestRow]) -> list[RequestRow]:
+    """The requests the simulation saw (those it rejected too: the offline run rejects them alike)."""
+    return [r for r in rows if r.source == "sim"]
 
 
 def write_day_file(path: Path, day: DayRow, rows: list[RequestRow]) -> None:
@@ -116,6 +116,7 @@ def _day_record(day: DayRow, key: str, digest: str, number: dict[int, int]) -> R
         started_at=stamp,
         finished_at=datetime.now(UTC).isoformat(timespec="milliseconds"),
         host=socket.gethostname(),
+        rejected=[{**r, "request": number[r["request"]]} for r in res.get("rejected", [])],
     )
 
 
@@ -129,7 +130,7 @@ def train(
     try:
         with ResultsStore(path) as results:
             for day in storage.days(closed=True):
-                rows = _submitted(storage.requests(day.id), float(day.spec["capacity"]))
+                rows = _submitted(storage.requests(day.id))
                 if not rows:
                     continue
                 file = day_file(path, day.id)
