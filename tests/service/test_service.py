@@ -95,7 +95,7 @@ def test_a_day_from_creation_to_result(client):
     day = made["id"]
     assert [d["id"] for d in client.get("/days").json()] == [day]
     st = client.get(f"/days/{day}").json()
-    assert (st["time"], st["slice"], st["n_slices"], st["closed"]) == (0.0, 0, 10, False)
+    assert (st["time"], st["day_length"], st["slice"], st["n_slices"], st["closed"]) == (0.0, 200.0, 0, 10, False)
     assert {r["state"] for r in client.get(f"/days/{day}/requests").json()} == {"known"}
     assert client.get(f"/days/{day}/result").status_code == 409
 

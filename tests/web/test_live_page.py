@@ -139,6 +139,7 @@ def test_the_live_page_follows_the_day_without_reloading(page, shoot, server):
     plan = day.get("/plan")
     assert page.locator("[data-vehicle]").count() == len(plan["vehicles"]) > 0
     assert float(page.get_attribute("[data-clock]", "data-clock")) == pytest.approx(T / 2)
+    assert page.inner_text("#day-length").strip() == f"of {T:.1f}"  # the clock shows how long the day is
     status = day.get()
     assert page.locator("#distance").inner_text() == f"{status['distance_committed']:.2f}"
     assert page.locator("#algorithm").inner_text() == "greedy"

@@ -513,6 +513,7 @@ class Day:
             "id": self.id,
             "name": self.spec["name"],
             "time": now,
+            "day_length": self.day_length,
             "slice": self.view.planned,
             "n_slices": self.config.slices,
             "algorithm": self.spec["chosen"],

@@ -150,6 +150,7 @@ class DayStatus(BaseModel):
     id: str
     name: str
     time: float
+    day_length: float = Field(description="the end of the day T")
     slice: int = Field(description="the next slice to be planned (n_slices once closed)")
     n_slices: int
     algorithm: str
