@@ -226,16 +226,7 @@ class Outputs:
         """A result JSON file (``--output``)."""
         if text is None:
             return None
-        p = self._check(option, text)
-        replaces = path_exists(p)
-        if replaces and not _is_result_json(p):
-            raise OutputError(
-                f"{option} {shorten(text)}: exists and is not a result of hyperdvrp; it is left "
-                "as it is: remove it or choose another name"
-            )
-        out = Output(option, p, "result", replaces)
-        self.outputs.append(out)
-        return out
+        return self._claim(option, text, "result", _is_result_json, "a result of hyperdvrp")
 
     def figure(self, option: str, text: str | None) -> Output | None:
         """A figure file (``--plot``); its suffix names the format."""
@@ -254,16 +245,7 @@ class Outputs:
                 f"{option} {shorten(text)}: .{printable(fmt)} is not a figure format; use one of "
                 f".{', .'.join(sorted(formats))}"
             )
-        p = self._check(option, text)
-        replaces = path_exists(p)
-        if replaces and not _is_figure(p, fmt):
-            raise OutputError(
-                f"{option} {shorten(text)}: exists and is not a .{fmt} figure; it is left as it "
-                "is: remove it or choose another name"
-            )
-        out = Output(option, p, f"figure:{fmt}", replaces)
-        self.outputs.append(out)
-        return out
+        return self._claim(option, text, f"figure:{fmt}", lambda q: _is_figure(q, fmt), f"a .{fmt} figure")
 
     def page(self, option: str, text: str | None) -> Output | None:
         """An HTML page (``--html``): its suffix must be ``.html``, an existing file must be a page."""
@@ -272,14 +254,20 @@ class Outputs:
         p = Path(text)
         if p.suffix.lower() not in (".html", ".htm"):
             raise OutputError(f"{option} {shorten(text)}: a page's file name ends in .html")
+        return self._claim(
+            option, text, "page", lambda q: _head(q).lstrip().lower().startswith(b"<!doctype html"), "an HTML page"
+        )
+
+    def _claim(self, option: str, text: str, kind: str, is_kind: Callable[[Path], bool], what: str) -> Output:
+        """Check ``text`` as an output of ``kind``; an existing file is replaced only if ``is_kind`` says it is one."""
         p = self._check(option, text)
         replaces = path_exists(p)
-        if replaces and not _head(p).lstrip().lower().startswith(b"<!doctype html"):
+        if replaces and not is_kind(p):
             raise OutputError(
-                f"{option} {shorten(text)}: exists and is not an HTML page; it is left as it "
-                "is: remove it or choose another name"
+                f"{option} {shorten(text)}: exists and is not {what}; it is left as it is: "
+                "remove it or choose another name"
             )
-        out = Output(option, p, "page", replaces)
+        out = Output(option, p, kind, replaces)
         self.outputs.append(out)
         return out
 
