@@ -4,6 +4,15 @@ The layer at the bottom: it imports nothing else from hyperdvrp.
 """
 
 from ._errors import HyperdvrpError, LocatedError
+from ._generate import (
+    DEFAULT_CAPACITY,
+    DEFAULT_DAY_LENGTH,
+    DEFAULT_DYNAMISM,
+    LAYOUTS,
+    GenerateError,
+    generate_day,
+    static_to_day,
+)
 from ._instance import (
     BENCHMARKS,
     DEFAULT_MAX_VISITS,
@@ -45,8 +54,18 @@ from ._simulation import (
     submission_order,
 )
 from ._validate import InfeasibleScheduleError, check_schedule, validate
+from ._write import format_instance, write_instance
 
 __all__ = [
+    "DEFAULT_CAPACITY",
+    "DEFAULT_DAY_LENGTH",
+    "DEFAULT_DYNAMISM",
+    "format_instance",
+    "GenerateError",
+    "generate_day",
+    "LAYOUTS",
+    "static_to_day",
+    "write_instance",
     "instance_request",
     "submission_order",
     "Admission",

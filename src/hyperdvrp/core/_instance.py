@@ -28,6 +28,7 @@ __all__ = [
     "InstanceDataError",
     "DEFAULT_MAX_VISITS",
     "max_visits",
+    "unservable_problem",
     "resolve_instance",
     "load_key",
     "BENCHMARKS",
@@ -396,10 +397,10 @@ def _parse(path: Path, text: str) -> _Parsed:
     return _Parsed(headers, rows, section_line)
 
 
-def _check_day(
-    path: Path, coords: np.ndarray, service: np.ndarray, day: float, demand: np.ndarray, capacity: float
-) -> None:
-    """Refuse a day in which no request could be served at all (the file's data make it meaningless).
+def unservable_problem(
+    coords: np.ndarray, service: np.ndarray, day: float, demand: np.ndarray, capacity: float
+) -> str | None:
+    """Why no request of the day could be served at all (the data make it meaningless), or ``None``.
 
     A request can be served at best by a vehicle that leaves the depot at
     time 0, drives straight to it, serves it and drives back: that takes
@@ -408,23 +409,27 @@ def _check_day(
     served are rejected by the simulator at their reveal.
     """
     if np.all(demand[1:] > capacity):
-        raise InstanceFormatError(
-            path, None, f"every demand exceeds the capacity ({capacity:g}): no request can be served"
-        )
+        return f"every demand exceeds the capacity ({capacity:g}): no request can be served"
     u = service[1:]
     if np.all(u >= day):
-        raise InstanceFormatError(
-            path, None, f"every service time is at least the length of the day ({day:g}): no request can be served"
-        )
+        return f"every service time is at least the length of the day ({day:g}): no request can be served"
     trip = 2.0 * np.hypot(*(coords[1:] - coords[0]).T) + u
     if np.all(trip > day):
         best = int(np.argmin(trip)) + 1
-        raise InstanceFormatError(
-            path,
-            None,
+        return (
             f"no request can be served within the day [0, {day:g}]: even the nearest (visit {best}) needs "
-            f"{trip[best - 1]:g} to drive there from the depot, be served and drive back",
+            f"{trip[best - 1]:g} to drive there from the depot, be served and drive back"
         )
+    return None
+
+
+def _check_day(
+    path: Path, coords: np.ndarray, service: np.ndarray, day: float, demand: np.ndarray, capacity: float
+) -> None:
+    """Refuse a day in which no request could be served at all (:func:`unservable_problem`)."""
+    problem = unservable_problem(coords, service, day, demand, capacity)
+    if problem:
+        raise InstanceFormatError(path, None, problem)
 
 
 def _check_headers(path: Path, headers: dict[str, tuple[int, str]]) -> tuple[dict[str, int], float]:
