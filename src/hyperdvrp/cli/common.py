@@ -258,6 +258,18 @@ class Outputs:
             option, text, "page", lambda q: _head(q).lstrip().lower().startswith(b"<!doctype html"), "an HTML page"
         )
 
+    def instance(self, option: str, text: str | None) -> Output | None:
+        """An instance file in the Kilby format (``instances generate --output``): an existing file must be one."""
+        if text is None:
+            return None
+        return self._claim(
+            option,
+            text,
+            "instance",
+            lambda q: _head(q).lstrip(b"\xef\xbb\xbf").startswith(b"VRPTEST"),
+            "a Kilby-format instance",
+        )
+
     def _claim(self, option: str, text: str, kind: str, is_kind: Callable[[Path], bool], what: str) -> Output:
         """Check ``text`` as an output of ``kind``; an existing file is replaced only if ``is_kind`` says it is one."""
         p = self._check(option, text)
@@ -295,6 +307,16 @@ def _atomic_write(path: Path, write: Callable[[Path], None]) -> None:
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def write_text(path: Path | Output, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (UTF-8)."""
+    target = path.path if isinstance(path, Output) else path
+
+    def write(tmp: Path) -> None:
+        tmp.write_text(text, encoding="utf-8")
+
+    _atomic_write(target, write)
 
 
 def write_json(path: Path | Output, data: object) -> None:
