@@ -8,6 +8,8 @@
   algorithm reports, slice by slice, and stay within each slice's budget.
 - **Seeds**: the same seed gives the same result.
 - **Validity**: the executed schedule passes the independent validator.
+- **Memory**: no algorithm keeps a slice's distance matrix past its slice, so
+  the simulator, which drops its own before it makes the next, holds one at a time.
 
 An algorithm added to the registry without a probe below fails
 :func:`test_every_registered_algorithm_has_a_probe`.
@@ -15,6 +17,7 @@ An algorithm added to the registry without a probe below fails
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
@@ -186,3 +189,24 @@ def test_tiny_budgets_stay_valid_and_within_every_slice(monkeypatch, name, budge
     assert all(c == r <= b for c, r, b in slices)
     assert result.evaluations <= budget
     assert validate(inst, result.schedule, cfg) == []
+
+
+@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+def test_no_algorithm_keeps_a_distance_matrix_past_its_slice(name):
+    """When a slice's matrix is replaced, the previous one is gone: two are never alive together."""
+    algo = make_algorithm(name)
+    optimize = algo.optimize
+    matrices: list[tuple[int, weakref.ref]] = []
+    kept: list[int] = []
+
+    def watched(snapshot):
+        current = snapshot.day.distances
+        kept.extend(s for s, ref in matrices if ref() is not None and ref() is not current)
+        matrices.append((snapshot.slice_index, weakref.ref(current)))
+        del current
+        return optimize(snapshot)
+
+    algo.optimize = watched
+    simulate(load_instance("c50"), algo, default_config(name, budget=BUDGET), seed=1)
+    assert len({id(ref) for _, ref in matrices}) >= 10  # a new matrix at every slice with a reveal
+    assert kept == []

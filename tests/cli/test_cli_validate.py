@@ -35,7 +35,7 @@ def test_another_tools_minimal_schedule(tmp_path, capsys):
     for r in range(1, 51):
         if not known_at_start(inst)[r]:
             continue
-        d = float(inst.distances[0, r])
+        d = float(inst.distance_matrix()[0, r])
         routes.append({"depart": 0, "return": 2 * d + float(inst.service[r]), "load": float(inst.demand[r]),
                        "distance": 2 * d, "stops": [{"request": r, "arrival": d, "start": d}]})
     doc = {"routes": routes, "config": {"slices": 25, "cutoff": 0.5}}

@@ -32,7 +32,7 @@ def test_distances_are_euclidean():
     inst = load_instance("c50")
     xy = inst.coords
     ref = np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(-1))
-    np.testing.assert_allclose(inst.distances, ref)
+    np.testing.assert_allclose(inst.distance_matrix(), ref)
 
 
 def test_arrays_are_read_only():

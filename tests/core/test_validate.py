@@ -69,7 +69,7 @@ def test_leaving_before_reveal():
     inst = load_instance("c50")
     # request 1 is revealed during the day: serve it alone, leaving at time 0
     r = next(i for i in range(1, 51) if 0 < inst.available[i] <= 0.5 * inst.day_length)
-    d = float(inst.distances[0, r])
+    d = float(inst.distance_matrix()[0, r])
     route = Route(0.0, 2 * d + inst.service[r], inst.demand[r], 2 * d, (Stop(r, d, d),))
     msgs = validate(inst, Schedule((route,)), CFG)
     assert any(f"toward request {r}" in v and "before it is revealed" in v for v in msgs)

@@ -454,3 +454,4 @@ class MEMSO(Algorithm):
         self._req = req
         self._routes = routes
         self._vehicles = len(snapshot.vehicles)
+        del self._D  # the slice's distance matrix is not kept (one at a time)

@@ -3,6 +3,7 @@
 The layer at the bottom: it imports nothing else from hyperdvrp.
 """
 
+from ._distances import leg_lengths
 from ._errors import HyperdvrpError, LocatedError
 from ._generate import (
     DEFAULT_CAPACITY,
@@ -87,6 +88,7 @@ __all__ = [
     "InstanceFormatError",
     "known_at_start",
     "KnownDay",
+    "leg_lengths",
     "LimitError",
     "load_instance",
     "LocatedError",

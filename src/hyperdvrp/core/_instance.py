@@ -12,7 +12,6 @@ import math
 import os
 import re
 from dataclasses import dataclass
-from functools import cached_property
 from importlib import resources
 from pathlib import Path
 
@@ -233,14 +232,15 @@ class Instance:
         """Number of requests N (nodes minus the depot)."""
         return self.coords.shape[0] - 1
 
-    @cached_property
-    def distances(self) -> np.ndarray:
-        """``(N+1, N+1)`` Euclidean distance matrix; travel time equals distance."""
+    def distance_matrix(self) -> np.ndarray:
+        """A new ``(N+1, N+1)`` Euclidean distance matrix; travel time equals distance.
+
+        The instance keeps none: at 5,000 requests one takes 200 MB, and the
+        simulator builds its own, of the revealed requests only.
+        """
         from ._distances import distance_matrix
 
-        d = distance_matrix(np.ascontiguousarray(self.coords, dtype=np.float64))
-        d.setflags(write=False)
-        return d
+        return distance_matrix(np.ascontiguousarray(self.coords, dtype=np.float64))
 
     def __repr__(self) -> str:
         return (

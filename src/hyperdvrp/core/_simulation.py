@@ -39,11 +39,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._distances import distance_matrix, leg_lengths
 from ._errors import HyperdvrpError
 from ._instance import Instance
 from ._interface import Algorithm, ConfigError, KnownDay, Plan, SimulationConfig, Snapshot, VehicleState
 from ._schedule import Rejection, Route, Schedule, Stop
 from .constants import SLACK
+
+#: what the simulator holds while it makes the known day's new matrix
+_NO_DISTANCES = np.zeros((0, 0))
+_NO_DISTANCES.setflags(write=False)
 
 __all__ = [
     "SimulationConfig",
@@ -261,7 +266,7 @@ class DaySimulation:
         self._demand: list[float] = [0.0]
         self._service: list[float] = [0.0]
         self._reveal: list[float] = [0.0]
-        self._D = np.zeros((1, 1))
+        self._D = _NO_DISTANCES  # the known day's matrix, made at each reveal
         self._day: KnownDay | None = None
         self._staged: list[Request] = []
         self._pending: list[int] = []  # known indices, accepted and revealed, not committed
@@ -402,13 +407,11 @@ class DaySimulation:
         self._staged = []
         self._witness = [[r if isinstance(r, int) else self._index[r.id] for r in route] for route in self._witness]
         if new or self._day is None:
+            # the old matrix goes before the new one is made: one (k+1)^2 matrix at a time (the
+            # algorithms keep none past their slice: the contract test checks it)
+            self._D, self._day = _NO_DISTANCES, None
             xy = np.array(self._coords, dtype=np.float64)
-            old = self._D.shape[0]
-            D = np.empty((len(xy), len(xy)))
-            D[:old, :old] = self._D
-            block = np.sqrt(((xy[old:, None, :] - xy[None, :, :]) ** 2).sum(axis=2))
-            D[old:, :] = block
-            D[:, old:] = block.T
+            D = distance_matrix(xy)
             self._D = D
             self._day = KnownDay(
                 capacity=self.capacity,
@@ -528,13 +531,14 @@ class DaySimulation:
 
     def schedule(self) -> Schedule:
         """The executed schedule (complete once the day is closed), in request ids."""
-        D, ids = self._D, self._ids
+        ids, xy = self._ids, np.array(self._coords, dtype=np.float64)
         routes = []
         for veh in self._vehicles:
             last_node, _, start = veh.stops[-1]
-            nodes = [0] + [r for r, _, _ in veh.stops] + [0]
-            distance = float(sum(D[a, b] for a, b in zip(nodes[:-1], nodes[1:])))
-            back = start + self._service[last_node] + D[last_node, 0]
+            nodes = np.array([0] + [r for r, _, _ in veh.stops] + [0], dtype=np.int64)
+            legs = leg_lengths(xy, nodes[:-1], nodes[1:])
+            distance = float(sum(legs))
+            back = start + self._service[last_node] + legs[-1]
             routes.append(
                 Route(
                     depart=float(veh.depart),

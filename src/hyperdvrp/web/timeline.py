@@ -11,7 +11,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from ..core import HyperdvrpError, Instance, SimulationConfig, reveal_slices
+import numpy as np
+
+from ..core import HyperdvrpError, Instance, SimulationConfig, leg_lengths, reveal_slices
 
 __all__ = ["ResultMismatchError", "commit_slices", "day_timeline"]
 
@@ -55,7 +57,7 @@ def day_timeline(result: dict, instance: Instance) -> dict:
     """
     config = SimulationConfig(**result["config"])
     T, n = instance.day_length, config.slices
-    D, xy = instance.distances, instance.coords
+    xy = instance.coords
     reveal = reveal_slices(instance, n, config.cutoff)
     requests = {
         r: {
@@ -88,9 +90,8 @@ def day_timeline(result: dict, instance: Instance) -> dict:
         nodes = [0] + [int(s["request"]) for s in route["stops"]]
         for r in nodes[1:]:
             entry(r)
-        departs = [float(route["depart"])] + [
-            float(s["arrival"]) - float(D[a, b]) for a, b, s in zip(nodes[1:-1], nodes[2:], route["stops"][1:])
-        ]
+        legs = leg_lengths(xy, np.array(nodes[1:-1], dtype=np.int64), np.array(nodes[2:], dtype=np.int64))
+        departs = [float(route["depart"])] + [float(s["arrival"]) - float(d) for d, s in zip(legs, route["stops"][1:])]
         slices = commit_slices(departs, [int(reveal[r]) for r in nodes[1:]], n, T, config.advance)
         stops = []
         for stop, d, s in zip(route["stops"], departs, slices):

@@ -308,6 +308,7 @@ class TwoMPSO(Algorithm):
             centres = (centres + [None] * len(fixed))[: len(fixed)]
             routes = fixed
         self._plan, self._vehicles, self._centres = routes, len(snapshot.vehicles), centres
+        del self._D, self._day, self._snapshot  # the slice's distance matrix is not kept (one at a time)
         return Plan(routes=[list(map(int, r)) for r in routes], evaluations=used)
 
     # -- pieces ----------------------------------------------------------------------------
