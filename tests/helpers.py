@@ -19,7 +19,8 @@ import numpy as np
 from hyperdvrp import __version__
 from hyperdvrp.algorithms import column, default_config, make_algorithm
 from hyperdvrp.cli import main
-from hyperdvrp.core import Algorithm, Instance, Plan, SimulationConfig, Snapshot, load_instance, paper_table3, simulate
+from hyperdvrp.core import (Algorithm, Instance, KnownDay, Plan, SimulationConfig, Snapshot, load_instance, paper_table3,
+                            simulate)
 from hyperdvrp.experiments import ResultsStore, RunRecord, config_hash, published_spec
 
 
@@ -29,6 +30,14 @@ def simulate_algorithm(algorithm: str, name: str, budget: int, seed: int = 1, **
     cfg = default_config(algorithm, budget=budget)
     algo = make_algorithm(algorithm, **params)
     return inst, cfg, algo, simulate(inst, algo, cfg, seed=seed)
+
+
+def known_day(name: str) -> KnownDay:
+    """Every request of benchmark ``name`` known, as an algorithm's pieces see a day (node ``i`` is request ``i``)."""
+    inst = load_instance(name)
+    return KnownDay(
+        inst.capacity, inst.day_length, inst.coords, inst.demand, inst.service, inst.available, inst.distance_matrix()
+    )
 
 
 def run_cli(capsys, argv):

@@ -74,7 +74,7 @@ def _probe_memso(monkeypatch, counter: Counter) -> None:
 def _probe_hgs(monkeypatch, counter: Counter) -> None:
     import pyvrp
 
-    _wrap(monkeypatch, pyvrp.Model, "solve", counter, lambda a, out: out.num_iterations)
+    _wrap(monkeypatch, pyvrp, "solve", counter, lambda a, out: out.num_iterations)
 
 
 #: name -> installs counters on the functions whose calls are the algorithm's evaluations

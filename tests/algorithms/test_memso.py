@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from helpers import simulate_algorithm
+from helpers import known_day, simulate_algorithm
 from hyperdvrp.algorithms import default_config, make_algorithm, solve
 from hyperdvrp.algorithms._kernels import path_length
 from hyperdvrp.algorithms._memso import MEMSO, MEMSOParameters, decode, evaluate_swarm, migrate, multi_swarm
-from hyperdvrp.core import BENCHMARKS, KnownDay, SimulationConfig, Snapshot, load_instance, simulate, validate
+from hyperdvrp.core import BENCHMARKS, SimulationConfig, Snapshot, load_instance, simulate, validate
 
 
 def _run(name: str, budget: int, seed: int = 1, **params):
@@ -124,9 +124,7 @@ def test_decode_opens_an_overflow_route_when_no_slot_fits():
 
 
 def test_evaluate_swarm_matches_the_plan_it_returns():
-    c50 = load_instance("c50")
-    inst = KnownDay(c50.capacity, c50.day_length, c50.coords, c50.demand, c50.service, c50.available,
-                    c50.distance_matrix())
+    inst = known_day("c50")
     cfg = SimulationConfig(**MEMSO.config_defaults)
     pending = np.arange(1, inst.n_requests + 1)
     snapshot = Snapshot(inst, 0.0, 0, 25, (), pending, pending, 4_000, cfg)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from helpers import simulate_algorithm
+from helpers import known_day, simulate_algorithm
 from hyperdvrp.algorithms import make_algorithm, solve
 from hyperdvrp.algorithms.twompso import TwoMPSO, TwoMPSOParameters, capacitated_clustering
 from hyperdvrp.core import BENCHMARKS, load_instance, validate
@@ -58,7 +58,7 @@ def test_registry_and_parameters():
 
 
 def test_capacitated_clustering_respects_capacity_when_it_can():
-    inst = load_instance("tai100a")
+    inst = known_day("tai100a")
     req = np.arange(1, inst.n_requests + 1)
     n = int(np.ceil(inst.demand.sum() / inst.capacity)) + 1
     labels = capacitated_clustering(inst, req, np.zeros(0, dtype=np.int64), np.zeros(0), n)

@@ -25,6 +25,8 @@ import math
 import time
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..core._interface import Algorithm, Plan, Snapshot
 from ..core.constants import ROUNDING
 from ._param_validation import Interval, check_ranges, param
@@ -42,6 +44,26 @@ class HGSParameters:
 
     def __post_init__(self) -> None:
         check_ranges(self)
+
+
+#: rows of the edge matrices made at a time (a float64 block of ROWS x nodes)
+ROWS = 256
+
+
+def _edge_matrices(D: np.ndarray, nodes: list[int], scale: int) -> tuple[np.ndarray, np.ndarray]:
+    """PyVRP's integer distance and duration matrices between ``nodes``: ``D`` scaled, rounded, and rounded up.
+
+    Row block by row block, so no float64 copy of the nodes' matrix is made.
+    """
+    idx = np.asarray(nodes, dtype=np.int64)
+    n = idx.size
+    dist = np.empty((n, n), dtype=np.int64)
+    dur = np.empty((n, n), dtype=np.int64)
+    for lo in range(0, n, ROWS):
+        block = D[idx[lo : lo + ROWS]][:, idx] * scale
+        dist[lo : lo + ROWS] = np.rint(block)
+        dur[lo : lo + ROWS] = np.ceil(block)
+    return dist, dur
 
 
 class HGS(Algorithm):
@@ -103,10 +125,10 @@ class HGS(Algorithm):
                 tw_early=math.ceil(t * S),
                 tw_late=end,
             )
-        for a in nodes:
-            for b in nodes:
-                model.add_edge(loc[a], loc[b], distance=round(D[a, b] * S), duration=math.ceil(D[a, b] * S))
-        data = model.data()
+        # the edges as two whole matrices, not one add_edge per pair (6 million Python objects at 2,500 nodes)
+        dist, dur = _edge_matrices(D, nodes, S)
+        data = model.data().replace(distance_matrices=[dist], duration_matrices=[dur])  # type: ignore[list-item]
+        del dist, dur
         initial = pyvrp.Solution(
             data,
             [pyvrp.Route(data, [clients[r] for r in route], min(i, n_old)) for i, route in enumerate(warm) if route],
@@ -115,7 +137,7 @@ class HGS(Algorithm):
         stop: MaxIterations | MultipleCriteria = MaxIterations(iterations)
         if snapshot.deadline is not None:
             stop = MultipleCriteria([stop, MaxRuntime(max(0.0, snapshot.deadline - time.monotonic()))])
-        res = model.solve(stop, seed=seed, display=False, initial_solution=initial)
+        res = pyvrp.solve(data, stop, seed=seed, display=False, initial_solution=initial)
         best, ran = res.best, min(int(res.num_iterations), iterations)
         if not best.is_feasible():
             return warm, ran
