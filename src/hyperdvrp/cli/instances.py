@@ -29,10 +29,11 @@ class GenerateOptionError(HyperdvrpError):
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "instances",
-        help="list the shipped benchmarks",
+        help="list the shipped benchmarks; 'instances generate' writes new days",
         description="List the 21 shipped Kilby/Montemanni benchmarks: number of requests n, vehicle "
         "capacity, working-day length T, service time, requests known at the start "
-        "(a_i > 0.5 T or a_i = 0) and the static best-known value (a lower bound).",
+        "(a_i > 0.5 T or a_i = 0) and the static best-known value (a lower bound). "
+        "'hyperdvrp instances generate' writes a new day of any size by the benchmarks' recipe.",
     )
     p.add_argument("--json", action="store_true", help="print a JSON list instead of a table")
     p.set_defaults(func=run)
@@ -92,8 +93,8 @@ def _register_generate(sub: argparse._SubParsersAction) -> None:
         type=_number,
         metavar="D",
         default=DEFAULT_DYNAMISM,
-        help=f"share of the requests revealed during the day (before the cut-off 0.5 T); the others are known "
-        f"in the morning: exactly round(D x N) of them (default {DEFAULT_DYNAMISM:g}; the benchmarks have "
+        help=f"share of the requests revealed during the day (before the cut-off 0.5 T): exactly round(D x N) "
+        f"of them; the others are known in the morning (default {DEFAULT_DYNAMISM:g}; the benchmarks have "
         "0.37 to 0.59)",
     )
     g.add_argument("--name", help="the instance's name (default: <layout>-n<N>-s<seed>, or the CVRPLIB NAME)")
