@@ -154,3 +154,18 @@ def test_parameters_are_checked():
         MEMSOParameters(neighbourhood=2.0)
     with pytest.raises(TypeError):
         make_algorithm("memso", nonsense=1)
+
+
+@pytest.mark.parametrize("size", [2, 3, 256, 257, 700])
+def test_nearest_lists_by_row_blocks_equal_the_whole_matrix_ones(size):
+    """The free requests' matrix is never copied whole; the neighbour lists (ties in order) stay the same."""
+    from hyperdvrp.core import generate_day
+
+    D = generate_day(800, layout="clustered", seed=3).distance_matrix()
+    req = np.sort(np.random.default_rng(size).choice(np.arange(1, 801), size=size, replace=False))
+    algo = MEMSO()
+    algo._D = D
+    d = D[np.ix_(req, req)]
+    np.fill_diagonal(d, np.inf)
+    whole = np.argsort(d, axis=1, kind="stable")[:, : min(algo.parameters.neighbours, size - 1)]
+    assert np.array_equal(algo._nearest(req), whole)

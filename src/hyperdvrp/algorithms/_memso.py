@@ -60,6 +60,9 @@ from ._routing import extend_plan, make_feasible
 
 __all__ = ["MEMSO", "MEMSOParameters", "decode", "evaluate_swarm", "multi_swarm", "migrate"]
 
+#: rows of the free requests' distances sorted at a time for their nearest neighbours
+NEAREST_ROWS = 256
+
 
 @dataclass(frozen=True)
 class MEMSOParameters:
@@ -416,10 +419,13 @@ class MEMSO(Algorithm):
         """For each free request (by vector index), its ``neighbours`` nearest other free requests."""
         if req.size < 2:
             return np.zeros((req.size, 1), dtype=np.int64)
-        d = self._D[np.ix_(req, req)]
-        np.fill_diagonal(d, np.inf)
         k = min(self.parameters.neighbours, req.size - 1)
-        return np.argsort(d, axis=1, kind="stable")[:, :k]
+        out = np.empty((req.size, k), dtype=np.int64)
+        for lo in range(0, req.size, NEAREST_ROWS):  # row blocks: no copy of the free requests' matrix
+            d = self._D[req[lo : lo + NEAREST_ROWS]][:, req]
+            d[np.arange(d.shape[0]), np.arange(lo, lo + d.shape[0])] = np.inf
+            out[lo : lo + NEAREST_ROWS] = np.argsort(d, axis=1, kind="stable")[:, :k]
+        return out
 
     def _turbulence(self, x: np.ndarray, near: np.ndarray) -> None:
         """Relocate requests of every particle to the slot of a near request (in place)."""
