@@ -127,7 +127,16 @@ class HGS(Algorithm):
             )
         # the edges as two whole matrices, not one add_edge per pair (6 million Python objects at 2,500 nodes)
         dist, dur = _edge_matrices(D, nodes, S)
-        data = model.data().replace(distance_matrices=[dist], duration_matrices=[dur])  # type: ignore[list-item]
+        data = pyvrp.ProblemData(  # what model.data() makes of these edges, without its own matrices first
+            model.locations,
+            model.clients,
+            model.depots,
+            model.vehicle_types,
+            [dist],  # type: ignore[list-item]
+            [dur],  # type: ignore[list-item]
+            model.groups,
+            model.shipments,
+        )
         del dist, dur
         initial = pyvrp.Solution(
             data,
