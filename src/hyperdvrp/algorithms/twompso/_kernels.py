@@ -13,6 +13,11 @@ from numba.typed import Dict
 
 from ...core.constants import SLACK
 from .._kernels import cheapest_insertion, insert_at, path_length, two_opt
+from ._nearest import TILE, make_tiles, nearest_centres, nearest_with_room, tile_scratch
+from ._sort import argsort_desc, sort_scratch
+
+#: routes of up to this many nodes are built on a local copy of their distances
+LOCAL = 64
 
 
 @njit(cache=True)
@@ -75,6 +80,52 @@ def _or_opt(D, tour, first, last):
 
 
 @njit(cache=True)
+def _route(M, nodes, s, oropt, tour):
+    """Cheapest insertion of ``nodes[2..s-1]`` in order between ``nodes[0]`` and ``nodes[1]``, then 2-OPT and Or-opt.
+
+    The route goes into ``tour[0..s-1]``; returns its length under ``M``.
+    """
+    tour[0] = nodes[0]
+    tour[1] = nodes[1]
+    size = 2
+    for q in range(2, s):
+        pos, _ = cheapest_insertion(M, tour, size, 1, nodes[q])
+        size = insert_at(tour, size, pos, nodes[q])
+    if s > 3:
+        two_opt(M, tour, 1, s - 2)
+        while oropt and _or_opt(M, tour, 1, s - 2):
+            if two_opt(M, tour, 1, s - 2) <= 0.0:
+                break
+    return path_length(M, tour, s)
+
+
+@njit(cache=True)
+def _build_route(D, tour, s, oropt, L, nodes, ltour):
+    """Route ``tour[0..s-1] = [start, 0, members in insertion order]`` in place (:func:`_route`); return its length.
+
+    A route that fits in ``L`` is built on local indices from a copy of its
+    ``s × s`` distances: the same numbers in the same order (so the same
+    route), read from a few cache lines instead of all over ``D``.
+    """
+    if s <= L.shape[0]:
+        for i in range(s):
+            row = D[tour[i]]
+            for q in range(s):
+                L[i, q] = row[tour[q]]
+            nodes[i] = i
+        length = _route(L, nodes, s, oropt, ltour)
+        for i in range(s):
+            ltour[i] = tour[ltour[i]]
+    else:
+        for i in range(s):
+            nodes[i] = tour[i]
+        length = _route(D, nodes, s, oropt, ltour)
+    for i in range(s):
+        tour[i] = ltour[i]
+    return length
+
+
+@njit(cache=True)
 def _decode(
     x,
     D,
@@ -103,6 +154,22 @@ def _decode(
     lengths,
     tours,
     sizes,
+    first,
+    items,
+    middle,
+    radius,
+    tile_of,
+    dist,
+    cand_first,
+    cand,
+    reach,
+    local,
+    nodes,
+    ltour,
+    skey,
+    sorder,
+    sspare,
+    scount,
 ):
     """Decode one particle into routes; return its fitness and feasibility.
 
@@ -132,49 +199,24 @@ def _decode(
         room[j] = Q - load0[j]
         busy[j] = 0.0
         keys[j] = zobrist[start[j], 1]
+    nearest_centres(x, k, m, xy, req, first, items, middle, radius, assign, regret, dist, cand_first, cand, reach)
     overflow = False
     for a in range(n):
-        r = req[a]
-        px = xy[r, 0]
-        py = xy[r, 1]
-        b1 = np.inf
-        b2 = np.inf
-        v1 = 0
-        for v in range(m):
-            dv = np.inf
-            for c in range(v * k, v * k + k):
-                dx = x[2 * c] - px
-                dy = x[2 * c + 1] - py
-                dv = min(dv, dx * dx + dy * dy)
-            if dv < b2:
-                if dv < b1:
-                    b2 = b1
-                    b1 = dv
-                    v1 = v
-                else:
-                    b2 = dv
-        assign[a] = v1
-        regret[a] = np.sqrt(b2) - np.sqrt(b1)
-        room[v1] -= demand[r]
-        overflow = overflow or room[v1] < -SLACK
+        room[assign[a]] -= demand[req[a]]
+        overflow = overflow or room[assign[a]] < -SLACK
     if roomy and overflow:
         # some vehicle is over capacity: redo the division by regret (if none is, it gives the same)
         for j in range(m):
             room[j] = Q - load0[j]
-        for o in np.argsort(-regret):
+        for o in argsort_desc(regret, skey, sorder, sspare, scount):
             r = req[o]
             j = assign[o]
             if room[j] < demand[r] - SLACK:
-                best = np.inf
-                for v in range(m):
-                    if room[v] >= demand[r] - SLACK:
-                        for c in range(v * k, v * k + k):
-                            dx = x[2 * c] - xy[r, 0]
-                            dy = x[2 * c + 1] - xy[r, 1]
-                            d2 = dx * dx + dy * dy
-                            if d2 < best:
-                                best = d2
-                                j = v
+                v = nearest_with_room(
+                    x, k, m, xy[r, 0], xy[r, 1], tile_of[o], middle, cand_first, cand, reach, room, demand[r] - SLACK
+                )
+                if v >= 0:
+                    j = v
                 assign[o] = j
             room[j] -= demand[r]
     for a in range(n):
@@ -190,19 +232,14 @@ def _decode(
         a = order[o]
         j = assign[a]
         if sizes[j] > 0:
-            pos, _ = cheapest_insertion(D, tours[j], sizes[j], 1, req[a])
-            sizes[j] = insert_at(tours[j], sizes[j], pos, req[a])
+            tours[j, sizes[j]] = req[a]
+            sizes[j] += 1
     total = 0.0
     feasible = True
     for j in range(m):
         s = sizes[j]
         if s > 0:
-            if s > 3:
-                two_opt(D, tours[j], 1, s - 2)
-                while oropt and _or_opt(D, tours[j], 1, s - 2):
-                    if two_opt(D, tours[j], 1, s - 2) <= 0.0:
-                        break
-            lengths[j] = path_length(D, tours[j], s)
+            lengths[j] = _build_route(D, tours[j], s, oropt, local, nodes, ltour)
             cache[keys[j]] = lengths[j]
         total += lengths[j]
         if room[j] < -SLACK:
@@ -231,6 +268,10 @@ def _evaluate_centres(
     lengths = np.empty(m)
     tours = np.empty((m, n + 2), dtype=np.int64)
     sizes = np.empty(m, dtype=np.int64)
+    first, items, middle, radius = make_tiles(xy, req, TILE)
+    tile_of, dist, cand_first, cand, reach = tile_scratch(first, items, m * k)
+    local, nodes, ltour = route_scratch(n)
+    skey, sorder, sspare, scount = sort_scratch(n)
     f = np.empty(S)
     ok = np.empty(S, dtype=np.bool_)
     for p in range(S):
@@ -262,6 +303,22 @@ def _evaluate_centres(
             lengths,
             tours,
             sizes,
+            first,
+            items,
+            middle,
+            radius,
+            tile_of,
+            dist,
+            cand_first,
+            cand,
+            reach,
+            local,
+            nodes,
+            ltour,
+            skey,
+            sorder,
+            sspare,
+            scount,
         )
     return f, ok
 
@@ -283,6 +340,12 @@ def _evaluate_ranks(R, D, nodes, start, ready, busy, T, pen_t):
         back = ready + length + busy
         f[p] = length + (pen_t * (back - T) if back > T else 0.0)
     return f
+
+
+@njit(cache=True)
+def route_scratch(n):
+    """The work arrays of :func:`_build_route` for ``n`` requests: a small local matrix, node and tour buffers."""
+    return np.empty((LOCAL, LOCAL)), np.empty(n + 2, dtype=np.int64), np.empty(n + 2, dtype=np.int64)
 
 
 def _zobrist_keys(n: int) -> np.ndarray:

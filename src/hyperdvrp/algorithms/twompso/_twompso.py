@@ -67,7 +67,9 @@ from .._param_validation import Interval, check_ranges, param
 from .._pso import PSOParameters, Swarm
 from .._routing import extend_plan, make_feasible, route_cost, routes_needed
 from ._clustering import _angle_order, _chunk_means, capacitated_clustering
-from ._kernels import _decode, _evaluate_centres, _evaluate_ranks, _route_cache, _zobrist_keys
+from ._kernels import _decode, _evaluate_centres, _evaluate_ranks, _route_cache, _zobrist_keys, route_scratch
+from ._nearest import TILE, make_tiles, tile_scratch
+from ._sort import sort_scratch
 
 __all__ = ["TwoMPSOParameters", "TwoMPSO"]
 
@@ -416,6 +418,7 @@ class TwoMPSO(Algorithm):
         req = args[2]
         tours = np.empty((m, req.size + 2), dtype=np.int64)
         sizes = np.empty(m, dtype=np.int64)
+        first, items, middle, radius = make_tiles(args[1], args[2], TILE)
         _decode(
             np.ascontiguousarray(x),
             *args[:-1],
@@ -428,6 +431,13 @@ class TwoMPSO(Algorithm):
             np.empty(m),
             tours,
             sizes,
+            first,
+            items,
+            middle,
+            radius,
+            *tile_scratch(first, items, m * self.parameters.clusters),
+            *route_scratch(req.size),
+            *sort_scratch(req.size),
         )
         return [tours[j, 1 : sizes[j] - 1].tolist() for j in range(m)]
 
