@@ -127,7 +127,9 @@ def _build_route(D, tour, s, oropt, L, nodes, ltour):
 
 @njit(cache=True)
 def _decode(
-    x,
+    X,
+    f,
+    ok,
     D,
     xy,
     req,
@@ -171,9 +173,11 @@ def _decode(
     sspare,
     scount,
 ):
-    """Decode one particle into routes; return its fitness and feasibility.
+    """Decode the particles (rows) of ``X`` into routes; set their fitness ``f`` and feasibility ``ok``.
 
-    Kept whole: it is the compiled inner loop of every evaluation, and its scratch arrays and the memo
+    Kept whole, with the loop over the particles inside (a call per particle cost as much as the division
+    of a small day: numba passes and counts every array argument): it is the compiled inner loop of every
+    evaluation, and its scratch arrays and the memo
     serve all its phases (assignment, insertion, 2-OPT, Or-opt); compiled helpers would pass them all.
 
     ``x`` holds ``m*k`` centres as ``(x0, y0, x1, y1, ...)``; centre ``c``
@@ -193,63 +197,77 @@ def _decode(
     memoized routes are left unbuilt (``sizes[j] == 0``); pass an empty cache
     to get all of them.
     """
-    n = req.shape[0]
-    m = start.shape[0]
-    for j in range(m):
-        room[j] = Q - load0[j]
-        busy[j] = 0.0
-        keys[j] = zobrist[start[j], 1]
-    nearest_centres(x, k, m, xy, req, first, items, middle, radius, assign, regret, dist, cand_first, cand, reach)
-    overflow = False
-    for a in range(n):
-        room[assign[a]] -= demand[req[a]]
-        overflow = overflow or room[assign[a]] < -SLACK
-    if roomy and overflow:
-        # some vehicle is over capacity: redo the division by regret (if none is, it gives the same)
+    for p in range(X.shape[0]):
+        x = X[p]
+        n = req.shape[0]
+        m = start.shape[0]
         for j in range(m):
             room[j] = Q - load0[j]
-        for o in argsort_desc(regret, skey, sorder, sspare, scount):
-            r = req[o]
-            j = assign[o]
-            if room[j] < demand[r] - SLACK:
-                v = nearest_with_room(
-                    x, k, m, xy[r, 0], xy[r, 1], tile_of[o], middle, cand_first, cand, reach, room, demand[r] - SLACK
-                )
-                if v >= 0:
-                    j = v
-                assign[o] = j
-            room[j] -= demand[r]
-    for a in range(n):
-        j = assign[a]
-        busy[j] += service[req[a]]
-        keys[j] ^= zobrist[req[a], 0]
-    for j in range(m):
-        lengths[j] = cache.get(keys[j], -1.0)
-        tours[j, 0] = start[j]
-        tours[j, 1] = 0
-        sizes[j] = 2 if lengths[j] < 0.0 else 0
-    for o in range(n):
-        a = order[o]
-        j = assign[a]
-        if sizes[j] > 0:
-            tours[j, sizes[j]] = req[a]
-            sizes[j] += 1
-    total = 0.0
-    feasible = True
-    for j in range(m):
-        s = sizes[j]
-        if s > 0:
-            lengths[j] = _build_route(D, tours[j], s, oropt, local, nodes, ltour)
-            cache[keys[j]] = lengths[j]
-        total += lengths[j]
-        if room[j] < -SLACK:
-            total -= pen_q * room[j]
-            feasible = False
-        back = ready[j] + lengths[j] + busy[j]
-        if back > T + SLACK:
-            total += pen_t * (back - T)
-            feasible = False
-    return total, feasible
+            busy[j] = 0.0
+            keys[j] = zobrist[start[j], 1]
+        nearest_centres(x, k, m, xy, req, first, items, middle, radius, assign, regret, dist, cand_first, cand, reach)
+        overflow = False
+        for a in range(n):
+            room[assign[a]] -= demand[req[a]]
+            overflow = overflow or room[assign[a]] < -SLACK
+        if roomy and overflow:
+            # some vehicle is over capacity: redo the division by regret (if none is, it gives the same)
+            for j in range(m):
+                room[j] = Q - load0[j]
+            for o in argsort_desc(regret, skey, sorder, sspare, scount):
+                r = req[o]
+                j = assign[o]
+                if room[j] < demand[r] - SLACK:
+                    v = nearest_with_room(
+                        x,
+                        k,
+                        m,
+                        xy[r, 0],
+                        xy[r, 1],
+                        tile_of[o],
+                        middle,
+                        cand_first,
+                        cand,
+                        reach,
+                        room,
+                        demand[r] - SLACK,
+                    )
+                    if v >= 0:
+                        j = v
+                    assign[o] = j
+                room[j] -= demand[r]
+        for a in range(n):
+            j = assign[a]
+            busy[j] += service[req[a]]
+            keys[j] ^= zobrist[req[a], 0]
+        for j in range(m):
+            lengths[j] = cache.get(keys[j], -1.0)
+            tours[j, 0] = start[j]
+            tours[j, 1] = 0
+            sizes[j] = 2 if lengths[j] < 0.0 else 0
+        for o in range(n):
+            a = order[o]
+            j = assign[a]
+            if sizes[j] > 0:
+                tours[j, sizes[j]] = req[a]
+                sizes[j] += 1
+        total = 0.0
+        feasible = True
+        for j in range(m):
+            s = sizes[j]
+            if s > 0:
+                lengths[j] = _build_route(D, tours[j], s, oropt, local, nodes, ltour)
+                cache[keys[j]] = lengths[j]
+            total += lengths[j]
+            if room[j] < -SLACK:
+                total -= pen_q * room[j]
+                feasible = False
+            back = ready[j] + lengths[j] + busy[j]
+            if back > T + SLACK:
+                total += pen_t * (back - T)
+                feasible = False
+        f[p] = total
+        ok[p] = feasible
 
 
 @njit(cache=True)
@@ -274,52 +292,53 @@ def _evaluate_centres(
     skey, sorder, sspare, scount = sort_scratch(n)
     f = np.empty(S)
     ok = np.empty(S, dtype=np.bool_)
-    for p in range(S):
-        f[p], ok[p] = _decode(
-            X[p],
-            D,
-            xy,
-            req,
-            order,
-            start,
-            ready,
-            load0,
-            demand,
-            service,
-            Q,
-            T,
-            k,
-            pen_q,
-            pen_t,
-            roomy,
-            oropt,
-            zobrist,
-            cache,
-            assign,
-            regret,
-            room,
-            busy,
-            keys,
-            lengths,
-            tours,
-            sizes,
-            first,
-            items,
-            middle,
-            radius,
-            tile_of,
-            dist,
-            cand_first,
-            cand,
-            reach,
-            local,
-            nodes,
-            ltour,
-            skey,
-            sorder,
-            sspare,
-            scount,
-        )
+    _decode(
+        X,
+        f,
+        ok,
+        D,
+        xy,
+        req,
+        order,
+        start,
+        ready,
+        load0,
+        demand,
+        service,
+        Q,
+        T,
+        k,
+        pen_q,
+        pen_t,
+        roomy,
+        oropt,
+        zobrist,
+        cache,
+        assign,
+        regret,
+        room,
+        busy,
+        keys,
+        lengths,
+        tours,
+        sizes,
+        first,
+        items,
+        middle,
+        radius,
+        tile_of,
+        dist,
+        cand_first,
+        cand,
+        reach,
+        local,
+        nodes,
+        ltour,
+        skey,
+        sorder,
+        sspare,
+        scount,
+    )
     return f, ok
 
 

@@ -420,7 +420,9 @@ class TwoMPSO(Algorithm):
         sizes = np.empty(m, dtype=np.int64)
         first, items, middle, radius = make_tiles(args[1], args[2], TILE)
         _decode(
-            np.ascontiguousarray(x),
+            np.ascontiguousarray(x).reshape(1, -1),
+            np.empty(1),
+            np.empty(1, dtype=np.bool_),
             *args[:-1],
             _route_cache(),
             np.empty(req.size, dtype=np.int64),
