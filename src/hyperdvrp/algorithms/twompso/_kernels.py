@@ -156,15 +156,8 @@ def _decode(
     lengths,
     tours,
     sizes,
-    first,
-    items,
-    middle,
-    radius,
-    tile_of,
-    dist,
-    cand_first,
-    cand,
-    reach,
+    tiles,
+    work,
     local,
     nodes,
     ltour,
@@ -205,7 +198,7 @@ def _decode(
             room[j] = Q - load0[j]
             busy[j] = 0.0
             keys[j] = zobrist[start[j], 1]
-        nearest_centres(x, k, m, xy, req, first, items, middle, radius, assign, regret, dist, cand_first, cand, reach)
+        nearest_centres(x, k, m, xy, req, tiles, work, assign, regret)
         overflow = False
         for a in range(n):
             room[assign[a]] -= demand[req[a]]
@@ -218,20 +211,7 @@ def _decode(
                 r = req[o]
                 j = assign[o]
                 if room[j] < demand[r] - SLACK:
-                    v = nearest_with_room(
-                        x,
-                        k,
-                        m,
-                        xy[r, 0],
-                        xy[r, 1],
-                        tile_of[o],
-                        middle,
-                        cand_first,
-                        cand,
-                        reach,
-                        room,
-                        demand[r] - SLACK,
-                    )
+                    v = nearest_with_room(x, k, m, xy[r, 0], xy[r, 1], work[0][o], tiles, work, room, demand[r] - SLACK)
                     if v >= 0:
                         j = v
                     assign[o] = j
@@ -286,8 +266,8 @@ def _evaluate_centres(
     lengths = np.empty(m)
     tours = np.empty((m, n + 2), dtype=np.int64)
     sizes = np.empty(m, dtype=np.int64)
-    first, items, middle, radius = make_tiles(xy, req, TILE)
-    tile_of, dist, cand_first, cand, reach = tile_scratch(first, items, m * k)
+    tiles = make_tiles(xy, req, TILE)
+    work = tile_scratch(tiles, m)
     local, nodes, ltour = route_scratch(n)
     skey, sorder, sspare, scount = sort_scratch(n)
     f = np.empty(S)
@@ -322,15 +302,8 @@ def _evaluate_centres(
         lengths,
         tours,
         sizes,
-        first,
-        items,
-        middle,
-        radius,
-        tile_of,
-        dist,
-        cand_first,
-        cand,
-        reach,
+        tiles,
+        work,
         local,
         nodes,
         ltour,

@@ -418,7 +418,7 @@ class TwoMPSO(Algorithm):
         req = args[2]
         tours = np.empty((m, req.size + 2), dtype=np.int64)
         sizes = np.empty(m, dtype=np.int64)
-        first, items, middle, radius = make_tiles(args[1], args[2], TILE)
+        tiles = make_tiles(args[1], args[2], TILE)
         _decode(
             np.ascontiguousarray(x).reshape(1, -1),
             np.empty(1),
@@ -433,11 +433,8 @@ class TwoMPSO(Algorithm):
             np.empty(m),
             tours,
             sizes,
-            first,
-            items,
-            middle,
-            radius,
-            *tile_scratch(first, items, m * self.parameters.clusters),
+            tiles,
+            tile_scratch(tiles, m),
             *route_scratch(req.size),
             *sort_scratch(req.size),
         )
