@@ -67,7 +67,9 @@ from .._param_validation import Interval, check_ranges, param
 from .._pso import PSOParameters, Swarm
 from .._routing import extend_plan, make_feasible, route_cost, routes_needed
 from ._clustering import _angle_order, _chunk_means, capacitated_clustering
-from ._kernels import _decode, _evaluate_centres, _evaluate_ranks, _route_cache, _zobrist_keys
+from ._kernels import _decode, _evaluate_centres, _evaluate_ranks, _route_cache, _zobrist_keys, route_scratch
+from ._nearest import TILE, make_tiles, tile_scratch
+from ._sort import sort_scratch
 
 __all__ = ["TwoMPSOParameters", "TwoMPSO"]
 
@@ -417,8 +419,11 @@ class TwoMPSO(Algorithm):
         req = args[2]
         tours = np.empty((m, req.size + 2), dtype=np.int64)
         sizes = np.empty(m, dtype=np.int64)
+        tiles = make_tiles(args[1], args[2], TILE)
         _decode(
-            np.ascontiguousarray(x),
+            np.ascontiguousarray(x).reshape(1, -1),
+            np.empty(1),
+            np.empty(1, dtype=np.bool_),
             *args[:-1],
             _route_cache(),
             np.empty(req.size, dtype=np.int64),
@@ -429,6 +434,10 @@ class TwoMPSO(Algorithm):
             np.empty(m),
             tours,
             sizes,
+            tiles,
+            tile_scratch(tiles, m),
+            *route_scratch(req.size),
+            *sort_scratch(req.size),
         )
         return [tours[j, 1 : sizes[j] - 1].tolist() for j in range(m)]
 
