@@ -164,6 +164,27 @@ def _register_run(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--cutoff", type=float, metavar="X", help="cut-off ratio (default: the algorithm's)")
     p.add_argument("--advance", type=float, metavar="X", help="advance-commitment ratio (default: the algorithm's)")
     p.add_argument("--dispatch", choices=("early", "late"), help="dispatch policy (default: the algorithm's)")
+    p.add_argument(
+        "--arms",
+        metavar="FILE.toml",
+        help="run a portfolio: the arms of a TOML file ([arms.NAME] tables with algorithm = ... and "
+        "settings or parameters; docs/portfolio.md) instead of --algorithms; each arm keeps its own "
+        "settings, --budget applies to arms that set none",
+    )
+    p.add_argument(
+        "--arm",
+        action="append",
+        default=[],
+        metavar="NAME=ALGORITHM[:KEY=VALUE,...]",
+        help="an arm on the command line, e.g. 2mpso-early=2mpso:dispatch=early (repeatable; added to --arms)",
+    )
+    p.add_argument(
+        "--corpus",
+        choices=("default",),
+        help="run on the corpus of days instead of --instances: the 21 benchmarks, 12 variants of each "
+        "(resampled availability times, cut-offs 0.5-0.9, capacities scaled) and 36 generated days of "
+        "100-300 requests, 309 days, one run per day and arm unless --runs says otherwise",
+    )
     _add_where_options(p)
     p.add_argument(
         "--store",
@@ -277,24 +298,11 @@ def _interrupted(done: ExperimentReport, store: str) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Plan the grid (checking every name), then run what the store lacks."""
-    from ..experiments._runner import ExperimentInterrupted, plan_grid, run_experiment
+    from ..experiments._runner import ExperimentInterrupted, run_experiment
 
     if args.scheduler is not None:
         check_scheduler_address(args.scheduler)
-    instances = BENCHMARKS if args.instances.strip().lower() == "all" else _names(args.instances)
-    algorithms = [name.lower() for name in _names(args.algorithms)]
-    specs = plan_grid(
-        instances,
-        algorithms,
-        args.runs,
-        seed_start=args.seed_start,
-        params=grid_params(args.param, algorithms),
-        budget=args.budget,
-        slices=args.slices,
-        cutoff=args.cutoff,
-        advance=args.advance,
-        dispatch=args.dispatch,
-    )
+    specs = _portfolio_specs(args) if args.arms or args.arm or args.corpus else _grid_specs(args)
     try:
         report = run_experiment(
             specs,
@@ -318,6 +326,45 @@ def run(args: argparse.Namespace) -> int:
         for spec, why in report.failures:
             print(f"failed: {printable(spec)}: {printable(why)}", file=sys.stderr)
     return 1 if report.failures or report.unsaved else 0
+
+
+def _grid_specs(args: argparse.Namespace) -> list:
+    """The runs of the grid of --instances x --algorithms."""
+    from ..experiments._runner import plan_grid
+
+    instances = BENCHMARKS if args.instances.strip().lower() == "all" else _names(args.instances)
+    algorithms = [name.lower() for name in _names(args.algorithms)]
+    return plan_grid(
+        instances,
+        algorithms,
+        args.runs,
+        seed_start=args.seed_start,
+        params=grid_params(args.param, algorithms),
+        budget=args.budget,
+        slices=args.slices,
+        cutoff=args.cutoff,
+        advance=args.advance,
+        dispatch=args.dispatch,
+    )
+
+
+def _portfolio_specs(args: argparse.Namespace) -> list:
+    """The runs of a portfolio of arms on the corpus (or on --instances: benchmarks or day keys)."""
+    from ..experiments._arms import ArmsError, arms_from
+    from ..experiments._corpus import default_corpus, parse_day
+    from ..experiments._portfolio import plan_portfolio
+
+    stray = [f"--{k}" for k in ("slices", "cutoff", "advance", "dispatch", "param") if getattr(args, k)]
+    if stray:
+        raise ArmsError(f"{', '.join(stray)} cannot be given with a portfolio: set them per arm (--arms, --arm)")
+    arms = arms_from(args.arms, args.arm)
+    if args.corpus:
+        days = default_corpus()
+    else:
+        names = BENCHMARKS if args.instances.strip().lower() == "all" else _names(args.instances)
+        days = [parse_day(name) for name in names]
+    runs = args.runs if args.runs is not None else (1 if args.corpus else None)
+    return plan_portfolio(days, arms, runs, seed_start=args.seed_start, budget=args.budget)
 
 
 def _only(runs: list, field: str, text: str, store: str) -> list:

@@ -52,6 +52,7 @@ from ..core._errors import HyperdvrpError, path_is_dir, printable, shorten
 from ..core._instance import BENCHMARKS, Instance, instance_key, load_key
 from ..core._limits import MAX_CONNECT_TIMEOUT, MAX_GRID_RUNS, MAX_RUNS_PER_CELL, check_budget, check_seed, check_slices
 from ..core._simulation import SimulationConfig
+from ._corpus import DAY_PREFIX, load_day
 from ._store import (
     ResultsStore,
     RunKey,
@@ -293,10 +294,11 @@ def plan_grid(
 def _instance(name: str) -> Instance:
     """Instances are read once per worker process: a worker runs many runs of few instances.
 
-    ``name`` is a run key (a benchmark name or an absolute path), read as such
-    whatever files the worker's working directory holds.
+    ``name`` is a run key (a benchmark name, an absolute path, or a corpus
+    day key that :func:`hyperdvrp.experiments._corpus.load_day` rebuilds),
+    read as such whatever files the worker's working directory holds.
     """
-    return load_key(name)
+    return load_day(name) if name.startswith(DAY_PREFIX) else load_key(name)
 
 
 def _now() -> str:

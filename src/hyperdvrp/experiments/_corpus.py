@@ -1,0 +1,203 @@
+"""A corpus of days to learn a choice from: the benchmarks, variants of them, and generated days.
+
+Twenty-one days are too few to fit a choice among several arms, so the
+corpus adds days that are real days (the simulator takes them as it takes a
+benchmark) built deterministically from a short *day key*, which is what the
+results store records as the run's instance::
+
+    c100                                          a shipped benchmark
+    day:variant:c100:seed=3:cutoff=0.7:capacity=1.5
+    day:gen:clustered:n=200:seed=4
+
+* A **variant** keeps the benchmark's locations, demands and service times,
+  draws every request's availability time uniformly over the day (the
+  benchmarks' own times are close to uniform: 41-63% of them fall after
+  half the day) with the key's seed, scales the capacity (never below the
+  largest demand) and moves the cut-off.
+* A **generated** day (``uniform``, ``clustered`` or ``mixed`` locations)
+  is drawn by :func:`generated_day`, on a 100 x 100 area with the c-series'
+  proportions (demands 5-30 of a capacity 200, service 10).
+
+Because a day is rebuilt from its key, the store alone says what every run
+was, on any machine, and Dask workers need no shared files.  Every day
+records its *source* (the benchmark a variant comes from, or the generator's
+layout), so a hold-out can leave a benchmark out with all its variants.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+
+from ..core._errors import HyperdvrpError, shorten
+from ..core._instance import BENCHMARKS, Instance, load_key
+
+__all__ = [
+    "DAY_PREFIX",
+    "LAYOUTS",
+    "CorpusDay",
+    "CorpusError",
+    "default_corpus",
+    "generated_day",
+    "load_day",
+    "parse_day",
+]
+
+DAY_PREFIX = "day:"
+#: the generated days' location layouts
+LAYOUTS: tuple[str, ...] = ("uniform", "clustered", "mixed")
+_CUTOFFS = (0.5, 0.6, 0.7, 0.8, 0.9)
+_CAPACITIES = (0.75, 1.0, 1.5)
+
+
+class CorpusError(HyperdvrpError):
+    """A day key that names no day."""
+
+
+@dataclass(frozen=True)
+class CorpusDay:
+    """One day of the corpus: its key, its source (for grouped hold-out), its family and its cut-off."""
+
+    key: str
+    source: str
+    family: str  # "benchmark", "variant" or "generated"
+    cutoff: float
+    layout: str  # "benchmark" for the benchmarks and their variants, else the generator's layout
+
+
+def _fields(key: str, parts: list[str]) -> dict[str, str]:
+    out = {}
+    for part in parts:
+        name, eq, value = part.partition("=")
+        if not eq:
+            raise CorpusError(f"day key {shorten(key)!r}: expected NAME=VALUE, got {shorten(part)!r}")
+        out[name] = value
+    return out
+
+
+def parse_day(key: str) -> CorpusDay:
+    """What ``key`` names (a benchmark or a ``day:`` key), without building the day."""
+    if key in BENCHMARKS:
+        return CorpusDay(key, key, "benchmark", 0.5, "benchmark")
+    if not key.startswith(DAY_PREFIX):
+        raise CorpusError(f"{shorten(key)!r} is neither a benchmark nor a day key ({DAY_PREFIX}variant:... or gen:...)")
+    kind, *rest = key[len(DAY_PREFIX) :].split(":")
+    try:
+        if kind == "variant" and rest and rest[0] in BENCHMARKS:
+            f = _fields(key, rest[1:])
+            int(f["seed"]), float(f["capacity"])
+            return CorpusDay(key, rest[0], "variant", float(f["cutoff"]), "benchmark")
+        if kind == "gen" and rest and rest[0] in LAYOUTS:
+            f = _fields(key, rest[1:])
+            int(f["n"]), int(f["seed"])
+            return CorpusDay(key, f"gen-{rest[0]}", "generated", 0.5, rest[0])
+    except (KeyError, ValueError):
+        pass
+    raise CorpusError(
+        f"day key {shorten(key)!r}: expected {DAY_PREFIX}variant:BENCHMARK:seed=K:cutoff=X:capacity=S or "
+        f"{DAY_PREFIX}gen:LAYOUT:n=N:seed=K"
+    )
+
+
+def _rng(*parts: object) -> np.random.Generator:
+    return np.random.default_rng([zlib.crc32(str(p).encode()) for p in parts])
+
+
+def _variant(key: str, source: str, seed: int, capacity_scale: float) -> Instance:
+    base = load_key(source)
+    rng = _rng("variant", source, seed)
+    available = rng.uniform(0.0, base.day_length, size=base.n_requests + 1)
+    available[0] = 0.0
+    capacity = max(base.capacity * capacity_scale, float(base.demand.max()))
+    return Instance(
+        name=key,
+        capacity=capacity,
+        day_length=base.day_length,
+        coords=base.coords,
+        demand=base.demand,
+        service=base.service,
+        available=available,
+        source=key,
+    )
+
+
+def generated_day(n: int, layout: str, seed: int, name: str | None = None) -> Instance:
+    """A day of ``n`` requests on a 100 x 100 area, depot in the middle, in the c-series' proportions.
+
+    ``clustered`` draws the requests around 3-8 centres (spread 6),
+    ``mixed`` half of them so and half uniformly.  Availability times are
+    uniform over a day of 550 (the c-series' 399 scaled to the larger area).
+    """
+    if layout not in LAYOUTS:
+        raise CorpusError(f"layout must be one of {', '.join(LAYOUTS)}, got {shorten(layout)!r}")
+    rng = _rng("gen", layout, n, seed)
+    day_length = 550.0
+    uniform = rng.uniform(0.0, 100.0, size=(n, 2))
+    centres = rng.uniform(15.0, 85.0, size=(int(rng.integers(3, 9)), 2))
+    around = centres[rng.integers(len(centres), size=n)] + rng.normal(0.0, 6.0, size=(n, 2))
+    if layout == "uniform":
+        xy = uniform
+    elif layout == "clustered":
+        xy = around
+    else:
+        xy = np.where((rng.random(n) < 0.5)[:, None], uniform, around)
+    xy = np.clip(xy, 0.0, 100.0)
+    coords = np.vstack([[50.0, 50.0], xy])
+    demand = np.concatenate([[0.0], rng.integers(5, 31, size=n).astype(float)])
+    service = np.concatenate([[0.0], np.full(n, 10.0)])
+    available = np.concatenate([[0.0], rng.uniform(0.0, day_length, size=n)])
+    return Instance(
+        name=name or f"gen-{layout}-{n}-{seed}",
+        capacity=200.0,
+        day_length=day_length,
+        coords=coords,
+        demand=demand,
+        service=service,
+        available=available,
+        source=name or "",
+    )
+
+
+@cache
+def load_day(key: str) -> Instance:
+    """The day a key names: a benchmark, a file's absolute path (:func:`load_key`), or a ``day:`` key."""
+    if not key.startswith(DAY_PREFIX):
+        return load_key(key)
+    day = parse_day(key)
+    f = _fields(key, key[len(DAY_PREFIX) :].split(":")[2:])
+    if day.family == "variant":
+        return _variant(key, day.source, int(f["seed"]), float(f["capacity"]))
+    n = int(f["n"])
+    if not 2 <= n <= 10_000:
+        raise CorpusError(f"day key {shorten(key)!r}: n must be in [2, 10000]")
+    return generated_day(n, day.layout, int(f["seed"]), name=key)
+
+
+def default_corpus(
+    variants: int = 12, generated: int = 36, sizes: tuple[int, ...] = (100, 150, 200, 300)
+) -> list[CorpusDay]:
+    """The corpus ``experiment run --corpus`` runs: 21 benchmarks, ``variants`` of each, ``generated`` days.
+
+    Variant ``k`` of a benchmark has seed ``k``, the cut-off ``0.5 + 0.1 (k mod 5)`` and the capacity
+    scaled by 0.75, 1 or 1.5 (``k mod 3``), so each benchmark has every cut-off and every capacity.
+    Generated day ``k`` cycles through the layouts and the ``sizes``.  The defaults make 21 + 252 + 36 = 309 days.
+    """
+    generated_keys = []
+    for k in range(generated):
+        layout = LAYOUTS[k % len(LAYOUTS)]
+        n = sizes[(k // len(LAYOUTS)) % len(sizes)]
+        generated_keys.append(f"{DAY_PREFIX}gen:{layout}:n={n}:seed={k}")
+    # variant seed by variant seed, the generated days spread among them: a run stopped
+    # half-way has covered every source and every family alike
+    keys = list(BENCHMARKS)
+    per_round = -(-generated // variants) if variants else generated
+    for k in range(1, variants + 1):
+        cutoff = _CUTOFFS[k % len(_CUTOFFS)]
+        capacity = _CAPACITIES[k % len(_CAPACITIES)]
+        keys += [f"{DAY_PREFIX}variant:{s}:seed={k}:cutoff={cutoff:g}:capacity={capacity:g}" for s in BENCHMARKS]
+        keys += generated_keys[(k - 1) * per_round : k * per_round]
+    keys += generated_keys[variants * per_round :]
+    return [parse_day(key) for key in keys]
