@@ -191,7 +191,7 @@ def parse_arm(text: str) -> Arm:
 
     Values take the type the setting or the parameter declares.
     """
-    where = f"--arms {shorten(text)!r}"
+    where = f"--arm {shorten(text)!r}"
     name, sep, rest = text.partition("=")
     if not sep or not rest:
         raise ArmsError(f"{where}: expected NAME=ALGORITHM or NAME=ALGORITHM:KEY=VALUE,...")
@@ -239,4 +239,4 @@ def arms_from(file: str | Path | None = None, items: Iterable[str] = ()) -> tupl
     """The portfolio of a command: a file's arms, then the ``--arms`` items; :data:`DEFAULT_ARMS` if neither."""
     arms = list(read_arms(file)) if file is not None else []
     arms += [parse_arm(item) for item in items]
-    return _unique(arms, "--arms") if arms else DEFAULT_ARMS
+    return _unique(arms, "the portfolio") if arms else DEFAULT_ARMS

@@ -1,0 +1,80 @@
+"""The corpus: days rebuilt from their keys, the same every time, real days the simulator runs."""
+
+import collections
+
+import numpy as np
+import pytest
+
+from hyperdvrp.core import BENCHMARKS, load_instance
+from hyperdvrp.experiments._corpus import CorpusError, default_corpus, generated_day, load_day, parse_day
+from hyperdvrp.experiments._runner import RunSpec, execute_run
+from hyperdvrp.experiments._store import config_hash
+from hyperdvrp.algorithms import default_config, make_algorithm
+
+
+def test_default_corpus_has_every_source_family_and_cutoff():
+    days = default_corpus()
+    assert len(days) == 309 == len({d.key for d in days})
+    families = collections.Counter(d.family for d in days)
+    assert families == {"benchmark": 21, "variant": 252, "generated": 36}
+    sources = collections.Counter(d.source for d in days)
+    assert all(sources[b] == 13 for b in BENCHMARKS)  # the benchmark and its 12 variants
+    assert {s for s in sources if s.startswith("gen-")} == {"gen-uniform", "gen-clustered", "gen-mixed"}
+    assert {d.cutoff for d in days if d.family == "variant"} == {0.5, 0.6, 0.7, 0.8, 0.9}
+    # a prefix of the corpus (a run stopped early) already has variants and generated days
+    assert {d.family for d in days[:60]} == {"benchmark", "variant", "generated"}
+
+
+def test_variant_keeps_locations_and_resamples_times():
+    base = load_instance("c100")
+    key = "day:variant:c100:seed=2:cutoff=0.7:capacity=0.75"
+    day = load_day(key)
+    assert np.array_equal(day.coords, base.coords) and np.array_equal(day.demand, base.demand)
+    assert not np.array_equal(day.available, base.available)
+    assert day.available[0] == 0 and day.available.max() <= day.day_length
+    assert day.capacity == pytest.approx(150.0)
+    load_day.cache_clear()
+    again = load_day(key)
+    assert np.array_equal(again.available, day.available)  # rebuilt from the key alone
+    other = load_day("day:variant:c100:seed=3:cutoff=0.7:capacity=0.75")
+    assert not np.array_equal(other.available, day.available)
+
+
+def test_capacity_never_below_the_largest_demand():
+    f71 = load_instance("f71")
+    day = load_day("day:variant:f71:seed=1:cutoff=0.5:capacity=0.01")
+    assert day.capacity == f71.demand.max()
+
+
+def test_generated_layouts_differ_and_repeat():
+    a = generated_day(200, "clustered", 4)
+    assert a.n_requests == 200
+    assert np.array_equal(a.coords, generated_day(200, "clustered", 4).coords)
+    u = generated_day(200, "uniform", 4)
+    # clustered points have closer nearest neighbours than uniform ones
+    def nn(inst):
+        d = inst.distances[1:, 1:] + np.eye(inst.n_requests) * 1e9
+        return d.min(axis=1).mean()
+    assert nn(a) < 0.8 * nn(u)
+
+
+@pytest.mark.parametrize(
+    "key",
+    ["c51", "day:variant:c999:seed=1:cutoff=0.5:capacity=1", "day:variant:c50:seed=x:cutoff=0.5:capacity=1",
+     "day:gen:spiral:n=10:seed=1", "day:gen:uniform:n=10", "day:gen:uniform:n=10:seed"],
+)
+def test_bad_keys_are_one_sentence(key):
+    with pytest.raises(CorpusError) as exc:
+        parse_day(key)
+    assert "\n" not in str(exc.value)
+
+
+def test_runner_runs_a_day_key_with_its_cutoff():
+    day = parse_day("day:variant:c50:seed=1:cutoff=0.9:capacity=1")
+    config = default_config("greedy", cutoff=day.cutoff)
+    params = make_algorithm("greedy").params()
+    spec = RunSpec(day.key, "greedy", 1, config, params, config_hash(config.to_dict(), params))
+    record = execute_run(spec)
+    assert record.instance == day.key and record.simulation["cutoff"] == 0.9
+    served = sum(len(r["stops"]) for r in record.routes)
+    assert served + len(record.rejected) == 50
