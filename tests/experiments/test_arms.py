@@ -2,11 +2,11 @@
 
 import pytest
 
+from helpers import one_line_error, run_cli
 from hyperdvrp.experiments._arms import DEFAULT_ARMS, Arm, ArmsError, arms_from, parse_arm, read_arms
 from hyperdvrp.experiments._corpus import parse_day
 from hyperdvrp.experiments._portfolio import plan_portfolio
 from hyperdvrp.experiments._runner import plan_grid
-from tests.helpers import one_line_error, run_cli
 
 GOOD = """
 [arms.2mpso]
@@ -129,8 +129,21 @@ def test_cli_bad_arms_file_exits_2(tmp_path, capsys):
 
 def test_cli_runs_a_portfolio_and_resumes(tmp_path, capsys):
     store = str(tmp_path / "s.sqlite")
-    argv = ["experiment", "run", "--arm", "g=greedy", "--arm", "ge=greedy:dispatch=early",
-            "--instances", "c50,day:gen:uniform:n=30:seed=1", "--runs", "1", "--store", store, "--no-progress"]
+    argv = [
+        "experiment",
+        "run",
+        "--arm",
+        "g=greedy",
+        "--arm",
+        "ge=greedy:dispatch=early",
+        "--instances",
+        "c50,day:gen:uniform:n=30:seed=1",
+        "--runs",
+        "1",
+        "--store",
+        store,
+        "--no-progress",
+    ]
     rc, out, _ = run_cli(capsys, argv)
     assert rc == 0 and "4 runs stored, 0 already in the store" in out
     rc, out, _ = run_cli(capsys, argv)

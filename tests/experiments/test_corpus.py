@@ -5,11 +5,11 @@ import collections
 import numpy as np
 import pytest
 
+from hyperdvrp.algorithms import default_config, make_algorithm
 from hyperdvrp.core import BENCHMARKS, load_instance
-from hyperdvrp.experiments._corpus import CorpusError, default_corpus, generated_day, load_day, parse_day
+from hyperdvrp.experiments._corpus import CorpusError, default_corpus, load_day, parse_day
 from hyperdvrp.experiments._runner import RunSpec, execute_run
 from hyperdvrp.experiments._store import config_hash
-from hyperdvrp.algorithms import default_config, make_algorithm
 
 
 def test_default_corpus_has_every_source_family_and_cutoff():
@@ -46,22 +46,28 @@ def test_capacity_never_below_the_largest_demand():
     assert day.capacity == f71.demand.max()
 
 
-def test_generated_layouts_differ_and_repeat():
-    a = generated_day(200, "clustered", 4)
-    assert a.n_requests == 200
-    assert np.array_equal(a.coords, generated_day(200, "clustered", 4).coords)
-    u = generated_day(200, "uniform", 4)
-    # clustered points have closer nearest neighbours than uniform ones
-    def nn(inst):
-        d = inst.distances[1:, 1:] + np.eye(inst.n_requests) * 1e9
-        return d.min(axis=1).mean()
-    assert nn(a) < 0.8 * nn(u)
+def test_every_generated_day_builds_with_its_key():
+    days = [d for d in default_corpus() if d.family == "generated"]
+    assert {d.layout for d in days} == {"uniform", "clustered", "mixed"}
+    built = [load_day(d.key) for d in days]
+    assert {i.n_requests for i in built} == {100, 150, 200, 300}
+    first = built[0]
+    assert first.name == days[0].key
+    a = first.available[1:]
+    share = float(np.mean((a > 0) & (a <= 0.5 * first.day_length)))  # revealed during the day
+    assert share == pytest.approx(0.3, abs=0.01)  # day 0 has dynamism 0.3
 
 
 @pytest.mark.parametrize(
     "key",
-    ["c51", "day:variant:c999:seed=1:cutoff=0.5:capacity=1", "day:variant:c50:seed=x:cutoff=0.5:capacity=1",
-     "day:gen:spiral:n=10:seed=1", "day:gen:uniform:n=10", "day:gen:uniform:n=10:seed"],
+    [
+        "c51",
+        "day:variant:c999:seed=1:cutoff=0.5:capacity=1",
+        "day:variant:c50:seed=x:cutoff=0.5:capacity=1",
+        "day:gen:spiral:n=10:seed=1",
+        "day:gen:uniform:n=10",
+        "day:gen:uniform:n=10:seed",
+    ],
 )
 def test_bad_keys_are_one_sentence(key):
     with pytest.raises(CorpusError) as exc:

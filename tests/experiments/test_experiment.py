@@ -41,7 +41,12 @@ GREEDY = ["--algorithms", "greedy", "--no-progress"]
 def test_grid_is_planned_round_by_round_with_consecutive_seeds():
     specs = plan_grid(["c50", "c75", "c50"], ["greedy"], 3, seed_start=10)
     assert [(s.instance, s.seed) for s in specs] == [
-        ("c50", 10), ("c75", 10), ("c50", 11), ("c75", 11), ("c50", 12), ("c75", 12),
+        ("c50", 10),
+        ("c75", 10),
+        ("c50", 11),
+        ("c75", 11),
+        ("c50", 12),
+        ("c75", 12),
     ]
     assert len({s.config_hash for s in specs}) == 1
 
@@ -91,8 +96,19 @@ def test_an_instance_file_is_run_and_stored_under_its_absolute_path(tmp_path, mo
     day.write_text(shipped_path("c50").read_text())
     monkeypatch.chdir(tmp_path)
     store = tmp_path / "r.sqlite"
-    argv = ["experiment", "run", "--instances", "monday.vrp,c50", "--runs", "1", "--workers", "1", *GREEDY,
-            "--store", str(store)]
+    argv = [
+        "experiment",
+        "run",
+        "--instances",
+        "monday.vrp,c50",
+        "--runs",
+        "1",
+        "--workers",
+        "1",
+        *GREEDY,
+        "--store",
+        str(store),
+    ]
     assert main(argv) == 0 and "2 runs stored" in capsys.readouterr().out
     with ResultsStore(store) as db:
         runs = {r.instance: r for r in db.runs()}
@@ -127,13 +143,27 @@ def test_dask_cluster_with_two_workers(tmp_path):
 
     specs = plan_grid(["c50", "c75", "c100"], ["greedy"], 2)
     # TCP, not inproc: the command line (which refuses inproc://) drives the same cluster
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None,
-                      protocol="tcp://", host="127.0.0.1") as cluster:
+    with LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None, protocol="tcp://", host="127.0.0.1"
+    ) as cluster:
         assert len(cluster.workers) == 2
         report = run_experiment(specs, tmp_path / "r.sqlite", scheduler=cluster.scheduler_address, progress=False)
         # the command line drives the same cluster; everything is stored already
-        rc = main(["experiment", "run", "--instances", "c50,c75,c100", "--runs", "2", *GREEDY,
-                   "--scheduler", cluster.scheduler_address, "--store", str(tmp_path / "r.sqlite")])
+        rc = main(
+            [
+                "experiment",
+                "run",
+                "--instances",
+                "c50,c75,c100",
+                "--runs",
+                "2",
+                *GREEDY,
+                "--scheduler",
+                cluster.scheduler_address,
+                "--store",
+                str(tmp_path / "r.sqlite"),
+            ]
+        )
     assert (report.stored, report.failures, rc) == (6, [], 0)
     with ResultsStore(tmp_path / "r.sqlite") as db:
         assert db.keys() == {s.key for s in specs}
@@ -176,18 +206,33 @@ def _count(path: Path) -> int:
 #: the command line, with Python's own Ctrl-C handler put back first: a test runner that ignores
 #: SIGINT (pytest started in the background) hands that on, and a Python started with SIGINT
 #: ignored never raises KeyboardInterrupt, so the SIGINT below would be lost
-_CLI = "import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); " \
-       "from hyperdvrp.cli import main; sys.exit(main(sys.argv[1:]))"
+_CLI = (
+    "import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+    "from hyperdvrp.cli import main; sys.exit(main(sys.argv[1:]))"
+)
 #: a seed-sensitive grid: 2MPSO at 2,000 evaluations on every benchmark
 RESUME_GRID = ["--instances", "all", "--algorithms", "2mpso", "--budget", "2000", "--no-progress"]
 
 
 def _start(store: Path, runs: int, workers: int = 1) -> subprocess.Popen:
     """The command line in its own process, one worker by default so that it is slow enough to catch."""
-    cmd = [sys.executable, "-c", _CLI, "experiment", "run", *RESUME_GRID, "--runs", str(runs),
-           "--workers", str(workers), "--store", str(store)]
-    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=store.parent,
-                            start_new_session=True)
+    cmd = [
+        sys.executable,
+        "-c",
+        _CLI,
+        "experiment",
+        "run",
+        *RESUME_GRID,
+        "--runs",
+        str(runs),
+        "--workers",
+        str(workers),
+        "--store",
+        str(store),
+    ]
+    return subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=store.parent, start_new_session=True
+    )
 
 
 def _wait_for_more_than(proc: subprocess.Popen, store: Path, n: int, timeout: float = 60.0) -> None:
@@ -233,7 +278,11 @@ def test_interrupted_and_killed_experiments_resume_with_every_run_once(tmp_path)
     order = sorted(rows, key=lambda r: r.finished_at)
     for row in (order[0], order[-1]):  # stored before the interrupt, and by the resume
         again = execute_run(by_key[row.key])
-        assert (again.total_distance, again.evaluations, again.routes) == (row.total_distance, row.evaluations, row.routes)
+        assert (again.total_distance, again.evaluations, again.routes) == (
+            row.total_distance,
+            row.evaluations,
+            row.routes,
+        )
 
 
 # --- errors: one line, status 2, nothing written ----------------------------------------------
@@ -252,8 +301,10 @@ def _free_port() -> int:
         (["--algorithms", "greedy,pso9"], "unknown algorithm 'pso9'"),
         (["--cutoff", "1.5"], "cutoff must be in [0, 1)"),
         (["--scheduler", "localhost"], "bad scheduler address 'localhost'"),
-        (["--scheduler", f"tcp://127.0.0.1:{_free_port()}", "--connect-timeout", "0.5"],
-         "cannot reach the Dask scheduler"),
+        (
+            ["--scheduler", f"tcp://127.0.0.1:{_free_port()}", "--connect-timeout", "0.5"],
+            "cannot reach the Dask scheduler",
+        ),
     ],
     ids=["instance", "algorithm", "setting", "address", "unreachable"],
 )
@@ -315,8 +366,24 @@ def test_summary_rows_next_to_the_paper():
 
 def test_summary_command_formats_and_plot(tmp_path, capsys):
     store = tmp_path / "r.sqlite"
-    assert main(["experiment", "run", "--instances", "c50,c75", "--runs", "2", "--workers", "1", *GREEDY,
-                 "--store", str(store)]) == 0
+    assert (
+        main(
+            [
+                "experiment",
+                "run",
+                "--instances",
+                "c50,c75",
+                "--runs",
+                "2",
+                "--workers",
+                "1",
+                *GREEDY,
+                "--store",
+                str(store),
+            ]
+        )
+        == 0
+    )
     capsys.readouterr()
     plot = tmp_path / "gaps.png"
     assert main(["experiment", "summary", "--store", str(store), "--plot", str(plot)]) == 0
@@ -331,7 +398,8 @@ def test_summary_command_formats_and_plot(tmp_path, capsys):
     with ResultsStore(store) as db:
         totals = db.totals()
     assert [(r["instance"], int(r["runs"]), float(r["mean"])) for r in rows] == [
-        ("c50", 2, totals["c50", "greedy"][0]), ("c75", 2, totals["c75", "greedy"][0]),
+        ("c50", 2, totals["c50", "greedy"][0]),
+        ("c75", 2, totals["c75", "greedy"][0]),
     ]
     assert rows[0]["paper_min"] == "" and float(rows[0]["static_bks"]) == static_bks()["c50"]
 
@@ -345,9 +413,7 @@ def test_summary_command_formats_and_plot(tmp_path, capsys):
 def test_render_table_formats():
     columns = [Column("name", "name"), Column("value", "value [%]", ".1f", "r")]
     rows = [{"name": "a_b|c", "value": 12.345}, {"name": "d", "value": None}]
-    assert render_table(rows, columns, "md") == (
-        "| name | value [%] |\n|---|---:|\n| a_b\\|c | 12.3 |\n| d | - |\n"
-    )
+    assert render_table(rows, columns, "md") == ("| name | value [%] |\n|---|---:|\n| a_b\\|c | 12.3 |\n| d | - |\n")
     assert render_table(rows, columns, "csv") == "name,value\na_b|c,12.345\nd,\n"
     assert render_table(rows, columns, "latex") == (
         "\\begin{tabular}{lr}\n\\toprule\nname & value [\\%] \\\\\n\\midrule\n"
@@ -359,21 +425,38 @@ def test_render_table_formats():
 
 def test_summary_filters_instances_algorithms_and_budget(tmp_path, capsys):
     store = tmp_path / "r.sqlite"
-    run = ["experiment", "run", "--instances", "c50,f71", "--algorithms", "greedy,memso", "--runs", "1",
-           "--workers", "1", "--no-progress", "--store", str(store)]
+    run = [
+        "experiment",
+        "run",
+        "--instances",
+        "c50,f71",
+        "--algorithms",
+        "greedy,memso",
+        "--runs",
+        "1",
+        "--workers",
+        "1",
+        "--no-progress",
+        "--store",
+        str(store),
+    ]
     assert main([*run, "--budget", "2000"]) == 0 and main([*run, "--budget", "3000"]) == 0
     capsys.readouterr()
 
     def cells(*options):
         assert main(["experiment", "summary", "--store", str(store), "--format", "csv", *options]) == 0
-        return [(r["instance"], r["algorithm"], r["budget"]) for r in csv.DictReader(io.StringIO(capsys.readouterr().out))]
+        return [
+            (r["instance"], r["algorithm"], r["budget"]) for r in csv.DictReader(io.StringIO(capsys.readouterr().out))
+        ]
 
     assert len(cells()) == 8
     assert cells("--instances", "f71", "--algorithms", "MEMSO", "--budget", "3000") == [("f71", "memso", "3000")]
     assert cells("--algorithms", "greedy", "--budget", "2000") == [("c50", "greedy", "2000"), ("f71", "greedy", "2000")]
-    for options, message in ((["--instances", "c75"], "holds no runs of c75; it holds c50, f71"),
-                             (["--algorithms", "2mpso"], "holds no runs of 2mpso; it holds greedy, memso"),
-                             (["--budget", "5"], "holds no runs yet at budget 5")):
+    for options, message in (
+        (["--instances", "c75"], "holds no runs of c75; it holds c50, f71"),
+        (["--algorithms", "2mpso"], "holds no runs of 2mpso; it holds greedy, memso"),
+        (["--budget", "5"], "holds no runs yet at budget 5"),
+    ):
         assert main(["experiment", "summary", "--store", str(store), *options]) == 2
         err = capsys.readouterr().err
         assert message in err and err.count("\n") == 1

@@ -27,8 +27,6 @@ from hyperdvrp.selection import compute_features, fit_model, paper_features, pap
 BUDGET = 2000  # evaluations per run of the tests that solve: a fraction of a second each
 
 
-
-
 def _averages(store_path, budget=10**6):
     with ResultsStore(store_path, create=False) as store:
         return training_data(store, budget).results
@@ -48,7 +46,10 @@ def test_published_spec_is_the_experiment_grid_cell():
         grid = plan_grid(["c50"], [alg], 1, seed_start=7, budget=BUDGET)[0]
         spec = published_spec("c50", alg, 7, BUDGET)
         assert (spec.config_hash, spec.config, spec.params, spec.seed) == (
-            grid.config_hash, grid.config, grid.params, grid.seed
+            grid.config_hash,
+            grid.config,
+            grid.params,
+            grid.seed,
         )
     assert published_spec("c50", "memso", 1, BUDGET).config_hash != published_spec("c50", "memso", 1, 10**6).config_hash
 
@@ -176,8 +177,22 @@ def _solve_json_keys(capsys, tmp_path) -> set[str]:
 
 def test_hh_solve_falls_back_to_the_paper_model_on_an_empty_store(capsys, tmp_path):
     store, out = tmp_path / "none.sqlite", tmp_path / "hh.json"
-    rc, stdout, err = run_cli(capsys, ["hh", "solve", "c50", "--store", str(store), "--budget", str(BUDGET),
-                                    "-o", str(out), "--plot", str(tmp_path / "hh.png")])
+    rc, stdout, err = run_cli(
+        capsys,
+        [
+            "hh",
+            "solve",
+            "c50",
+            "--store",
+            str(store),
+            "--budget",
+            str(BUDGET),
+            "-o",
+            str(out),
+            "--plot",
+            str(tmp_path / "hh.png"),
+        ],
+    )
     assert rc == 0
     assert "no results store" in err and "the paper's Table 3 results and the 21 benchmarks' morning features" in err
     assert not store.exists()  # nothing trained, nothing created
@@ -248,7 +263,10 @@ def test_hh_solve_fits_on_the_store_and_learns_from_a_user_file(capsys, tmp_path
     rc, stdout, err = run_cli(capsys, ["hh", "solve", "c75", "--store", str(store), "--budget", str(BUDGET), "--json"])
     printed = json.loads(stdout)
     assert rc == 0 and "12 instances with both" in err
-    assert printed["hyper_heuristic"] == data and printed["total_distance"] == json.loads(out.read_text())["total_distance"]
+    assert (
+        printed["hyper_heuristic"] == data
+        and printed["total_distance"] == json.loads(out.read_text())["total_distance"]
+    )
 
 
 def test_choose_without_fit_and_train_without_store():

@@ -116,9 +116,25 @@ def test_nobody_listening():
 )
 def test_unsupported_schemes_and_bad_addresses_are_one_line(capsys, tmp_path, address, needle):
     started = time.monotonic()
-    line = one_line_error(*run_cli(capsys, ["experiment", "run", "--instances", "c50", "--algorithms", "greedy",
-                                            "--scheduler", address, "--connect-timeout", str(TIMEOUT),
-                                            "--store", str(tmp_path / "s.sqlite")])[::2])
+    line = one_line_error(
+        *run_cli(
+            capsys,
+            [
+                "experiment",
+                "run",
+                "--instances",
+                "c50",
+                "--algorithms",
+                "greedy",
+                "--scheduler",
+                address,
+                "--connect-timeout",
+                str(TIMEOUT),
+                "--store",
+                str(tmp_path / "s.sqlite"),
+            ],
+        )[::2]
+    )
     assert needle in line
     assert time.monotonic() - started < TIMEOUT + SLACK
     assert not (tmp_path / "s.sqlite").exists()
@@ -126,17 +142,46 @@ def test_unsupported_schemes_and_bad_addresses_are_one_line(capsys, tmp_path, ad
 
 @pytest.mark.parametrize("value", ["-1", "nan", "inf", "0", "1e9"])
 def test_bad_timeouts_are_one_line(capsys, tmp_path, value):
-    line = one_line_error(*run_cli(capsys, ["experiment", "run", "--scheduler", "tcp://127.0.0.1:8786",
-                                            "--connect-timeout", value, "--store", str(tmp_path / "s.sqlite")])[::2])
+    line = one_line_error(
+        *run_cli(
+            capsys,
+            [
+                "experiment",
+                "run",
+                "--scheduler",
+                "tcp://127.0.0.1:8786",
+                "--connect-timeout",
+                value,
+                "--store",
+                str(tmp_path / "s.sqlite"),
+            ],
+        )[::2]
+    )
     assert "the timeout must be a number of seconds in (0, 3600]" in line
 
 
 def test_the_cli_answers_for_an_http_server_within_the_timeout(capsys, tmp_path):
     with listener(http) as address:
         started = time.monotonic()
-        line = one_line_error(*run_cli(capsys, ["experiment", "run", "--instances", "c50", "--algorithms", "greedy",
-                                                "--scheduler", address, "--connect-timeout", str(TIMEOUT),
-                                                "--store", str(tmp_path / "s.sqlite")])[::2])
+        line = one_line_error(
+            *run_cli(
+                capsys,
+                [
+                    "experiment",
+                    "run",
+                    "--instances",
+                    "c50",
+                    "--algorithms",
+                    "greedy",
+                    "--scheduler",
+                    address,
+                    "--connect-timeout",
+                    str(TIMEOUT),
+                    "--store",
+                    str(tmp_path / "s.sqlite"),
+                ],
+            )[::2]
+        )
         assert time.monotonic() - started < TIMEOUT + SLACK
     assert "is not a Dask scheduler" in line and address in line
     assert not (tmp_path / "s.sqlite").exists()

@@ -33,8 +33,11 @@ def _store_with(path: Path, *records) -> None:
 
 def test_a_store_in_a_missing_folder_is_refused_like_solve_output(capsys, tmp_path):
     store = tmp_path / "nope" / "r.sqlite"
-    line = one_line_error(*run_cli(capsys, ["experiment", "run", "--instances", "c50", "--runs", "1", *GREEDY,
-                                            "--store", str(store)])[::2])
+    line = one_line_error(
+        *run_cli(capsys, ["experiment", "run", "--instances", "c50", "--runs", "1", *GREEDY, "--store", str(store)])[
+            ::2
+        ]
+    )
     assert "does not exist" in line
     assert not (tmp_path / "nope").exists()
     with pytest.raises(StoreError, match="does not exist"):
@@ -46,11 +49,13 @@ def test_a_damaged_store_with_a_valid_header_is_one_line_and_untouched(capsys, t
     _store_with(store, record(seed=1), record(seed=2))
     data = bytearray(store.read_bytes())
     page = 4096
-    data[page + 100: 2 * page] = b"\xa5" * (page - 100)  # garble the runs table's page, keep the header
+    data[page + 100 : 2 * page] = b"\xa5" * (page - 100)  # garble the runs table's page, keep the header
     store.write_bytes(bytes(data))
     before = store.read_bytes()
-    for argv in (["experiment", "summary", "--store", str(store)],
-                 ["experiment", "run", "--instances", "c50", "--runs", "1", *GREEDY, "--store", str(store)]):
+    for argv in (
+        ["experiment", "summary", "--store", str(store)],
+        ["experiment", "run", "--instances", "c50", "--runs", "1", *GREEDY, "--store", str(store)],
+    ):
         line = one_line_error(*run_cli(capsys, argv)[::2])
         assert str(store) in line and "damaged" in line
     assert store.read_bytes() == before
@@ -103,8 +108,9 @@ def test_an_unwritable_store_keeps_every_finished_run_and_the_next_run_imports_t
         raise StoreWriteError(f"{self.path}: cannot store the run (database is locked)")
 
     monkeypatch.setattr(ResultsStore, "add", locked)
-    rc, out, err = run_cli(capsys, ["experiment", "run", "--instances", "c50,c75", "--runs", "2", *GREEDY,
-                                    "--store", str(store)])
+    rc, out, err = run_cli(
+        capsys, ["experiment", "run", "--instances", "c50,c75", "--runs", "2", *GREEDY, "--store", str(store)]
+    )
     side = side_file_path(store)
     assert rc == 1
     assert f"0 runs stored, 0 already in the store, 4 kept in {side}" in out
@@ -112,8 +118,9 @@ def test_an_unwritable_store_keeps_every_finished_run_and_the_next_run_imports_t
     assert len(read_side_file(side)) == 4
     assert len(calls) == 2 + 1  # the first run tried twice, then the store is retried once at the end
     monkeypatch.undo()
-    rc, out, _ = run_cli(capsys, ["experiment", "run", "--instances", "c50,c75", "--runs", "2", *GREEDY,
-                                  "--store", str(store)])
+    rc, out, _ = run_cli(
+        capsys, ["experiment", "run", "--instances", "c50,c75", "--runs", "2", *GREEDY, "--store", str(store)]
+    )
     assert rc == 0
     assert "0 runs stored, 4 already in the store, 0 failed, of 4 planned" in out
     assert "4 runs of an earlier side file imported first" in out
@@ -188,11 +195,14 @@ def test_ctrl_c_says_how_many_runs_are_stored_and_how_to_resume(capsys, tmp_path
 
     monkeypatch.setattr(ex, "_keep", keep_then_interrupt)
     store = tmp_path / "r.sqlite"
-    rc, _, err = run_cli(capsys, ["experiment", "run", "--instances", "c50", "--runs", "5", *GREEDY,
-                                  "--store", str(store)])
+    rc, _, err = run_cli(
+        capsys, ["experiment", "run", "--instances", "c50", "--runs", "5", *GREEDY, "--store", str(store)]
+    )
     assert rc == 130
-    assert f"interrupted: 2 runs stored by this command, 2 of 5 planned now in {store}; run the same command " \
-           "again to resume" in err
+    assert (
+        f"interrupted: 2 runs stored by this command, 2 of 5 planned now in {store}; run the same command "
+        "again to resume" in err
+    )
     seen.clear()
     with pytest.raises(ExperimentInterrupted) as stop:
         run_experiment(plan_grid(["c50"], ["greedy"], 6, budget=0), store, workers=1, progress=False)

@@ -22,8 +22,6 @@ from hyperdvrp.experiments import (
 BUDGET = 2000
 
 
-
-
 def _md_rows(text: str) -> dict[str, list[str]]:
     """A Markdown table's data rows by their first cell."""
     rows = [line.strip("|").split("|") for line in text.splitlines() if line.startswith("| ")]
@@ -48,8 +46,13 @@ def test_the_convention_reproduces_section_4s_2_22_percent():
 def test_conclusions_from_the_papers_table3():
     got = improvements(paper_table3().values()).as_dict()
     assert got == pytest.approx(
-        {"vs_twompso_avg": 0.680, "vs_twompso_avg_all_right": 1.505, "vs_memso_avg": 2.873,
-         "vs_twompso_best": 0.193, "vs_memso_best": 2.969},
+        {
+            "vs_twompso_avg": 0.680,
+            "vs_twompso_avg_all_right": 1.505,
+            "vs_memso_avg": 2.873,
+            "vs_twompso_best": 0.193,
+            "vs_memso_best": 2.969,
+        },
         abs=5e-4,
     )
     # the three on averages are the paper's text, which truncates to one decimal ...
@@ -105,8 +108,10 @@ def test_table3_no_run_writes_every_file(capsys, tmp_path, store21):
     rc, morning_json, _ = run_cli(capsys, ["hh", "loo", "--store", str(store21), "--json"])
     morning = json.loads(morning_json)
     m_right = sum(r["correct"] for r in morning["rows"])
-    assert f"| morning: min-max over the depot and the requests known at t = 0 (what a dispatcher knows) | " \
+    assert (
+        f"| morning: min-max over the depot and the requests known at t = 0 (what a dispatcher knows) | "
         f"{morning['accuracy']:.0%} ({m_right} of 21) |" in summary
+    )
     assert f"leave-one-out accuracy {loo['accuracy']:.0%} ({right} of 21)" in stdout
     # the full model, as hh model prints it, and Listing 1's variables in every fold of the paper's tables
     rc, model_text, _ = run_cli(capsys, ["hh", "model", "--store", str(store21), "--convention", "paper"])
@@ -148,8 +153,23 @@ def test_build_on_paper_like_runs_gives_the_papers_averages_and_gains(store21):
 
 def test_table3_tiny_grid_runs_and_says_leave_one_out_needs_13(capsys, tmp_path):
     store, out = tmp_path / "s.sqlite", tmp_path / "docs"
-    argv = ["experiment", "table3", "--store", str(store), "--instances", "c50,c75", "--runs", "memso=2,2mpso=2",
-            "--budget", str(BUDGET), "--workers", "1", "--no-progress", "--out", str(out)]
+    argv = [
+        "experiment",
+        "table3",
+        "--store",
+        str(store),
+        "--instances",
+        "c50,c75",
+        "--runs",
+        "memso=2,2mpso=2",
+        "--budget",
+        str(BUDGET),
+        "--workers",
+        "1",
+        "--no-progress",
+        "--out",
+        str(out),
+    ]
     rc, stdout, err = run_cli(capsys, argv)
     assert rc == 0
     assert "8 runs stored, 0 already in the store" in stdout
@@ -158,7 +178,10 @@ def test_table3_tiny_grid_runs_and_says_leave_one_out_needs_13(capsys, tmp_path)
     with ResultsStore(store, create=False) as db:
         totals = db.totals(budget=BUDGET)
     assert {k: len(v) for k, v in totals.items()} == {
-        ("c50", "2mpso"): 2, ("c50", "memso"): 2, ("c75", "2mpso"): 2, ("c75", "memso"): 2,
+        ("c50", "2mpso"): 2,
+        ("c50", "memso"): 2,
+        ("c75", "2mpso"): 2,
+        ("c75", "memso"): 2,
     }
     t3 = _md_rows((out / "table3.md").read_text())
     assert t3["c50"][4] == f"{sum(totals['c50', '2mpso']) / 2:.2f}"

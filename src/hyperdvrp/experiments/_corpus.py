@@ -7,16 +7,16 @@ results store records as the run's instance::
 
     c100                                          a shipped benchmark
     day:variant:c100:seed=3:cutoff=0.7:capacity=1.5
-    day:gen:clustered:n=200:seed=4
+    day:gen:clustered:n=200:seed=4:dynamism=0.5:capacity=10
 
 * A **variant** keeps the benchmark's locations, demands and service times,
   draws every request's availability time uniformly over the day (the
   benchmarks' own times are close to uniform: 41-63% of them fall after
   half the day) with the key's seed, scales the capacity (never below the
   largest demand) and moves the cut-off.
-* A **generated** day (``uniform``, ``clustered`` or ``mixed`` locations)
-  is drawn by :func:`generated_day`, on a 100 x 100 area with the c-series'
-  proportions (demands 5-30 of a capacity 200, service 10).
+* A **generated** day (``uniform``, ``clustered`` or ``mixed`` locations,
+  Solomon's R, C and RC) is :func:`hyperdvrp.core.generate_day`'s, with the
+  key's size, seed, degree of dynamism and capacity (in mean demands).
 
 Because a day is rebuilt from its key, the store alone says what every run
 was, on any machine, and Dask workers need no shared files.  Every day
@@ -33,6 +33,7 @@ from functools import cache
 import numpy as np
 
 from ..core._errors import HyperdvrpError, shorten
+from ..core._generate import DEFAULT_CAPACITY, DEFAULT_DYNAMISM, LAYOUTS, generate_day
 from ..core._instance import BENCHMARKS, Instance, load_key
 
 __all__ = [
@@ -41,16 +42,15 @@ __all__ = [
     "CorpusDay",
     "CorpusError",
     "default_corpus",
-    "generated_day",
     "load_day",
     "parse_day",
 ]
 
 DAY_PREFIX = "day:"
-#: the generated days' location layouts
-LAYOUTS: tuple[str, ...] = ("uniform", "clustered", "mixed")
 _CUTOFFS = (0.5, 0.6, 0.7, 0.8, 0.9)
 _CAPACITIES = (0.75, 1.0, 1.5)
+_DYNAMISMS = (0.3, 0.5, 0.7, 0.9)
+_GEN_CAPACITIES = (5.0, 10.0, 20.0)  # in mean demands: 5 to 20 stops a vehicle
 
 
 class CorpusError(HyperdvrpError):
@@ -92,13 +92,13 @@ def parse_day(key: str) -> CorpusDay:
             return CorpusDay(key, rest[0], "variant", float(f["cutoff"]), "benchmark")
         if kind == "gen" and rest and rest[0] in LAYOUTS:
             f = _fields(key, rest[1:])
-            int(f["n"]), int(f["seed"])
+            int(f["n"]), int(f["seed"]), float(f.get("dynamism", 0)), float(f.get("capacity", 0))
             return CorpusDay(key, f"gen-{rest[0]}", "generated", 0.5, rest[0])
     except (KeyError, ValueError):
         pass
     raise CorpusError(
         f"day key {shorten(key)!r}: expected {DAY_PREFIX}variant:BENCHMARK:seed=K:cutoff=X:capacity=S or "
-        f"{DAY_PREFIX}gen:LAYOUT:n=N:seed=K"
+        f"{DAY_PREFIX}gen:LAYOUT:n=N:seed=K[:dynamism=D:capacity=C]"
     )
 
 
@@ -124,43 +124,6 @@ def _variant(key: str, source: str, seed: int, capacity_scale: float) -> Instanc
     )
 
 
-def generated_day(n: int, layout: str, seed: int, name: str | None = None) -> Instance:
-    """A day of ``n`` requests on a 100 x 100 area, depot in the middle, in the c-series' proportions.
-
-    ``clustered`` draws the requests around 3-8 centres (spread 6),
-    ``mixed`` half of them so and half uniformly.  Availability times are
-    uniform over a day of 550 (the c-series' 399 scaled to the larger area).
-    """
-    if layout not in LAYOUTS:
-        raise CorpusError(f"layout must be one of {', '.join(LAYOUTS)}, got {shorten(layout)!r}")
-    rng = _rng("gen", layout, n, seed)
-    day_length = 550.0
-    uniform = rng.uniform(0.0, 100.0, size=(n, 2))
-    centres = rng.uniform(15.0, 85.0, size=(int(rng.integers(3, 9)), 2))
-    around = centres[rng.integers(len(centres), size=n)] + rng.normal(0.0, 6.0, size=(n, 2))
-    if layout == "uniform":
-        xy = uniform
-    elif layout == "clustered":
-        xy = around
-    else:
-        xy = np.where((rng.random(n) < 0.5)[:, None], uniform, around)
-    xy = np.clip(xy, 0.0, 100.0)
-    coords = np.vstack([[50.0, 50.0], xy])
-    demand = np.concatenate([[0.0], rng.integers(5, 31, size=n).astype(float)])
-    service = np.concatenate([[0.0], np.full(n, 10.0)])
-    available = np.concatenate([[0.0], rng.uniform(0.0, day_length, size=n)])
-    return Instance(
-        name=name or f"gen-{layout}-{n}-{seed}",
-        capacity=200.0,
-        day_length=day_length,
-        coords=coords,
-        demand=demand,
-        service=service,
-        available=available,
-        source=name or "",
-    )
-
-
 @cache
 def load_day(key: str) -> Instance:
     """The day a key names: a benchmark, a file's absolute path (:func:`load_key`), or a ``day:`` key."""
@@ -170,10 +133,14 @@ def load_day(key: str) -> Instance:
     f = _fields(key, key[len(DAY_PREFIX) :].split(":")[2:])
     if day.family == "variant":
         return _variant(key, day.source, int(f["seed"]), float(f["capacity"]))
-    n = int(f["n"])
-    if not 2 <= n <= 10_000:
-        raise CorpusError(f"day key {shorten(key)!r}: n must be in [2, 10000]")
-    return generated_day(n, day.layout, int(f["seed"]), name=key)
+    return generate_day(
+        int(f["n"]),
+        layout=day.layout,
+        seed=int(f["seed"]),
+        capacity=float(f.get("capacity", DEFAULT_CAPACITY)),
+        dynamism=float(f.get("dynamism", DEFAULT_DYNAMISM)),
+        name=key,
+    )
 
 
 def default_corpus(
@@ -183,13 +150,16 @@ def default_corpus(
 
     Variant ``k`` of a benchmark has seed ``k``, the cut-off ``0.5 + 0.1 (k mod 5)`` and the capacity
     scaled by 0.75, 1 or 1.5 (``k mod 3``), so each benchmark has every cut-off and every capacity.
-    Generated day ``k`` cycles through the layouts and the ``sizes``.  The defaults make 21 + 252 + 36 = 309 days.
+    Generated day ``k`` cycles through the layouts, the ``sizes``, degrees of dynamism 0.3-0.9 and
+    capacities of 5, 10 and 20 mean demands.  The defaults make 21 + 252 + 36 = 309 days.
     """
     generated_keys = []
     for k in range(generated):
         layout = LAYOUTS[k % len(LAYOUTS)]
         n = sizes[(k // len(LAYOUTS)) % len(sizes)]
-        generated_keys.append(f"{DAY_PREFIX}gen:{layout}:n={n}:seed={k}")
+        dynamism = _DYNAMISMS[k % len(_DYNAMISMS)]
+        capacity = _GEN_CAPACITIES[(k // 2) % len(_GEN_CAPACITIES)]
+        generated_keys.append(f"{DAY_PREFIX}gen:{layout}:n={n}:seed={k}:dynamism={dynamism:g}:capacity={capacity:g}")
     # variant seed by variant seed, the generated days spread among them: a run stopped
     # half-way has covered every source and every family alike
     keys = list(BENCHMARKS)
