@@ -27,7 +27,7 @@ from .common import Outputs, budget_arg, positive_int_arg, seed_arg, slices_arg,
 if TYPE_CHECKING:
     from ..experiments._runner import ExperimentReport
 
-__all__ = ["register", "run", "summary", "table3", "parse_runs", "grid_params"]
+__all__ = ["register", "run", "summary", "table3", "portfolio", "parse_runs", "grid_params"]
 
 
 def parse_runs(text: str) -> int | dict[str, int]:
@@ -84,6 +84,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _register_run(sub)
     _register_summary(sub)
     _register_table3(sub)
+    _register_portfolio(sub)
 
 
 def _add_where_options(p: argparse.ArgumentParser) -> None:
@@ -281,6 +282,63 @@ def _register_table3(sub: argparse._SubParsersAction) -> None:
     )
     t.add_argument("--no-progress", action="store_true", help="no progress bar")
     t.set_defaults(func=table3)
+
+
+def _register_portfolio(sub: argparse._SubParsersAction) -> None:
+    """experiment portfolio: the arms, the store, where the report goes."""
+    t = sub.add_parser(
+        "portfolio",
+        help="the portfolio's report: every arm, the single best, the oracle, the selectors on held-out days",
+        description=(
+            "From the runs of a portfolio in the store ('experiment run --arms FILE --corpus default'), write "
+            "portfolio.md into --out: every arm's sum of scores with its resources, the single best arm, the "
+            "oracle, the step-AIC OLS selector (per arm, its ratio to the reference arm) and a random forest, "
+            "both on the same folds holding out every day of one source at a time, their captured share of "
+            "the oracle's gain and accuracy, and where each arm wins by size, dynamism and layout (one figure "
+            "each). Nothing is run."
+        ),
+    )
+    t.add_argument("--store", default=DEFAULT_STORE, metavar="PATH", help=f"results store (default: {DEFAULT_STORE})")
+    t.add_argument(
+        "--arms",
+        metavar="FILE.toml",
+        help="the portfolio's arms (default: the paper's pair, 2mpso and memso at published settings)",
+    )
+    t.add_argument("--arm", action="append", default=[], metavar="NAME=ALGORITHM[:KEY=VALUE,...]", help="an arm more")
+    t.add_argument(
+        "--budget",
+        type=budget_arg,
+        metavar="N",
+        help="the budget the runs were made with, for arms that set none (default: the algorithm's, 10^6)",
+    )
+    t.add_argument("--reference", metavar="ARM", help="the arm every ratio is taken to (default: the first arm)")
+    t.add_argument("--out", default="docs", metavar="DIR", help="where to write the files (default: docs)")
+    t.set_defaults(func=portfolio)
+
+
+def portfolio(args: argparse.Namespace) -> int:
+    """Build the report from the store and write it."""
+    from ..experiments._arms import arms_from
+    from ..experiments._portfolio_report import build, write
+
+    arms = arms_from(args.arms, args.arm)
+    if not check_store(args.store):
+        raise StoreError(f"{printable(args.store)}: no such results store")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise HyperdvrpError(f"--out {out}: exists and is not a directory")
+    report = build(args.store, arms, budget=args.budget, reference=args.reference)
+    for path in write(report, out):
+        print(f"wrote {path}")
+    sums = report.sums()
+    sbs = sums[report.single_best()]
+    print(
+        f"{len(report.days)} days; single best {report.single_best()} {sbs:,.1f}; oracle {report.oracle():,.1f} "
+        f"({100 * (report.oracle() - sbs) / sbs:+.2f}%)"
+    )
+    for name in report.choices:
+        print(f"{name}: {report.chosen_sum(name):,.1f} ({100 * (report.chosen_sum(name) - sbs) / sbs:+.2f}%)")
+    return 0
 
 
 def _interrupted(done: ExperimentReport, store: str) -> int:

@@ -25,6 +25,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from ..algorithms._solve import default_config
 from ..core._errors import HyperdvrpError, path_is_dir, printable
 from ..core._instance import resolve_instance
@@ -314,6 +316,14 @@ def _register_loo(hsub: argparse._SubParsersAction) -> None:
         help='print {"rows": [{"instance", "prediction", "chosen", "correct", "significant", '
         '"gain"}, ...], "accuracy", "accuracy_significant"} instead of a table',
     )
+    _arms_options(lo)
+    lo.add_argument(
+        "--candidates",
+        choices=("portfolio", "table2"),
+        default="portfolio",
+        help="with --arms: the selectors' candidate variables: 'portfolio' (default; Table 2's moments and nc, "
+        "the known requests, the cut-off, capacity and day-length tightness) or 'table2' (the paper's ten)",
+    )
     lo.set_defaults(func=run_loo)
 
 
@@ -368,7 +378,20 @@ def _register_solve(hsub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="print that JSON on standard output instead of the summary (notes stay on stderr)",
     )
+    _arms_options(so)
     so.set_defaults(func=run_solve)
+
+
+def _arms_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--arms",
+        metavar="FILE.toml",
+        help="choose among the arms of this portfolio file ([arms.NAME] tables; docs/portfolio.md) instead of "
+        "MEMSO/2MPSO: per arm, step-AIC OLS of its score over the reference arm's on the store's days that "
+        "have runs of every arm at --budget; the smallest prediction wins. 'hh loo' then holds out every "
+        "day of one source (a benchmark and its variants) at a time and compares a random forest too",
+    )
+    p.add_argument("--reference", metavar="ARM", help="with --arms: the arm ratios are taken to (default: the first)")
 
 
 def run_model(args: argparse.Namespace) -> int:
@@ -384,6 +407,8 @@ def run_model(args: argparse.Namespace) -> int:
 
 
 def run_loo(args: argparse.Namespace) -> int:
+    if args.arms:
+        return _portfolio_loo(args)
     features, results = load_tables(args, MIN_LOO, "'hh loo' (leave-one-out)")
     res = leave_one_out(features, results, direction=args.direction)
     if args.json:
@@ -395,6 +420,8 @@ def run_loo(args: argparse.Namespace) -> int:
 
 def run_solve(args: argparse.Namespace) -> int:
     """Fit (saying on stderr where the model comes from), choose, run, print; 3 for an infeasible plan."""
+    if args.arms:
+        return _portfolio_solve(args)
     _, source = resolve_instance(args.instance)  # bad input fails here, before the fit's notes
     outputs = Outputs([source, args.store])
     output = outputs.result("--output", args.output)
@@ -509,3 +536,107 @@ def _plot(instance: str, result: Result, path: Output, choice: Choice) -> None:
         f"{result.total_distance:.2f}, {result.vehicles} vehicles",
     )
     save_figure(ax.figure, path, dpi=130, bbox_inches="tight")
+
+
+def _portfolio_loo(args: argparse.Namespace) -> int:
+    """Every stored day chosen with its source held out, by each selector; the sums against the single best."""
+    from ..experiments._arms import read_arms
+    from ..experiments._portfolio_report import CANDIDATES, build
+
+    if not check_store(args.store):
+        raise HyperdvrpError(f"--store {printable(args.store)}: no such results store")
+    arms = read_arms(args.arms)
+    candidates = CANDIDATES if args.candidates == "portfolio" else PAPER_MODEL_FEATURES
+    report = build(args.store, arms, budget=args.budget, reference=args.reference, candidates=candidates)
+    names = list(report.choices)
+    rows = [
+        {
+            "day": d.day.key,
+            "source": d.day.source,
+            "best": report.best(d),
+            **{n: report.choices[n][d.day.key] for n in names},
+        }
+        for d in report.days
+    ]
+    sbs_name = report.single_best()
+    sbs = report.sums()[sbs_name]
+    summary = {
+        "sums": report.sums(),
+        "single_best": sbs_name,
+        "oracle": report.oracle(),
+        "selectors": {
+            n: {
+                "sum": report.chosen_sum(n),
+                "captured": report.captured(n),
+                "accuracy": report.accuracy(n)[0] / len(report.days),
+            }
+            for n in names
+        },
+    }
+    if args.json:
+        print(json.dumps({"rows": rows, **summary}, indent=2))
+        return 0
+    width = max(len(r["day"]) for r in rows)
+    print(f"{'day':<{width}}  {'best':>12}  " + "  ".join(f"{n:>20}" for n in names))
+    for r in rows:
+        print(f"{r['day']:<{width}}  {r['best']:>12}  " + "  ".join(f"{r[n]:>20}" for n in names))
+    print()
+    for arm, total in report.sums().items():
+        print(f"{arm:<24} {total:>14,.1f} ({100 * (total - sbs) / sbs:+.2f}%)")
+    print(f"{'oracle':<24} {report.oracle():>14,.1f} ({100 * (report.oracle() - sbs) / sbs:+.2f}%)")
+    for n in names:
+        right, of = report.accuracy(n)
+        cap = report.captured(n)
+        print(
+            f"{n:<24} {report.chosen_sum(n):>14,.1f} ({100 * (report.chosen_sum(n) - sbs) / sbs:+.2f}%), "
+            f"accuracy {right / of:.0%} ({right} of {of}), captured "
+            + ("n/a" if cap is None else f"{cap:.0%}")
+            + f" of the oracle's gain over {sbs_name}"
+        )
+    return 0
+
+
+def _portfolio_solve(args: argparse.Namespace) -> int:
+    """Choose the arm for INSTANCE from its morning features, run it, print the choice and the plan."""
+    from ..algorithms._solve import solve
+    from ..core._instance import load_instance
+    from ..experiments._arms import read_arms
+    from ..experiments._portfolio_report import CANDIDATES, fit_choice
+    from ..selection._morning import morning_features
+
+    if args.train or args.area is not None or args.convention != "morning":
+        raise HyperdvrpError(
+            "--arms chooses from the morning features alone: --train, --area and --convention do not apply"
+        )
+    if not check_store(args.store):
+        raise HyperdvrpError(f"--store {printable(args.store)}: no such results store")
+    arms = read_arms(args.arms)
+    instance = load_instance(args.instance)
+    selector, training = fit_choice(args.store, arms, budget=args.budget, reference=args.reference)
+    cutoff = arms[0].config(budget=args.budget).cutoff
+    feats = morning_features(instance, cutoff)
+    ratios = selector.ratios(np.array([[float(feats[c]) for c in CANDIDATES]]))[0]
+    arm = arms[int(np.argmin(ratios))]
+    note(
+        f"fitted on {len(training.scores)} stored days; predicted ratios: "
+        + ", ".join(f"{a.name} {r:.3f}" for a, r in zip(arms, ratios, strict=True))
+    )
+    result = solve(instance, arm.algorithm, args.seed, config=arm.config(budget=args.budget), params=dict(arm.params))
+    choice = {
+        "arm": arm.name,
+        "ratios": {a.name: float(r) for a, r in zip(arms, ratios, strict=True)},
+        "selected": selector.selected_,
+    }
+    data = {**result.to_dict(), "portfolio": choice}
+    if args.output:
+        write_json(Outputs([args.store]).result("--output", args.output), data)
+    if args.json:
+        print(json.dumps(data, indent=2))
+        return 0
+    print(f"instance        {printable(instance.name)}")
+    print(f"chosen          {arm.name}: {arm.describe()} (seed {result.seed})")
+    print(f"total distance  {result.total_distance:.2f}")
+    print(f"vehicles        {result.vehicles}")
+    print(f"wall time       {result.wall_time_s:.2f} s")
+    print("schedule        valid (checked by the independent validator)")
+    return 0

@@ -1,0 +1,462 @@
+"""The portfolio's report: every arm, the single best, the oracle, the selectors on held-out days, where each arm wins.
+
+:func:`build` reads the scores of a portfolio from the results store
+(:func:`hyperdvrp.experiments._portfolio.portfolio_scores`), computes every
+day's morning features (:func:`hyperdvrp.selection._morning.morning_features`),
+and lets each selector choose every day with the day's source held out
+(:func:`hyperdvrp.selection._portfolio.grouped_choices`).  :func:`write`
+renders ``portfolio.md`` and one figure per grouping, as ``experiment
+table3`` renders Table 3.
+
+Measures
+--------
+* an arm's **sum**: the sum over days of its mean score;
+* the **single best** arm: the smallest sum over all days (in hindsight, so a
+  strict baseline), and the *held-out single best*: per fold, the arm best
+  on the training sources;
+* the **oracle**: the sum of every day's smallest mean score;
+* a selector's **captured share**: ``(single best - selector) / (single best
+  - oracle)``, the part of the room the choice wins;
+* **accuracy**: the share of days the selector chose the best arm; *on
+  significant cases*: among the days where the best arm is better than the
+  second by Welch's t-test (p < 0.05), which needs two runs per arm.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..core._errors import HyperdvrpError
+from ..plotting._wins import plot_wins
+from ..selection._features import MOMENTS
+from ..selection._morning import EXTRA_FEATURES, morning_features
+from ..selection._portfolio import ForestSelector, RatioSelector, grouped_choices
+from ._arms import Arm
+from ._corpus import CorpusDay, load_day, parse_day
+from ._portfolio import DayScores, portfolio_scores
+from ._report import Column, render_table
+from ._store import ResultsStore
+
+__all__ = [
+    "CANDIDATES",
+    "PortfolioReport",
+    "Training",
+    "build",
+    "fit_choice",
+    "render",
+    "store_days",
+    "training",
+    "write",
+]
+
+#: the selectors' candidate variables: Table 2's moments and nc, then size, dynamism and tightness
+CANDIDATES: tuple[str, ...] = (*MOMENTS, "nc", *EXTRA_FEATURES)
+#: Welch's test level for "significantly different"
+ALPHA = 0.05
+
+
+def store_days(store: str | Path) -> list[CorpusDay]:
+    """The corpus days the store has runs of (benchmarks and day keys; files are left out), in key order."""
+    with ResultsStore(store, create=False) as db:
+        keys = sorted({k.instance for k in db.keys()})
+    out = []
+    for key in keys:
+        try:
+            out.append(parse_day(key))
+        except HyperdvrpError:
+            continue
+    return out
+
+
+@dataclass
+class PortfolioReport:
+    """What the report says; every figure is computed from ``days`` and ``choices``."""
+
+    arms: tuple[Arm, ...]
+    reference: str
+    days: list[DayScores]
+    features: dict[str, dict[str, float]]
+    choices: dict[str, dict[str, str]]
+    budget: int | None
+    store: str
+    candidates: list[str] = field(default_factory=lambda: list(CANDIDATES))
+
+    @property
+    def names(self) -> list[str]:
+        return [a.name for a in self.arms]
+
+    def best(self, d: DayScores) -> str:
+        return min(self.names, key=d.mean)
+
+    def sums(self) -> dict[str, float]:
+        return {a: math.fsum(d.mean(a) for d in self.days) for a in self.names}
+
+    def single_best(self) -> str:
+        sums = self.sums()
+        return min(sums, key=sums.__getitem__)
+
+    def oracle(self) -> float:
+        return math.fsum(d.mean(self.best(d)) for d in self.days)
+
+    def chosen_sum(self, selector: str) -> float:
+        return math.fsum(d.mean(self.choices[selector][d.day.key]) for d in self.days)
+
+    def captured(self, selector: str) -> float | None:
+        sbs = self.sums()[self.single_best()]
+        room = sbs - self.oracle()
+        return (sbs - self.chosen_sum(selector)) / room if room > 0 else None
+
+    def significant(self, d: DayScores) -> bool | None:
+        """The best arm better than the second best by Welch's test; ``None`` with fewer than two runs."""
+        ranked = sorted(self.names, key=d.mean)
+        a, b = d.scores[ranked[0]], d.scores[ranked[1]]
+        if len(a) < 2 or len(b) < 2:
+            return None
+        from scipy.stats import ttest_ind
+
+        p = float(ttest_ind(a, b, equal_var=False).pvalue)
+        return bool(math.isfinite(p) and p < ALPHA)
+
+    def accuracy(self, selector: str, only_significant: bool = False) -> tuple[int, int]:
+        """``(right, of)`` days; only the significant ones if asked (``(0, 0)`` when none is known)."""
+        days = [d for d in self.days if not only_significant or self.significant(d)]
+        right = sum(self.choices[selector][d.day.key] == self.best(d) for d in days)
+        return right, len(days)
+
+    def wins(self, by: str) -> dict[str, dict[str, int]]:
+        """Days each arm is best, per group of days: ``by`` is ``size``, ``dynamism`` or ``layout``."""
+        out: dict[str, Counter[str]] = {}
+        for label in _GROUPS[by]:
+            out[label] = Counter()
+        for d in self.days:
+            out[_group(d.day, by)][self.best(d)] += 1
+        return {g: dict(c) for g, c in out.items()}
+
+
+_SIZES = ("< 100", "100-149", "150-249", ">= 250")
+_DYNAMISM = ("< 0.35", "0.35-0.55", "0.55-0.75", ">= 0.75")
+_LAYOUTS = ("c (Christofides)", "f (Fisher)", "tai (Taillard)", "gen uniform", "gen clustered", "gen mixed")
+_GROUPS = {"size": _SIZES, "dynamism": _DYNAMISM, "layout": _LAYOUTS}
+
+
+def dynamism(day: CorpusDay) -> float:
+    """The share of the day's requests revealed during the day (hindsight: for the report, never for choosing)."""
+    inst = load_day(day.key)
+    a = inst.available[1:]
+    return float(((a > 0) & (a <= day.cutoff * inst.day_length)).mean())
+
+
+def _group(day: CorpusDay, by: str) -> str:
+    if by == "size":
+        n = load_day(day.key).n_requests
+        return _SIZES[(n >= 100) + (n >= 150) + (n >= 250)]
+    if by == "dynamism":
+        x = dynamism(day)
+        return _DYNAMISM[(x >= 0.35) + (x >= 0.55) + (x >= 0.75)]
+    if day.family == "generated":
+        return f"gen {day.layout}"
+    return {"c": _LAYOUTS[0], "f": _LAYOUTS[1]}.get(day.source[0], _LAYOUTS[2])
+
+
+@dataclass
+class Training:
+    """What a selector learns from: the days with every arm's scores, their morning features and sources."""
+
+    scores: list[DayScores]
+    features: dict[str, dict[str, float]]
+    means: dict[str, dict[str, float]]
+    groups: dict[str, str]
+
+
+def training(
+    store: str | Path,
+    arms: Sequence[Arm],
+    *,
+    budget: int | None = None,
+    days: Sequence[CorpusDay] | None = None,
+    n_refs: int = 50,
+    min_sources: int = 3,
+) -> Training:
+    """The stored days of ``store`` (or ``days``) on which every arm has runs, with their features.
+
+    Raises
+    ------
+    HyperdvrpError
+        When they come from fewer than ``min_sources`` sources.
+    """
+    days = store_days(store) if days is None else list(days)
+    scores = portfolio_scores(store, days, arms, budget=budget)
+    names = [a.name for a in arms]
+    sources = {d.day.source for d in scores}
+    if len(sources) < min_sources:
+        raise HyperdvrpError(
+            f"{store}: {len(scores)} days of {len(sources)} sources have runs of every arm "
+            f"({', '.join(names)}) at this budget; at least {min_sources} sources are needed"
+        )
+    features = {d.day.key: morning_features(load_day(d.day.key), d.day.cutoff, n_refs=n_refs) for d in scores}
+    means = {d.day.key: {a: d.mean(a) for a in names} for d in scores}
+    groups = {d.day.key: d.day.source for d in scores}
+    return Training(scores, features, means, groups)
+
+
+def build(
+    store: str | Path,
+    arms: Sequence[Arm],
+    *,
+    budget: int | None = None,
+    reference: str | None = None,
+    days: Sequence[CorpusDay] | None = None,
+    candidates: Sequence[str] = CANDIDATES,
+    n_refs: int = 50,
+) -> PortfolioReport:
+    """Scores, features and held-out choices of ``arms`` on the days of ``store`` (or ``days``).
+
+    Raises
+    ------
+    HyperdvrpError
+        When fewer than three sources have runs of every arm, or ``reference`` is not an arm.
+    """
+    names = [a.name for a in arms]
+    reference = reference or names[0]
+    if reference not in names:
+        raise HyperdvrpError(f"the reference arm {reference!r} is not in the portfolio ({', '.join(names)})")
+    t = training(store, arms, budget=budget, days=days, n_refs=n_refs)
+    choices = grouped_choices(
+        t.features, t.means, t.groups, names, reference, candidates, [RatioSelector(), ForestSelector()]
+    )
+    choices["held-out single best"] = _held_out_single_best(t.means, t.groups, names)
+    return PortfolioReport(tuple(arms), reference, t.scores, t.features, choices, budget, str(store), list(candidates))
+
+
+def fit_choice(
+    store: str | Path,
+    arms: Sequence[Arm],
+    *,
+    budget: int | None = None,
+    reference: str | None = None,
+    candidates: Sequence[str] = CANDIDATES,
+) -> tuple[RatioSelector, Training]:
+    """The step-AIC OLS selector fitted on every stored day, for choosing the arm of a new day."""
+    names = [a.name for a in arms]
+    reference = reference or names[0]
+    t = training(store, arms, budget=budget, min_sources=1)
+    if len(t.scores) < 3:
+        raise HyperdvrpError(f"{store}: {len(t.scores)} days have runs of every arm; the choice needs at least 3")
+    keys = list(t.means)
+    X = np.array([[float(t.features[k][c]) for c in candidates] for k in keys])
+    Y = np.array([[t.means[k][a] / t.means[k][reference] for a in names] for k in keys])
+    return RatioSelector().fit(X, Y, names, list(candidates)), t
+
+
+def _held_out_single_best(means: dict[str, dict[str, float]], groups: dict[str, str], names: list[str]) -> dict:
+    out = {}
+    for source in set(groups.values()):
+        train = [d for d in means if groups[d] != source]
+        arm = min(names, key=lambda a: math.fsum(means[d][a] for d in train))
+        out.update({d: arm for d in means if groups[d] == source})
+    return out
+
+
+# --------------------------------------------------------------------------- rendering
+
+FIGURES = {by: f"portfolio_wins_{by}.png" for by in _GROUPS}
+
+
+def _pct(x: float | None) -> str:
+    return "n/a" if x is None else f"{100 * x:.0f}%"
+
+
+def _arm_rows(r: PortfolioReport) -> list[dict]:
+    sums, sbs = r.sums(), r.sums()[r.single_best()]
+    best = Counter(r.best(d) for d in r.days)
+    rows = []
+    for arm in r.arms:
+        cfg = arm.config(budget=r.budget)
+        budget = f"{cfg.budget:,} {arm.resource}" if arm.algorithm != "greedy" else "none (constructive)"
+        if arm.algorithm == "hgs":
+            budget = f"{arm.full_params()['iterations']} HGS iterations per slice"
+        rows.append(
+            {
+                "arm": arm.name,
+                "what": arm.describe(),
+                "budget": budget,
+                "settings": f"{cfg.slices} slices, advance {cfg.advance:g}, {cfg.dispatch} dispatch",
+                "wall": statistics.fmean(d.wall_time[arm.name] for d in r.days),
+                "sum": sums[arm.name],
+                "vs": 100.0 * (sums[arm.name] - sbs) / sbs,
+                "best": best.get(arm.name, 0),
+            }
+        )
+    return rows
+
+
+ARM_COLUMNS = (
+    Column("arm", "arm"),
+    Column("what", "algorithm (settings and parameters given)"),
+    Column("budget", "resource per day"),
+    Column("settings", "simulation"),
+    Column("wall", "mean wall time per day [s]", ".2f", "r"),
+    Column("sum", "sum of mean scores", ",.1f", "r"),
+    Column("vs", "vs single best [%]", "+.2f", "r"),
+    Column("best", "days best", "d", "r"),
+)
+
+SELECTOR_COLUMNS = (
+    Column("selector", "choice"),
+    Column("sum", "sum of mean scores", ",.1f", "r"),
+    Column("vs", "vs single best [%]", "+.2f", "r"),
+    Column("captured", "share of the oracle's gain captured"),
+    Column("accuracy", "accuracy"),
+    Column("accuracy_sig", "accuracy on significant cases"),
+)
+
+
+def _selector_rows(r: PortfolioReport) -> list[dict]:
+    sbs = r.sums()[r.single_best()]
+    rows = [
+        {
+            "selector": f"single best arm ({r.single_best()}, in hindsight)",
+            "sum": sbs,
+            "vs": 0.0,
+            "captured": "0%",
+            "accuracy": "",
+            "accuracy_sig": "",
+        }
+    ]
+    for name in r.choices:
+        right, n = r.accuracy(name)
+        sright, sn = r.accuracy(name, only_significant=True)
+        rows.append(
+            {
+                "selector": name,
+                "sum": r.chosen_sum(name),
+                "vs": 100.0 * (r.chosen_sum(name) - sbs) / sbs,
+                "captured": _pct(r.captured(name)),
+                "accuracy": f"{right / n:.0%} ({right} of {n})" if n else "n/a",
+                "accuracy_sig": f"{sright / sn:.0%} ({sright} of {sn})" if sn else "n/a (needs 2 runs per arm)",
+            }
+        )
+    oracle = r.oracle()
+    rows.append(
+        {
+            "selector": "oracle (every day's best arm)",
+            "sum": oracle,
+            "vs": 100.0 * (oracle - sbs) / sbs,
+            "captured": "100%",
+            "accuracy": "100%",
+            "accuracy_sig": "",
+        }
+    )
+    return rows
+
+
+def _wins_table(r: PortfolioReport, by: str) -> str:
+    wins = r.wins(by)
+    cols = (Column("group", by), *(Column(a, a, "d", "r") for a in r.names), Column("days", "days", "d", "r"))
+    rows = [{"group": g, **{a: w.get(a, 0) for a in r.names}, "days": sum(w.values())} for g, w in wins.items() if w]
+    return render_table(rows, cols, "md")
+
+
+def render(r: PortfolioReport, figures: Sequence[str] = ()) -> str:
+    """``portfolio.md``: the arms, the choices, where each arm wins, and what the numbers mean."""
+    sums, sbs_name = r.sums(), r.single_best()
+    sbs, oracle = sums[sbs_name], r.oracle()
+    room = 100.0 * (sbs - oracle) / sbs
+    families = Counter(d.day.family for d in r.days)
+    runs = Counter(len(d.scores[r.reference]) for d in r.days)
+    lines = [
+        "# A portfolio of arms and the choice among them",
+        "",
+        "Written by `hyperdvrp experiment portfolio` from the results store.",
+        "",
+        f"- Days: {len(r.days)} ({families.get('benchmark', 0)} benchmarks, {families.get('variant', 0)} variants, "
+        f"{families.get('generated', 0)} generated) of {len({d.day.source for d in r.days})} sources; runs per day "
+        f"and arm: {', '.join(f'{k} ({v} days)' for k, v in sorted(runs.items()))}.",
+        f"- Budget: the PSOs at {r.arms[0].config(budget=r.budget).budget:,} fitness evaluations per day "
+        "(the paper's 10^6 is `experiment run` without --budget); hgs capped in iterations per slice, its mean "
+        "wall time per day beside the PSOs' below (the machine was shared, so wall times are loaded).",
+        "- Score of a run: its total distance plus, for each request it rejected, twice that request's distance "
+        "from the depot; a day's score under an arm is the mean over its runs.",
+        f"- Choice: per arm, backward step-AIC OLS of its score over {r.reference}'s (the paper's model, N arms), "
+        "the smallest prediction wins; beside it scikit-learn's random forest on the same ratios; both from the "
+        f"morning's features only ({', '.join(r.candidates)}), on the same folds: every day of one source "
+        "(a benchmark and its variants, or one generator layout) held out at a time.",
+        "",
+        "## The arms",
+        "",
+        render_table(_arm_rows(r), ARM_COLUMNS, "md"),
+        "",
+        "## The choice, on held-out days",
+        "",
+        render_table(_selector_rows(r), SELECTOR_COLUMNS, "md"),
+        "",
+        f"The oracle is {room:.2f}% below the single best arm ({sbs_name}): "
+        + (
+            "there is room for a choice."
+            if room >= 1.0
+            else "less than 1%, so the corpus leaves almost no room for a choice to pay."
+        ),
+    ]
+    goal = [
+        name
+        for name in r.choices
+        if 100.0 * (sbs - r.chosen_sum(name)) / sbs >= 1.0 and (r.captured(name) or 0.0) >= 0.5
+    ]
+    lines.append(
+        "The goal (1% or more below the single best, capturing at least half of the oracle's gain) is "
+        + (f"met by {', '.join(goal)}." if goal else "not met by any selector.")
+    )
+    lines += ["", "## Where each arm wins", ""]
+    for by in _GROUPS:
+        lines += [
+            f"By {by}"
+            + (" (share of requests revealed during the day)" if by == "dynamism" else "")
+            + " (days on which the arm has the lowest mean score):",
+            "",
+            _wins_table(r, by),
+            "",
+        ]
+        if FIGURES[by] in figures:
+            lines += [f"![days won by each arm, by {by}]({FIGURES[by]})", ""]
+    lines += _closing(r, room)
+    return "\n".join(lines) + "\n"
+
+
+def _closing(r: PortfolioReport, room: float) -> list[str]:
+    out = ["## What it means", ""]
+    if room < 1.0:
+        out.append(
+            f"The oracle is only {room:.2f}% below always running {r.single_best()}. Room would come from arms "
+            "that win on different days by more than their noise: arms at a budget where their search, not its "
+            "length, decides (10^6 rather than this run's budget), and days where the constraints differ more "
+            "(tight day lengths, where early dispatch pays, against loose ones)."
+        )
+    else:
+        out.append(
+            f"The oracle is {room:.2f}% below always running {r.single_best()}: the arms are complementary on "
+            "this corpus. What a selector captures of it is in the table above; the closer its accuracy is to "
+            "the share of days the single best wins, the less the morning's features tell the arms apart."
+        )
+    return out + [""]
+
+
+def write(r: PortfolioReport, out: str | Path) -> list[Path]:
+    """Write ``portfolio.md`` and its figures (one per grouping) into ``out``; the paths written."""
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        written = []
+        for by, name in FIGURES.items():
+            plot_wins(r.wins(by), r.names, by, out / name)
+            written.append(out / name)
+        (out / "portfolio.md").write_text(render(r, list(FIGURES.values())), encoding="utf-8")
+    except OSError as exc:
+        raise HyperdvrpError(f"cannot write into {out}: {exc.strerror or exc}") from None
+    return [*written, out / "portfolio.md"]

@@ -1,0 +1,174 @@
+"""Choosing among N arms per day: the paper's ratio model generalised, a random forest beside it, grouped hold-out.
+
+The paper fits one OLS model of ``avg(MEMSO) / avg(2MPSO)`` and picks MEMSO
+when the prediction is below 1.  With N arms, :class:`RatioSelector` fits
+one such model per arm (its score over a *reference* arm's, variables by the
+same step-AIC, :func:`hyperdvrp.selection._stepwise.step_aic`), gives the
+reference the ratio 1, and picks the smallest prediction; with the pair
+(MEMSO, reference 2MPSO) it is the paper's model exactly.
+:class:`ForestSelector` puts scikit-learn's random forest (one multi-output
+regressor of the same ratios) beside it.
+
+:func:`grouped_choices` evaluates selectors on the same folds, each fold
+holding out every day of some *sources* (a benchmark and all its variants,
+or a generator's layout) so that no variant of a held-out day is trained on;
+sources given one per day make it the paper's leave-one-out.  Features a
+training set lacks (NaN: a morning with fewer than two known requests has no
+gap statistic) take the training median.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from ..core._errors import HyperdvrpError
+from ._stepwise import _design, step_aic
+
+__all__ = ["Selector", "RatioSelector", "ForestSelector", "grouped_choices", "SELECTORS"]
+
+
+class Selector(Protocol):
+    """What :func:`grouped_choices` needs: fit on ratios, then choose an arm per row."""
+
+    name: str
+
+    def fit(self, X: np.ndarray, ratios: np.ndarray, arms: Sequence[str], features: Sequence[str]) -> Selector: ...
+
+    def predict(self, X: np.ndarray) -> np.ndarray: ...
+
+
+def _check(X: np.ndarray, ratios: np.ndarray, arms: Sequence[str]) -> None:
+    if X.ndim != 2 or ratios.shape != (X.shape[0], len(arms)):
+        raise HyperdvrpError(f"{X.shape[0]} rows of features need a ratio per arm, got shape {ratios.shape}")
+    if X.shape[0] < 3:
+        raise HyperdvrpError(f"a selector needs at least 3 training days, got {X.shape[0]}")
+
+
+def _medians(X: np.ndarray) -> np.ndarray:
+    with np.errstate(all="ignore"):
+        med = np.nanmedian(np.where(np.isfinite(X), X, np.nan), axis=0) if X.size else np.zeros(X.shape[1])
+    return np.where(np.isfinite(med), med, 0.0)
+
+
+def _fill(X: np.ndarray, med: np.ndarray) -> np.ndarray:
+    return np.where(np.isfinite(X), X, med)
+
+
+@dataclass
+class RatioSelector:
+    """Per arm, step-AIC OLS of its ratio to the reference arm; the smallest prediction wins.
+
+    The reference arm is the one whose ratios are all 1 (the caller divides
+    by it); its model is the constant 1.  ``selected_`` holds each arm's
+    variables, ``coef_`` their coefficients (intercept first).
+    """
+
+    direction: str = "backward"
+    name: str = "step-AIC OLS"
+    selected_: dict[str, list[str]] = field(default_factory=dict)
+    coef_: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def fit(self, X: np.ndarray, ratios: np.ndarray, arms: Sequence[str], features: Sequence[str]) -> RatioSelector:
+        _check(X, ratios, arms)
+        self.arms_, self.features_ = list(arms), list(features)
+        self.median_ = _medians(X)
+        Xf = _fill(X, self.median_)
+        self.selected_, self.coef_ = {}, {}
+        for j, arm in enumerate(arms):
+            y = ratios[:, j]
+            if np.allclose(y, 1.0):  # the reference
+                self.selected_[arm], self.coef_[arm] = [], np.array([1.0])
+                continue
+            selected, _ = step_aic(Xf, y, self.features_, direction=self.direction)
+            cols = [self.features_.index(s) for s in selected]
+            beta, *_ = np.linalg.lstsq(_design(Xf, cols), y, rcond=None)
+            self.selected_[arm], self.coef_[arm] = selected, beta
+        return self
+
+    def ratios(self, X: np.ndarray) -> np.ndarray:
+        """Predicted ratio of every arm (columns in arm order) for every row of ``X``."""
+        Xf = _fill(np.asarray(X, dtype=float).reshape(-1, len(self.features_)), self.median_)
+        cols = []
+        for arm in self.arms_:
+            idx = [self.features_.index(s) for s in self.selected_[arm]]
+            cols.append(_design(Xf, idx) @ self.coef_[arm])
+        return np.column_stack(cols)
+
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        """The index of the chosen arm per row (the first of equal predictions)."""
+        return np.argmin(self.ratios(X), axis=1)
+
+
+@dataclass
+class ForestSelector:
+    """scikit-learn's random forest regressing every arm's ratio at once; the smallest prediction wins."""
+
+    n_estimators: int = 300
+    min_samples_leaf: int = 3
+    random_state: int = 0
+    name: str = "random forest"
+
+    def fit(self, X: np.ndarray, ratios: np.ndarray, arms: Sequence[str], features: Sequence[str]) -> ForestSelector:
+        from sklearn.ensemble import RandomForestRegressor
+
+        _check(X, ratios, arms)
+        self.median_ = _medians(X)
+        self.model_ = RandomForestRegressor(
+            n_estimators=self.n_estimators,
+            min_samples_leaf=self.min_samples_leaf,
+            random_state=self.random_state,
+            n_jobs=1,
+        ).fit(_fill(X, self.median_), ratios)
+        return self
+
+    def ratios(self, X: np.ndarray) -> np.ndarray:
+        pred = self.model_.predict(_fill(np.asarray(X, dtype=float), self.median_))
+        return pred.reshape(len(X), -1)
+
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        return np.argmin(self.ratios(X), axis=1)
+
+
+#: the selectors a portfolio report compares, by name
+SELECTORS = {"ols": RatioSelector, "forest": ForestSelector}
+
+
+def grouped_choices(
+    features: Mapping[str, Mapping[str, float]],
+    scores: Mapping[str, Mapping[str, float]],
+    groups: Mapping[str, str],
+    arms: Sequence[str],
+    reference: str,
+    candidates: Sequence[str],
+    selectors: Sequence[Selector],
+) -> dict[str, dict[str, str]]:
+    """Each selector's held-out choice for every day: ``{selector name: {day: arm}}``.
+
+    One fold per source (:class:`sklearn.model_selection.LeaveOneGroupOut`):
+    every day of the source is chosen by selectors fitted on the days of all
+    other sources.  ``scores`` is ``{day: {arm: mean score}}`` (lower is
+    better); the response is each arm's score over ``reference``'s.
+    """
+    from sklearn.model_selection import LeaveOneGroupOut
+
+    if reference not in arms:
+        raise HyperdvrpError(f"the reference arm {reference!r} is not one of the arms ({', '.join(arms)})")
+    days = [d for d in scores if d in features and d in groups]
+    if len({groups[d] for d in days}) < 2:
+        raise HyperdvrpError("a grouped hold-out needs days of at least two sources")
+    X = np.array([[float(features[d][c]) for c in candidates] for d in days], dtype=float)
+    Y = np.array([[scores[d][a] / scores[d][reference] for a in arms] for d in days], dtype=float)
+    if not np.isfinite(Y).all():
+        raise HyperdvrpError("every score must be a finite positive number")
+    g = np.array([groups[d] for d in days])
+    out: dict[str, dict[str, str]] = {s.name: {} for s in selectors}
+    for train, test in LeaveOneGroupOut().split(X, Y, g):
+        for sel in selectors:
+            chosen = sel.fit(X[train], Y[train], arms, candidates).predict(X[test])
+            for i, j in zip(test, chosen, strict=True):
+                out[sel.name][days[i]] = arms[int(j)]
+    return out
