@@ -611,6 +611,8 @@ def _portfolio_solve(args: argparse.Namespace) -> int:
     if not check_store(args.store):
         raise HyperdvrpError(f"--store {printable(args.store)}: no such results store")
     arms = read_arms(args.arms)
+    _, source = resolve_instance(args.instance)
+    output = Outputs([source, args.store]).result("--output", args.output)
     instance = load_instance(args.instance)
     selector, training = fit_choice(args.store, arms, budget=args.budget, reference=args.reference)
     cutoff = arms[0].config(budget=args.budget).cutoff
@@ -628,8 +630,8 @@ def _portfolio_solve(args: argparse.Namespace) -> int:
         "selected": selector.selected_,
     }
     data = {**result.to_dict(), "portfolio": choice}
-    if args.output:
-        write_json(Outputs([args.store]).result("--output", args.output), data)
+    if output:
+        write_json(output, data)
     if args.json:
         print(json.dumps(data, indent=2))
         return 0

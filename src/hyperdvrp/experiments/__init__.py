@@ -1,5 +1,7 @@
 """The experiments: the results store, the runner, the hyper-heuristic at work, reports, Table 3 and dynamism."""
 
+from ._arms import DEFAULT_ARMS, SETTINGS, Arm, ArmsError, arms_from, parse_arm, read_arms
+from ._corpus import DAY_PREFIX, CorpusDay, CorpusError, default_corpus, load_day, parse_day
 from ._dynamism import (
     CUTOFFS,
     DynamismCell,
@@ -22,6 +24,10 @@ from ._hyperheuristic import (
     published_spec,
     training_data,
 )
+from ._portfolio import DayScores, plan_portfolio, portfolio_scores
+from ._portfolio_report import CANDIDATES, PortfolioReport, Training, fit_choice, store_days, training
+from ._portfolio_report import build as build_portfolio
+from ._portfolio_report import write as write_portfolio
 from ._report import (
     FORMATS,
     SUMMARY_COLUMNS,
@@ -84,6 +90,30 @@ from ._table3_render import (
 
 __all__ = [
     "append_side_file",
+    "Arm",
+    "arms_from",
+    "ArmsError",
+    "build_portfolio",
+    "CANDIDATES",
+    "CorpusDay",
+    "CorpusError",
+    "DAY_PREFIX",
+    "DayScores",
+    "DEFAULT_ARMS",
+    "default_corpus",
+    "fit_choice",
+    "load_day",
+    "parse_arm",
+    "parse_day",
+    "plan_portfolio",
+    "PortfolioReport",
+    "portfolio_scores",
+    "read_arms",
+    "SETTINGS",
+    "store_days",
+    "Training",
+    "training",
+    "write_portfolio",
     "APPLICATION_ID",
     "build",
     "changed_settings",

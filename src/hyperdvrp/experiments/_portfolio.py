@@ -22,15 +22,16 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..core._limits import MAX_GRID_RUNS
+from ..core._simulation import SimulationConfig
 from ._arms import Arm
 from ._corpus import CorpusDay, load_day
 from ._runner import ExperimentError, RunSpec, _runs_for
-from ._store import ResultsStore, RunKey, config_hash
+from ._store import ResultsStore, config_hash
 
 __all__ = ["DayScores", "plan_portfolio", "portfolio_scores"]
 
 
-def _cell(day: CorpusDay, arm: Arm, budget: int | None) -> tuple[object, dict, str]:
+def _cell(day: CorpusDay, arm: Arm, budget: int | None) -> tuple[SimulationConfig, dict, str]:
     config = arm.config(cutoff=day.cutoff if day.family == "variant" else None, budget=budget)
     params = arm.full_params()
     return config, params, config_hash(config.to_dict(), params)
@@ -123,8 +124,3 @@ def portfolio_scores(
             if all(math.isfinite(v) for s in scores.values() for v in s):
                 out.append(DayScores(day, scores, walls))
     return out
-
-
-def stored_key(day: CorpusDay, arm: Arm, seed: int, budget: int | None = None) -> RunKey:
-    """The key the run of ``arm`` on ``day`` with ``seed`` is stored under."""
-    return RunKey(day.key, arm.algorithm, _cell(day, arm, budget)[2], seed)

@@ -246,7 +246,7 @@ def fit_choice(
     """The step-AIC OLS selector fitted on every stored day, for choosing the arm of a new day."""
     names = [a.name for a in arms]
     reference = reference or names[0]
-    t = training(store, arms, budget=budget, min_sources=1)
+    t = training(store, arms, budget=budget, min_sources=0)
     if len(t.scores) < 3:
         raise HyperdvrpError(f"{store}: {len(t.scores)} days have runs of every arm; the choice needs at least 3")
     keys = list(t.means)
@@ -426,7 +426,31 @@ def render(r: PortfolioReport, figures: Sequence[str] = ()) -> str:
         if FIGURES[by] in figures:
             lines += [f"![days won by each arm, by {by}]({FIGURES[by]})", ""]
     lines += _closing(r, room)
+    lines += _reproduce(r)
     return "\n".join(lines) + "\n"
+
+
+def _reproduce(r: PortfolioReport) -> list[str]:
+    budget = "" if r.budget is None else f" --budget {r.budget}"
+    return [
+        "## Reproduce",
+        "",
+        "```",
+        f"hyperdvrp experiment run --arms benchmarks/portfolio.toml --corpus default{budget} --store STORE",
+        f"hyperdvrp experiment portfolio --arms benchmarks/portfolio.toml{budget} --store STORE --out docs",
+        f"hyperdvrp hh loo --arms benchmarks/portfolio.toml{budget or ' --budget 1000000'} --store STORE",
+        f"hyperdvrp hh solve DAY --arms benchmarks/portfolio.toml{budget or ' --budget 1000000'} --store STORE",
+        "```",
+        "",
+        "Without --budget the PSOs run at the paper's 10^6 evaluations. An arms file names one table per arm: "
+        '`[arms.NAME]` with `algorithm = "..."`, any simulation setting (budget, slices, cutoff, advance, '
+        "dispatch) and any parameter of the algorithm (`hyperdvrp algorithms`); on the command line "
+        "`--arm NAME=ALGORITHM:KEY=VALUE,...`. A corpus day is stored under a key it is rebuilt from: a "
+        "benchmark's name, `day:variant:BENCHMARK:seed=K:cutoff=X:capacity=S` (the benchmark's locations, "
+        "availability times drawn anew with seed K, cut-off X, capacity times S) or "
+        "`day:gen:LAYOUT:n=N:seed=K:dynamism=D:capacity=C` (`hyperdvrp.core.generate_day`).",
+        "",
+    ]
 
 
 def _closing(r: PortfolioReport, room: float) -> list[str]:

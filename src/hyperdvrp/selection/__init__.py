@@ -3,7 +3,8 @@
 :mod:`._features` computes the features, :mod:`._tables` reads the results and
 features tables, :mod:`._stepwise` selects the variables as R's ``step()``,
 :mod:`._model` fits the model (with :mod:`._summary`'s R-style printout), and
-:mod:`._loo` runs the paper's leave-one-out experiment.
+:mod:`._loo` runs the paper's leave-one-out experiment; :mod:`._morning` and
+:mod:`._portfolio` choose among N arms.
 """
 
 from ._features import (
@@ -20,6 +21,8 @@ from ._features import (
 )
 from ._loo import LooResult, LooRow, gain_percent, leave_one_out
 from ._model import FittedModel, fit_model
+from ._morning import EXTRA_FEATURES, PORTFOLIO_FEATURES, morning_features
+from ._portfolio import SELECTORS, ForestSelector, RatioSelector, Selector, grouped_choices
 from ._stepwise import StepRecord, step_aic
 from ._tables import (
     CHOICES,
@@ -38,6 +41,14 @@ from ._tables import (
 )
 
 __all__ = [
+    "EXTRA_FEATURES",
+    "ForestSelector",
+    "grouped_choices",
+    "morning_features",
+    "PORTFOLIO_FEATURES",
+    "RatioSelector",
+    "Selector",
+    "SELECTORS",
     "check_same_instances",
     "CHOICES",
     "compute_features",
