@@ -39,7 +39,7 @@ def _help(capsys, argv: list[str]) -> str:
     return capsys.readouterr().out
 
 
-SUBCOMMANDS = {"hh": ("model", "loo", "solve"), "experiment": ("run", "summary", "table3")}
+SUBCOMMANDS = {"hh": ("model", "loo", "solve"), "experiment": ("run", "summary", "table3", "portfolio")}
 
 
 def _all_help(capsys) -> str:
