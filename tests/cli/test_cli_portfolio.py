@@ -3,7 +3,6 @@
 import json
 
 from helpers import fill, one_line_error, run_cli
-
 from hyperdvrp.core import BENCHMARKS
 
 PAIR = '[arms.2mpso]\nalgorithm = "2mpso"\n\n[arms.memso]\nalgorithm = "memso"\n'
