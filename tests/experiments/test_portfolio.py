@@ -27,7 +27,8 @@ def _store(tmp_path, rejected=None):
     path = tmp_path / "s.sqlite"
     with ResultsStore(path) as db:
         for spec in plan_portfolio(DAYS, ARMS, 1):
-            rec = record(spec.instance, spec.algorithm, spec.seed, total=100.0 if spec.config.dispatch == "late" else 90.0)
+            total = 100.0 if spec.config.dispatch == "late" else 90.0
+            rec = record(spec.instance, spec.algorithm, spec.seed, total=total)
             rec = replace(rec, config_hash=spec.config_hash, simulation=spec.config.to_dict(), params=spec.params,
                           routes=[], rejected=rejected if spec.instance == DAYS[1].key else [])
             db.add(rec)
