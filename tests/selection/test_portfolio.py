@@ -68,7 +68,7 @@ class _Spy:
     def __init__(self, groups, days):
         self.groups, self.days, self.seen = groups, days, []
 
-    def fit(self, X, ratios, arms, features):
+    def fit(self, X, ratios, arms, features, weights=None):
         self.train_rows = X[:, 0].astype(int).tolist()
         self.seen.append({self.groups[self.days[i]] for i in self.train_rows})
         return self

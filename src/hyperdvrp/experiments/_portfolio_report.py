@@ -108,6 +108,20 @@ class PortfolioReport:
     def chosen_sum(self, selector: str) -> float:
         return math.fsum(d.mean(self.choices[selector][d.day.key]) for d in self.days)
 
+    def mean_relative(self, pick: dict[str, str] | str) -> float:
+        """Mean over days of the choice's score over the single best arm's, minus 1, in percent.
+
+        ``pick`` is an arm (always that arm) or ``{day: arm}``; every day weighs alike here, where
+        the sums weigh days by their scores.
+        """
+        sbs = self.single_best()
+        ratios = [d.mean(pick if isinstance(pick, str) else pick[d.day.key]) / d.mean(sbs) for d in self.days]
+        return 100.0 * (statistics.fmean(ratios) - 1.0)
+
+    def oracle_relative(self) -> float:
+        sbs = self.single_best()
+        return 100.0 * (statistics.fmean(d.mean(self.best(d)) / d.mean(sbs) for d in self.days) - 1.0)
+
     def captured(self, selector: str) -> float | None:
         sbs = self.sums()[self.single_best()]
         room = sbs - self.oracle()
@@ -229,7 +243,13 @@ def build(
         raise HyperdvrpError(f"the reference arm {reference!r} is not in the portfolio ({', '.join(names)})")
     t = training(store, arms, budget=budget, days=days, n_refs=n_refs)
     choices = grouped_choices(
-        t.features, t.means, t.groups, names, reference, candidates, [RatioSelector(), ForestSelector()]
+        t.features,
+        t.means,
+        t.groups,
+        names,
+        reference,
+        candidates,
+        [RatioSelector(), ForestSelector(), ForestSelector(weighted=True)],
     )
     choices["held-out single best"] = _held_out_single_best(t.means, t.groups, names)
     return PortfolioReport(tuple(arms), reference, t.scores, t.features, choices, budget, str(store), list(candidates))
@@ -291,6 +311,7 @@ def _arm_rows(r: PortfolioReport) -> list[dict]:
                 "wall": statistics.fmean(d.wall_time[arm.name] for d in r.days),
                 "sum": sums[arm.name],
                 "vs": 100.0 * (sums[arm.name] - sbs) / sbs,
+                "rel": r.mean_relative(arm.name),
                 "best": best.get(arm.name, 0),
             }
         )
@@ -304,15 +325,17 @@ ARM_COLUMNS = (
     Column("settings", "simulation"),
     Column("wall", "mean wall time per day [s]", ".2f", "r"),
     Column("sum", "sum of mean scores", ",.1f", "r"),
-    Column("vs", "vs single best [%]", "+.2f", "r"),
+    Column("vs", "sum vs single best [%]", "+.2f", "r"),
+    Column("rel", "mean over days vs single best [%]", "+.2f", "r"),
     Column("best", "days best", "d", "r"),
 )
 
 SELECTOR_COLUMNS = (
     Column("selector", "choice"),
     Column("sum", "sum of mean scores", ",.1f", "r"),
-    Column("vs", "vs single best [%]", "+.2f", "r"),
-    Column("captured", "share of the oracle's gain captured"),
+    Column("vs", "sum vs single best [%]", "+.2f", "r"),
+    Column("rel", "mean over days vs single best [%]", "+.2f", "r"),
+    Column("captured", "share of the oracle's gain captured (sums)"),
     Column("accuracy", "accuracy"),
     Column("accuracy_sig", "accuracy on significant cases"),
 )
@@ -338,6 +361,7 @@ def _selector_rows(r: PortfolioReport) -> list[dict]:
                 "selector": name,
                 "sum": r.chosen_sum(name),
                 "vs": 100.0 * (r.chosen_sum(name) - sbs) / sbs,
+                "rel": r.mean_relative(r.choices[name]),
                 "captured": _pct(r.captured(name)),
                 "accuracy": f"{right / n:.0%} ({right} of {n})" if n else "n/a",
                 "accuracy_sig": f"{sright / sn:.0%} ({sright} of {sn})" if sn else "n/a (needs 2 runs per arm)",
@@ -361,6 +385,22 @@ def _wins_table(r: PortfolioReport, by: str) -> str:
     wins = r.wins(by)
     cols = (Column("group", by), *(Column(a, a, "d", "r") for a in r.names), Column("days", "days", "d", "r"))
     rows = [{"group": g, **{a: w.get(a, 0) for a in r.names}, "days": sum(w.values())} for g, w in wins.items() if w]
+    return render_table(rows, cols, "md")
+
+
+def _wall_table(r: PortfolioReport) -> str:
+    cols = (Column("group", "size"), *(Column(a, a, ".2f", "r") for a in r.names), Column("days", "days", "d", "r"))
+    rows = []
+    for label in _SIZES:
+        days = [d for d in r.days if _group(d.day, "size") == label]
+        if days:
+            rows.append(
+                {
+                    "group": label,
+                    **{a: statistics.fmean(d.wall_time[a] for d in days) for a in r.names},
+                    "days": len(days),
+                }
+            )
     return render_table(rows, cols, "md")
 
 
@@ -392,6 +432,10 @@ def render(r: PortfolioReport, figures: Sequence[str] = ()) -> str:
         "## The arms",
         "",
         render_table(_arm_rows(r), ARM_COLUMNS, "md"),
+        "",
+        "Mean wall time per day [s] by size (the resources each arm took; HGS's are not evaluations):",
+        "",
+        _wall_table(r),
         "",
         "## The choice, on held-out days",
         "",

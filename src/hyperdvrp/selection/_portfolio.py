@@ -36,7 +36,14 @@ class Selector(Protocol):
 
     name: str
 
-    def fit(self, X: np.ndarray, ratios: np.ndarray, arms: Sequence[str], features: Sequence[str]) -> Selector: ...
+    def fit(
+        self,
+        X: np.ndarray,
+        ratios: np.ndarray,
+        arms: Sequence[str],
+        features: Sequence[str],
+        weights: np.ndarray | None = None,
+    ) -> Selector: ...
 
     def predict(self, X: np.ndarray) -> np.ndarray: ...
 
@@ -72,7 +79,15 @@ class RatioSelector:
     selected_: dict[str, list[str]] = field(default_factory=dict)
     coef_: dict[str, np.ndarray] = field(default_factory=dict)
 
-    def fit(self, X: np.ndarray, ratios: np.ndarray, arms: Sequence[str], features: Sequence[str]) -> RatioSelector:
+    def fit(
+        self,
+        X: np.ndarray,
+        ratios: np.ndarray,
+        arms: Sequence[str],
+        features: Sequence[str],
+        weights: np.ndarray | None = None,
+    ) -> RatioSelector:
+        """Fit every arm's model; ``weights`` are ignored (the paper's OLS weighs every day alike)."""
         _check(X, ratios, arms)
         self.arms_, self.features_ = list(arms), list(features)
         self.median_ = _medians(X)
@@ -105,14 +120,31 @@ class RatioSelector:
 
 @dataclass
 class ForestSelector:
-    """scikit-learn's random forest regressing every arm's ratio at once; the smallest prediction wins."""
+    """scikit-learn's random forest regressing every arm's ratio at once; the smallest prediction wins.
+
+    With ``weighted``, each day weighs by the weight :func:`grouped_choices`
+    passes (the reference arm's score): a sum of scores is decided by the
+    days with large scores, and the forest then fits those best.
+    """
 
     n_estimators: int = 300
     min_samples_leaf: int = 3
     random_state: int = 0
+    weighted: bool = False
     name: str = "random forest"
 
-    def fit(self, X: np.ndarray, ratios: np.ndarray, arms: Sequence[str], features: Sequence[str]) -> ForestSelector:
+    def __post_init__(self) -> None:
+        if self.weighted and self.name == "random forest":
+            self.name = "random forest, days weighted by score"
+
+    def fit(
+        self,
+        X: np.ndarray,
+        ratios: np.ndarray,
+        arms: Sequence[str],
+        features: Sequence[str],
+        weights: np.ndarray | None = None,
+    ) -> ForestSelector:
         from sklearn.ensemble import RandomForestRegressor
 
         _check(X, ratios, arms)
@@ -122,7 +154,7 @@ class ForestSelector:
             min_samples_leaf=self.min_samples_leaf,
             random_state=self.random_state,
             n_jobs=1,
-        ).fit(_fill(X, self.median_), ratios)
+        ).fit(_fill(X, self.median_), ratios, sample_weight=weights if self.weighted else None)
         return self
 
     def ratios(self, X: np.ndarray) -> np.ndarray:
@@ -151,7 +183,8 @@ def grouped_choices(
     One fold per source (:class:`sklearn.model_selection.LeaveOneGroupOut`):
     every day of the source is chosen by selectors fitted on the days of all
     other sources.  ``scores`` is ``{day: {arm: mean score}}`` (lower is
-    better); the response is each arm's score over ``reference``'s.
+    better); the response is each arm's score over ``reference``'s, and
+    each day's weight (for selectors that use one) the reference's score.
     """
     from sklearn.model_selection import LeaveOneGroupOut
 
@@ -165,10 +198,11 @@ def grouped_choices(
     if not np.isfinite(Y).all():
         raise HyperdvrpError("every score must be a finite positive number")
     g = np.array([groups[d] for d in days])
+    w = np.array([scores[d][reference] for d in days], dtype=float)
     out: dict[str, dict[str, str]] = {s.name: {} for s in selectors}
     for train, test in LeaveOneGroupOut().split(X, Y, g):
         for sel in selectors:
-            chosen = sel.fit(X[train], Y[train], arms, candidates).predict(X[test])
+            chosen = sel.fit(X[train], Y[train], arms, candidates, weights=w[train]).predict(X[test])
             for i, j in zip(test, chosen, strict=True):
                 out[sel.name][days[i]] = arms[int(j)]
     return out
