@@ -10,13 +10,15 @@ table3`` renders Table 3.
 
 Measures
 --------
-* an arm's **sum**: the sum over days of its mean score;
-* the **single best** arm: the smallest sum over all days (in hindsight, so a
-  strict baseline), and the *held-out single best*: per fold, the arm best
-  on the training sources;
-* the **oracle**: the sum of every day's smallest mean score;
+* a choice's **sum**: the sum over days of the chosen arm's mean score (a
+  long day weighs more), and its **mean**: the mean over days of the chosen
+  arm's score over the day's best (every day alike);
+* the **single best** arm: the smallest sum (or mean) over all days (in
+  hindsight, so a strict baseline), and the *held-out single best*: per
+  fold, the arm best on the training sources;
+* the **oracle**: every day's best arm;
 * a selector's **captured share**: ``(single best - selector) / (single best
-  - oracle)``, the part of the room the choice wins;
+  - oracle)``, the part of the room the choice wins, by either measure;
 * **accuracy**: the share of days the selector chose the best arm; *on
   significant cases*: among the days where the best arm is better than the
   second by Welch's t-test (p < 0.05), which needs two runs per arm.
@@ -58,6 +60,8 @@ __all__ = [
 
 #: the selectors' candidate variables: Table 2's moments and nc, then size, dynamism and tightness
 CANDIDATES: tuple[str, ...] = (*MOMENTS, "nc", *EXTRA_FEATURES)
+#: the pick of :meth:`PortfolioReport.measure` that is every day's best arm
+ORACLE = "(oracle)"
 #: Welch's test level for "significantly different"
 ALPHA = 0.05
 
@@ -96,36 +100,41 @@ class PortfolioReport:
         return min(self.names, key=d.mean)
 
     def sums(self) -> dict[str, float]:
-        return {a: math.fsum(d.mean(a) for d in self.days) for a in self.names}
+        return {a: self.measure(a, "sum") for a in self.names}
 
-    def single_best(self) -> str:
-        sums = self.sums()
-        return min(sums, key=sums.__getitem__)
+    def _pick(self, pick: str | dict[str, str], d: DayScores) -> str:
+        if pick == ORACLE:
+            return self.best(d)
+        return pick if isinstance(pick, str) else pick[d.day.key]
+
+    def measure(self, pick: str | dict[str, str], kind: str = "sum") -> float:
+        """A choice's total: ``sum`` of its mean scores, or the ``mean`` over days of its score over the day's best.
+
+        ``pick`` is an arm (every day), :data:`ORACLE`, or ``{day: arm}``.  The sum weighs
+        days by their scores (a long day decides it); the mean weighs every day alike.
+        """
+        values = [d.mean(self._pick(pick, d)) / (d.mean(self.best(d)) if kind == "mean" else 1.0) for d in self.days]
+        return math.fsum(values) if kind == "sum" else statistics.fmean(values)
+
+    def single_best(self, kind: str = "sum") -> str:
+        return min(self.names, key=lambda a: self.measure(a, kind))
 
     def oracle(self) -> float:
-        return math.fsum(d.mean(self.best(d)) for d in self.days)
+        return self.measure(ORACLE, "sum")
 
     def chosen_sum(self, selector: str) -> float:
-        return math.fsum(d.mean(self.choices[selector][d.day.key]) for d in self.days)
+        return self.measure(self.choices[selector], "sum")
 
-    def mean_relative(self, pick: dict[str, str] | str) -> float:
-        """Mean over days of the choice's score over the single best arm's, minus 1, in percent.
+    def vs_single_best(self, pick: str | dict[str, str], kind: str = "sum") -> float:
+        """How far the choice is from always running the single best arm of ``kind``, in percent."""
+        sbs = self.measure(self.single_best(kind), kind)
+        return 100.0 * (self.measure(pick, kind) - sbs) / sbs
 
-        ``pick`` is an arm (always that arm) or ``{day: arm}``; every day weighs alike here, where
-        the sums weigh days by their scores.
-        """
-        sbs = self.single_best()
-        ratios = [d.mean(pick if isinstance(pick, str) else pick[d.day.key]) / d.mean(sbs) for d in self.days]
-        return 100.0 * (statistics.fmean(ratios) - 1.0)
-
-    def oracle_relative(self) -> float:
-        sbs = self.single_best()
-        return 100.0 * (statistics.fmean(d.mean(self.best(d)) / d.mean(sbs) for d in self.days) - 1.0)
-
-    def captured(self, selector: str) -> float | None:
-        sbs = self.sums()[self.single_best()]
-        room = sbs - self.oracle()
-        return (sbs - self.chosen_sum(selector)) / room if room > 0 else None
+    def captured(self, selector: str, kind: str = "sum") -> float | None:
+        """The share of the oracle's gain over the single best that the selector captures."""
+        sbs = self.measure(self.single_best(kind), kind)
+        room = sbs - self.measure(ORACLE, kind)
+        return (sbs - self.measure(self.choices[selector], kind)) / room if room > 0 else None
 
     def significant(self, d: DayScores) -> bool | None:
         """The best arm better than the second best by Welch's test; ``None`` with fewer than two runs."""
@@ -294,7 +303,7 @@ def _pct(x: float | None) -> str:
 
 
 def _arm_rows(r: PortfolioReport) -> list[dict]:
-    sums, sbs = r.sums(), r.sums()[r.single_best()]
+    sums = r.sums()
     best = Counter(r.best(d) for d in r.days)
     rows = []
     for arm in r.arms:
@@ -310,8 +319,9 @@ def _arm_rows(r: PortfolioReport) -> list[dict]:
                 "settings": f"{cfg.slices} slices, advance {cfg.advance:g}, {cfg.dispatch} dispatch",
                 "wall": statistics.fmean(d.wall_time[arm.name] for d in r.days),
                 "sum": sums[arm.name],
-                "vs": 100.0 * (sums[arm.name] - sbs) / sbs,
-                "rel": r.mean_relative(arm.name),
+                "vs": r.vs_single_best(arm.name),
+                "mean": 100.0 * (r.measure(arm.name, "mean") - 1.0),
+                "rel": r.vs_single_best(arm.name, "mean"),
                 "best": best.get(arm.name, 0),
             }
         )
@@ -326,7 +336,8 @@ ARM_COLUMNS = (
     Column("wall", "mean wall time per day [s]", ".2f", "r"),
     Column("sum", "sum of mean scores", ",.1f", "r"),
     Column("vs", "sum vs single best [%]", "+.2f", "r"),
-    Column("rel", "mean over days vs single best [%]", "+.2f", "r"),
+    Column("mean", "mean over days above the day's best [%]", ".2f", "r"),
+    Column("rel", "mean vs single best [%]", "+.2f", "r"),
     Column("best", "days best", "d", "r"),
 )
 
@@ -334,50 +345,47 @@ SELECTOR_COLUMNS = (
     Column("selector", "choice"),
     Column("sum", "sum of mean scores", ",.1f", "r"),
     Column("vs", "sum vs single best [%]", "+.2f", "r"),
-    Column("rel", "mean over days vs single best [%]", "+.2f", "r"),
-    Column("captured", "share of the oracle's gain captured (sums)"),
+    Column("captured", "oracle's gain captured (sum)"),
+    Column("mean", "mean over days above the day's best [%]", ".2f", "r"),
+    Column("rel", "mean vs single best [%]", "+.2f", "r"),
+    Column("captured_mean", "oracle's gain captured (mean)"),
     Column("accuracy", "accuracy"),
     Column("accuracy_sig", "accuracy on significant cases"),
 )
 
 
 def _selector_rows(r: PortfolioReport) -> list[dict]:
-    sbs = r.sums()[r.single_best()]
-    rows = [
-        {
-            "selector": f"single best arm ({r.single_best()}, in hindsight)",
-            "sum": sbs,
-            "vs": 0.0,
-            "captured": "0%",
-            "accuracy": "",
-            "accuracy_sig": "",
+    def row(label: str, pick: str | dict[str, str], captured: tuple[str, str], accuracy: tuple[str, str]) -> dict:
+        return {
+            "selector": label,
+            "sum": r.measure(pick),
+            "vs": r.vs_single_best(pick),
+            "captured": captured[0],
+            "mean": 100.0 * (r.measure(pick, "mean") - 1.0),
+            "rel": r.vs_single_best(pick, "mean"),
+            "captured_mean": captured[1],
+            "accuracy": accuracy[0],
+            "accuracy_sig": accuracy[1],
         }
-    ]
+
+    sbs, sbs_mean = r.single_best(), r.single_best("mean")
+    label = f"single best arm in hindsight ({sbs}" + (f"; by the mean {sbs_mean})" if sbs_mean != sbs else ")")
+    rows = [row(label, sbs, ("0%", "0%" if sbs_mean == sbs else "-"), ("", ""))]
     for name in r.choices:
         right, n = r.accuracy(name)
         sright, sn = r.accuracy(name, only_significant=True)
         rows.append(
-            {
-                "selector": name,
-                "sum": r.chosen_sum(name),
-                "vs": 100.0 * (r.chosen_sum(name) - sbs) / sbs,
-                "rel": r.mean_relative(r.choices[name]),
-                "captured": _pct(r.captured(name)),
-                "accuracy": f"{right / n:.0%} ({right} of {n})" if n else "n/a",
-                "accuracy_sig": f"{sright / sn:.0%} ({sright} of {sn})" if sn else "n/a (needs 2 runs per arm)",
-            }
+            row(
+                name,
+                r.choices[name],
+                (_pct(r.captured(name)), _pct(r.captured(name, "mean"))),
+                (
+                    f"{right / n:.0%} ({right} of {n})" if n else "n/a",
+                    f"{sright / sn:.0%} ({sright} of {sn})" if sn else "n/a (needs 2 runs of the two best arms)",
+                ),
+            )
         )
-    oracle = r.oracle()
-    rows.append(
-        {
-            "selector": "oracle (every day's best arm)",
-            "sum": oracle,
-            "vs": 100.0 * (oracle - sbs) / sbs,
-            "captured": "100%",
-            "accuracy": "100%",
-            "accuracy_sig": "",
-        }
-    )
+    rows.append(row("oracle (every day's best arm)", ORACLE, ("100%", "100%"), ("100%", "")))
     return rows
 
 
@@ -406,9 +414,7 @@ def _wall_table(r: PortfolioReport) -> str:
 
 def render(r: PortfolioReport, figures: Sequence[str] = ()) -> str:
     """``portfolio.md``: the arms, the choices, where each arm wins, and what the numbers mean."""
-    sums, sbs_name = r.sums(), r.single_best()
-    sbs, oracle = sums[sbs_name], r.oracle()
-    room = 100.0 * (sbs - oracle) / sbs
+    room = {kind: -r.vs_single_best(ORACLE, kind) for kind in ("sum", "mean")}
     families = Counter(d.day.family for d in r.days)
     runs = Counter(len(d.scores[r.reference]) for d in r.days)
     lines = [
@@ -441,22 +447,8 @@ def render(r: PortfolioReport, figures: Sequence[str] = ()) -> str:
         "",
         render_table(_selector_rows(r), SELECTOR_COLUMNS, "md"),
         "",
-        f"The oracle is {room:.2f}% below the single best arm ({sbs_name}): "
-        + (
-            "there is room for a choice."
-            if room >= 1.0
-            else "less than 1%, so the corpus leaves almost no room for a choice to pay."
-        ),
+        *_verdict(r, room),
     ]
-    goal = [
-        name
-        for name in r.choices
-        if 100.0 * (sbs - r.chosen_sum(name)) / sbs >= 1.0 and (r.captured(name) or 0.0) >= 0.5
-    ]
-    lines.append(
-        "The goal (1% or more below the single best, capturing at least half of the oracle's gain) is "
-        + (f"met by {', '.join(goal)}." if goal else "not met by any selector.")
-    )
     lines += ["", "## Where each arm wins", ""]
     for by in _GROUPS:
         lines += [
@@ -497,20 +489,53 @@ def _reproduce(r: PortfolioReport) -> list[str]:
     ]
 
 
-def _closing(r: PortfolioReport, room: float) -> list[str]:
-    out = ["## What it means", ""]
-    if room < 1.0:
+_KINDS = {"sum": "the sum of scores", "mean": "the mean over days of the score over the day's best"}
+
+
+def goal_met(r: PortfolioReport, kind: str) -> list[str]:
+    """The selectors 1% or more below the single best arm that capture at least half of the oracle's gain."""
+    return [
+        name
+        for name in r.choices
+        if r.vs_single_best(r.choices[name], kind) <= -1.0 and (r.captured(name, kind) or 0.0) >= 0.5
+    ]
+
+
+def _verdict(r: PortfolioReport, room: dict[str, float]) -> list[str]:
+    out = []
+    for kind, what in _KINDS.items():
+        met = goal_met(r, kind)
         out.append(
-            f"The oracle is only {room:.2f}% below always running {r.single_best()}. Room would come from arms "
+            f"- By {what}: the oracle is {room[kind]:.2f}% below the single best arm ({r.single_best(kind)})"
+            + ("" if room[kind] >= 1.0 else ", less than 1%: almost no room for a choice")
+            + "; the goal (1% or more below the single best, capturing at least half of the oracle's gain) is "
+            + (f"met by {', '.join(met)}." if met else "met by no selector.")
+        )
+    return out
+
+
+def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
+    out = ["## What it means", ""]
+    if max(room.values()) < 1.0:
+        out.append(
+            f"The oracle is within 1% of always running {r.single_best()}. Room would come from arms "
             "that win on different days by more than their noise: arms at a budget where their search, not its "
             "length, decides (10^6 rather than this run's budget), and days where the constraints differ more "
             "(tight day lengths, where early dispatch pays, against loose ones)."
         )
     else:
+        by_source: dict[str, list[float]] = {}
+        for d in r.days:
+            by_source.setdefault(d.day.source, []).append(d.mean(r.reference))
+        scale = {src: statistics.fmean(v) for src, v in by_source.items()}
+        heavy, light = max(scale, key=scale.__getitem__), min(scale, key=scale.__getitem__)
         out.append(
-            f"The oracle is {room:.2f}% below always running {r.single_best()}: the arms are complementary on "
-            "this corpus. What a selector captures of it is in the table above; the closer its accuracy is to "
-            "the share of days the single best wins, the less the morning's features tell the arms apart."
+            "The arms are complementary on this corpus: the day's best arm is better than the single best "
+            "arm by the margins above. What a selector captures of it is in the table. A sum of scores is "
+            f"decided by the days with long routes (a day of {heavy} scores {scale[heavy] / scale[light]:.0f} "
+            f"times one of {light} on average), a mean over days weighs every day alike: the ratio models fit "
+            "the second, the forest weighted by score the first. An accuracy close to the share of days the "
+            "single best wins means the morning's features barely tell the arms apart."
         )
     return out + [""]
 
