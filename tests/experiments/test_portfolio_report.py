@@ -1,0 +1,54 @@
+"""The report's measures on a hand-made portfolio: sums, means, single best, oracle, captured share, goal."""
+
+import pytest
+
+from hyperdvrp.experiments._arms import Arm
+from hyperdvrp.experiments._corpus import parse_day
+from hyperdvrp.experiments._portfolio import DayScores
+from hyperdvrp.experiments._portfolio_report import ORACLE, PortfolioReport, goal_met, render
+
+ARMS = (Arm("a", "greedy"), Arm("b", "greedy", {}, {"dispatch": "early"}))
+
+
+def _report(choice):
+    days = [
+        DayScores(parse_day("c50"), {"a": (100.0, 102.0, 101.0), "b": (90.0, 90.2, 90.1)}, {"a": 1.0, "b": 1.0}),
+        DayScores(parse_day("c75"), {"a": (1000.0,), "b": (1100.0,)}, {"a": 1.0, "b": 1.0}),
+        DayScores(parse_day("f71"), {"a": (200.0,), "b": (210.0,)}, {"a": 1.0, "b": 1.0}),
+    ]
+    choices = {"sel": dict(zip(["c50", "c75", "f71"], choice, strict=True))}
+    return PortfolioReport(ARMS, "a", days, {}, choices, 1000, "store")
+
+
+def test_sums_means_oracle_and_captured_share():
+    r = _report(["b", "a", "a"])  # every choice right
+    assert r.sums() == {"a": 1301.0, "b": 1400.1}
+    assert r.single_best() == "a" and r.oracle() == pytest.approx(90.1 + 1000 + 200)
+    assert r.captured("sel") == pytest.approx(1.0)
+    assert r.measure("a", "mean") == pytest.approx((101 / 90.1 + 1 + 1) / 3)
+    assert r.measure(ORACLE, "mean") == 1.0
+    assert r.vs_single_best(r.choices["sel"]) == pytest.approx(100 * (1290.1 - 1301) / 1301)
+    assert r.accuracy("sel") == (3, 3)
+    # right every day, but only 0.84% below the single best by the sum: the goal needs 1%
+    assert goal_met(r, "sum") == [] and goal_met(r, "mean") == ["sel"]
+
+
+def test_a_wrong_choice_on_a_long_day_costs_the_sum_more_than_the_mean():
+    r = _report(["b", "b", "a"])
+    assert r.captured("sel") == pytest.approx((1301 - 1390.1) / (1301 - 1290.1))
+    assert 0 < r.captured("sel", "mean") < 0.5  # by the mean the choice still wins a little
+    assert goal_met(r, "sum") == []
+
+
+def test_significance_needs_two_runs_of_the_two_best_arms():
+    r = _report(["b", "a", "a"])
+    assert r.significant(r.days[0]) is True  # 101 +- 1 against 90.1 +- 0.1, three runs each
+    assert r.significant(r.days[1]) is None
+    assert r.accuracy("sel", only_significant=True) == (1, 1)
+
+
+def test_render_states_the_budget_and_the_verdict():
+    text = render(_report(["b", "a", "a"]))
+    assert "1,000 fitness evaluations per day" in text
+    assert "met by sel." in text and "met by no selector." in text
+    assert "| sel |" in text and "oracle (every day's best arm)" in text
