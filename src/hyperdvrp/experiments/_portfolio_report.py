@@ -4,7 +4,7 @@
 (:func:`hyperdvrp.experiments._portfolio.portfolio_scores`), computes every
 day's morning features (:func:`hyperdvrp.selection._morning.morning_features`),
 and lets each selector choose every day with the day's source held out
-(:func:`hyperdvrp.selection._portfolio.grouped_choices`).  :func:`write`
+(:func:`hyperdvrp.selection._choice.grouped_choices`).  :func:`write`
 renders ``portfolio.md`` and one figure per grouping, as ``experiment
 table3`` renders Table 3.
 
@@ -37,9 +37,9 @@ import numpy as np
 
 from ..core._errors import HyperdvrpError
 from ..plotting._wins import plot_wins
+from ..selection._choice import ForestSelector, RatioSelector, grouped_choices
 from ..selection._features import MOMENTS
 from ..selection._morning import EXTRA_FEATURES, morning_features
-from ..selection._portfolio import ForestSelector, RatioSelector, grouped_choices
 from ._arms import Arm
 from ._corpus import CorpusDay, load_day, parse_day
 from ._portfolio import DayScores, portfolio_scores

@@ -4,9 +4,10 @@
 features tables, :mod:`._stepwise` selects the variables as R's ``step()``,
 :mod:`._model` fits the model (with :mod:`._summary`'s R-style printout), and
 :mod:`._loo` runs the paper's leave-one-out experiment; :mod:`._morning` and
-:mod:`._portfolio` choose among N arms.
+:mod:`._choice` choose among N arms.
 """
 
+from ._choice import SELECTORS, ForestSelector, RatioSelector, Selector, grouped_choices
 from ._features import (
     CONVENTIONS,
     DEFAULT_K_MAX,
@@ -22,7 +23,6 @@ from ._features import (
 from ._loo import LooResult, LooRow, gain_percent, leave_one_out
 from ._model import FittedModel, fit_model
 from ._morning import EXTRA_FEATURES, PORTFOLIO_FEATURES, morning_features
-from ._portfolio import SELECTORS, ForestSelector, RatioSelector, Selector, grouped_choices
 from ._stepwise import StepRecord, step_aic
 from ._tables import (
     CHOICES,

@@ -5,8 +5,8 @@ import pytest
 
 from hyperdvrp.core import load_instance
 from hyperdvrp.selection import PAPER_MODEL_FEATURES, leave_one_out, paper_features, paper_results
+from hyperdvrp.selection._choice import ForestSelector, RatioSelector, grouped_choices
 from hyperdvrp.selection._morning import PORTFOLIO_FEATURES, morning_features
-from hyperdvrp.selection._portfolio import ForestSelector, RatioSelector, grouped_choices
 
 
 def test_pair_with_one_day_per_source_is_the_papers_leave_one_out():
