@@ -541,7 +541,7 @@ def _plot(instance: str, result: Result, path: Output, choice: Choice) -> None:
 def _portfolio_loo(args: argparse.Namespace) -> int:
     """Every stored day chosen with its source held out, by each selector; the sums against the single best."""
     from ..experiments._arms import read_arms
-    from ..experiments._portfolio_report import CANDIDATES, build
+    from ..experiments._portfolio_report import CANDIDATES, ORACLE, build
 
     if not check_store(args.store):
         raise HyperdvrpError(f"--store {printable(args.store)}: no such results store")
@@ -558,16 +558,17 @@ def _portfolio_loo(args: argparse.Namespace) -> int:
         }
         for d in report.days
     ]
-    sbs_name = report.single_best()
-    sbs = report.sums()[sbs_name]
     summary = {
         "sums": report.sums(),
-        "single_best": sbs_name,
+        "single_best": report.single_best(),
+        "single_best_mean": report.single_best("mean"),
         "oracle": report.oracle(),
         "selectors": {
             n: {
                 "sum": report.chosen_sum(n),
                 "captured": report.captured(n),
+                "mean_vs_single_best": report.vs_single_best(report.choices[n], "mean"),
+                "captured_mean": report.captured(n, "mean"),
                 "accuracy": report.accuracy(n)[0] / len(report.days),
             }
             for n in names
@@ -581,18 +582,21 @@ def _portfolio_loo(args: argparse.Namespace) -> int:
     for r in rows:
         print(f"{r['day']:<{width}}  {r['best']:>12}  " + "  ".join(f"{r[n]:>20}" for n in names))
     print()
-    for arm, total in report.sums().items():
-        print(f"{arm:<24} {total:>14,.1f} ({100 * (total - sbs) / sbs:+.2f}%)")
-    print(f"{'oracle':<24} {report.oracle():>14,.1f} ({100 * (report.oracle() - sbs) / sbs:+.2f}%)")
-    for n in names:
-        right, of = report.accuracy(n)
-        cap = report.captured(n)
-        print(
-            f"{n:<24} {report.chosen_sum(n):>14,.1f} ({100 * (report.chosen_sum(n) - sbs) / sbs:+.2f}%), "
-            f"accuracy {right / of:.0%} ({right} of {of}), captured "
-            + ("n/a" if cap is None else f"{cap:.0%}")
-            + f" of the oracle's gain over {sbs_name}"
+    print(f"single best: {report.single_best()} by the sum, {report.single_best('mean')} by the mean over days")
+    picks: list[tuple[str, str | dict[str, str]]] = [(a, a) for a in report.names]
+    picks += [("oracle", ORACLE), *((n, report.choices[n]) for n in names)]
+    for label, pick in picks:
+        line = (
+            f"{label:<38} sum {report.measure(pick):>14,.1f} ({report.vs_single_best(pick):+.2f}%), "
+            f"mean {report.vs_single_best(pick, 'mean'):+.2f}%"
         )
+        if isinstance(pick, dict):
+            right, of = report.accuracy(label)
+            caps = [report.captured(label, kind) for kind in ("sum", "mean")]
+            line += f", accuracy {right / of:.0%} ({right} of {of}), captured " + " / ".join(
+                "n/a" if c is None else f"{c:.0%}" for c in caps
+            )
+        print(line)
     return 0
 
 

@@ -369,8 +369,13 @@ def _selector_rows(r: PortfolioReport) -> list[dict]:
         }
 
     sbs, sbs_mean = r.single_best(), r.single_best("mean")
-    label = f"single best arm in hindsight ({sbs}" + (f"; by the mean {sbs_mean})" if sbs_mean != sbs else ")")
-    rows = [row(label, sbs, ("0%", "0%" if sbs_mean == sbs else "-"), ("", ""))]
+    if sbs == sbs_mean:
+        rows = [row(f"single best arm in hindsight ({sbs})", sbs, ("0%", "0%"), ("", ""))]
+    else:
+        rows = [
+            row(f"single best arm by the sum, in hindsight ({sbs})", sbs, ("0%", "-"), ("", "")),
+            row(f"single best arm by the mean, in hindsight ({sbs_mean})", sbs_mean, ("-", "0%"), ("", "")),
+        ]
     for name in r.choices:
         right, n = r.accuracy(name)
         sright, sn = r.accuracy(name, only_significant=True)
