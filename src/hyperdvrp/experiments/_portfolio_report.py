@@ -542,7 +542,30 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
             "the second, the forest weighted by score the first. An accuracy close to the share of days the "
             "single best wins means the morning's features barely tell the arms apart."
         )
+    noise = _noise(r)
+    if noise is not None:
+        spread, n = noise
+        out += [
+            "",
+            f"Part of the oracle's margin is run-to-run noise, which no choice can capture: on the {n} days with "
+            f"two runs of {r.reference}, its two runs differ by {spread:.1f}% (median of |a - b| / mean); a "
+            "day's best arm on one run per arm is partly the luckiest one.",
+        ]
+    else:
+        out += [
+            "",
+            "Each day's best arm is taken from one run per arm, so part of the oracle's margin is run-to-run "
+            "noise that no choice can capture; runs of a second seed would measure it.",
+        ]
     return out + [""]
+
+
+def _noise(r: PortfolioReport) -> tuple[float, int] | None:
+    """The median relative difference between two runs of the reference arm, and on how many days."""
+    pairs = [d.scores[r.reference][:2] for d in r.days if len(d.scores[r.reference]) >= 2]
+    if not pairs:
+        return None
+    return statistics.median(200.0 * abs(a - b) / (a + b) for a, b in pairs), len(pairs)
 
 
 def write(r: PortfolioReport, out: str | Path) -> list[Path]:
