@@ -52,4 +52,4 @@ def test_render_states_the_budget_and_the_verdict():
     assert "1,000 fitness evaluations per day" in text
     assert "met by sel." in text and "met by no selector." in text
     assert "| sel |" in text and "oracle (every day's best arm)" in text
-    assert "on the 1 days with two runs of a, its two runs differ by 1.0%" in text
+    assert "on the 1 days with two runs of a, its two runs differ by 2.0%" in text  # 200 |100 - 102| / 202
