@@ -39,7 +39,11 @@ def _help(capsys, argv: list[str]) -> str:
     return capsys.readouterr().out
 
 
-SUBCOMMANDS = {"hh": ("model", "loo", "solve"), "experiment": ("run", "summary", "table3"), "instances": ("generate",)}
+SUBCOMMANDS = {
+    "hh": ("model", "loo", "solve"),
+    "experiment": ("run", "summary", "table3", "portfolio"),
+    "instances": ("generate",),
+}
 
 
 def _all_help(capsys) -> str:

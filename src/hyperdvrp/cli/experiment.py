@@ -27,7 +27,7 @@ from .common import Outputs, budget_arg, positive_int_arg, seed_arg, slices_arg,
 if TYPE_CHECKING:
     from ..experiments._runner import ExperimentReport
 
-__all__ = ["register", "run", "summary", "table3", "parse_runs", "grid_params"]
+__all__ = ["register", "run", "summary", "table3", "portfolio", "parse_runs", "grid_params"]
 
 
 def parse_runs(text: str) -> int | dict[str, int]:
@@ -84,6 +84,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _register_run(sub)
     _register_summary(sub)
     _register_table3(sub)
+    _register_portfolio(sub)
 
 
 def _add_where_options(p: argparse.ArgumentParser) -> None:
@@ -164,6 +165,27 @@ def _register_run(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--cutoff", type=float, metavar="X", help="cut-off ratio (default: the algorithm's)")
     p.add_argument("--advance", type=float, metavar="X", help="advance-commitment ratio (default: the algorithm's)")
     p.add_argument("--dispatch", choices=("early", "late"), help="dispatch policy (default: the algorithm's)")
+    p.add_argument(
+        "--arms",
+        metavar="FILE.toml",
+        help="run a portfolio: the arms of a TOML file ([arms.NAME] tables with algorithm = ... and "
+        "settings or parameters; docs/portfolio.md) instead of --algorithms; each arm keeps its own "
+        "settings, --budget applies to arms that set none",
+    )
+    p.add_argument(
+        "--arm",
+        action="append",
+        default=[],
+        metavar="NAME=ALGORITHM[:KEY=VALUE,...]",
+        help="an arm on the command line, e.g. 2mpso-early=2mpso:dispatch=early (repeatable; added to --arms)",
+    )
+    p.add_argument(
+        "--corpus",
+        choices=("default",),
+        help="run on the corpus of days instead of --instances: the 21 benchmarks, 12 variants of each "
+        "(resampled availability times, cut-offs 0.5-0.9, capacities scaled) and 36 generated days of "
+        "100-300 requests, 309 days, one run per day and arm unless --runs says otherwise",
+    )
     _add_where_options(p)
     p.add_argument(
         "--store",
@@ -262,6 +284,63 @@ def _register_table3(sub: argparse._SubParsersAction) -> None:
     t.set_defaults(func=table3)
 
 
+def _register_portfolio(sub: argparse._SubParsersAction) -> None:
+    """experiment portfolio: the arms, the store, where the report goes."""
+    t = sub.add_parser(
+        "portfolio",
+        help="the portfolio's report: every arm, the single best, the oracle, the selectors on held-out days",
+        description=(
+            "From the runs of a portfolio in the store ('experiment run --arms FILE --corpus default'), write "
+            "portfolio.md into --out: every arm's sum of scores with its resources, the single best arm, the "
+            "oracle, the step-AIC OLS selector (per arm, its ratio to the reference arm) and a random forest, "
+            "both on the same folds holding out every day of one source at a time, their captured share of "
+            "the oracle's gain and accuracy, and where each arm wins by size, dynamism and layout (one figure "
+            "each). Nothing is run."
+        ),
+    )
+    t.add_argument("--store", default=DEFAULT_STORE, metavar="PATH", help=f"results store (default: {DEFAULT_STORE})")
+    t.add_argument(
+        "--arms",
+        metavar="FILE.toml",
+        help="the portfolio's arms (default: the paper's pair, 2mpso and memso at published settings)",
+    )
+    t.add_argument("--arm", action="append", default=[], metavar="NAME=ALGORITHM[:KEY=VALUE,...]", help="an arm more")
+    t.add_argument(
+        "--budget",
+        type=budget_arg,
+        metavar="N",
+        help="the budget the runs were made with, for arms that set none (default: the algorithm's, 10^6)",
+    )
+    t.add_argument("--reference", metavar="ARM", help="the arm every ratio is taken to (default: the first arm)")
+    t.add_argument("--out", default="docs", metavar="DIR", help="where to write the files (default: docs)")
+    t.set_defaults(func=portfolio)
+
+
+def portfolio(args: argparse.Namespace) -> int:
+    """Build the report from the store and write it."""
+    from ..experiments._arms import arms_from
+    from ..experiments._portfolio_report import build, write
+
+    arms = arms_from(args.arms, args.arm)
+    if not check_store(args.store):
+        raise StoreError(f"{printable(args.store)}: no such results store")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise HyperdvrpError(f"--out {out}: exists and is not a directory")
+    report = build(args.store, arms, budget=args.budget, reference=args.reference)
+    for path in write(report, out):
+        print(f"wrote {path}")
+    sums = report.sums()
+    sbs = sums[report.single_best()]
+    print(
+        f"{len(report.days)} days; single best {report.single_best()} {sbs:,.1f}; oracle {report.oracle():,.1f} "
+        f"({100 * (report.oracle() - sbs) / sbs:+.2f}%)"
+    )
+    for name in report.choices:
+        print(f"{name}: {report.chosen_sum(name):,.1f} ({100 * (report.chosen_sum(name) - sbs) / sbs:+.2f}%)")
+    return 0
+
+
 def _interrupted(done: ExperimentReport, store: str) -> int:
     """Say on Ctrl-C how many runs are stored (and kept aside) and how to resume; exit status 130."""
     print(
@@ -277,24 +356,11 @@ def _interrupted(done: ExperimentReport, store: str) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Plan the grid (checking every name), then run what the store lacks."""
-    from ..experiments._runner import ExperimentInterrupted, plan_grid, run_experiment
+    from ..experiments._runner import ExperimentInterrupted, run_experiment
 
     if args.scheduler is not None:
         check_scheduler_address(args.scheduler)
-    instances = BENCHMARKS if args.instances.strip().lower() == "all" else _names(args.instances)
-    algorithms = [name.lower() for name in _names(args.algorithms)]
-    specs = plan_grid(
-        instances,
-        algorithms,
-        args.runs,
-        seed_start=args.seed_start,
-        params=grid_params(args.param, algorithms),
-        budget=args.budget,
-        slices=args.slices,
-        cutoff=args.cutoff,
-        advance=args.advance,
-        dispatch=args.dispatch,
-    )
+    specs = _portfolio_specs(args) if args.arms or args.arm or args.corpus else _grid_specs(args)
     try:
         report = run_experiment(
             specs,
@@ -318,6 +384,45 @@ def run(args: argparse.Namespace) -> int:
         for spec, why in report.failures:
             print(f"failed: {printable(spec)}: {printable(why)}", file=sys.stderr)
     return 1 if report.failures or report.unsaved else 0
+
+
+def _grid_specs(args: argparse.Namespace) -> list:
+    """The runs of the grid of --instances x --algorithms."""
+    from ..experiments._runner import plan_grid
+
+    instances = BENCHMARKS if args.instances.strip().lower() == "all" else _names(args.instances)
+    algorithms = [name.lower() for name in _names(args.algorithms)]
+    return plan_grid(
+        instances,
+        algorithms,
+        args.runs,
+        seed_start=args.seed_start,
+        params=grid_params(args.param, algorithms),
+        budget=args.budget,
+        slices=args.slices,
+        cutoff=args.cutoff,
+        advance=args.advance,
+        dispatch=args.dispatch,
+    )
+
+
+def _portfolio_specs(args: argparse.Namespace) -> list:
+    """The runs of a portfolio of arms on the corpus (or on --instances: benchmarks or day keys)."""
+    from ..experiments._arms import ArmsError, arms_from
+    from ..experiments._corpus import default_corpus, parse_day
+    from ..experiments._portfolio import plan_portfolio
+
+    stray = [f"--{k}" for k in ("slices", "cutoff", "advance", "dispatch", "param") if getattr(args, k)]
+    if stray:
+        raise ArmsError(f"{', '.join(stray)} cannot be given with a portfolio: set them per arm (--arms, --arm)")
+    arms = arms_from(args.arms, args.arm)
+    if args.corpus:
+        days = default_corpus()
+    else:
+        names = BENCHMARKS if args.instances.strip().lower() == "all" else _names(args.instances)
+        days = [parse_day(name) for name in names]
+    runs = args.runs if args.runs is not None else (1 if args.corpus else None)
+    return plan_portfolio(days, arms, runs, seed_start=args.seed_start, budget=args.budget)
 
 
 def _only(runs: list, field: str, text: str, store: str) -> list:
