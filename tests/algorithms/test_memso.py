@@ -9,6 +9,7 @@ from helpers import simulate_algorithm
 from hyperdvrp.algorithms import default_config, make_algorithm, solve
 from hyperdvrp.algorithms._kernels import path_length
 from hyperdvrp.algorithms._memso import MEMSO, MEMSOParameters, decode, evaluate_swarm, migrate, multi_swarm
+from hyperdvrp.algorithms._memso_kernels import empty_cache
 from hyperdvrp.core import BENCHMARKS, SimulationConfig, Snapshot, load_instance, simulate, validate
 
 
@@ -140,7 +141,8 @@ def test_evaluate_swarm_matches_the_plan_it_returns():
     m = len(plan.routes)
     f = evaluate_swarm(
         D, inst.demand.astype(float), inst.service.astype(float), float(inst.capacity), float(inst.day_length),
-        0.0, req, np.zeros(m, dtype=np.int64), np.zeros(m), np.zeros(m), X,
+        0.0, req, np.zeros(m, dtype=np.int64), np.zeros(m), np.zeros(m), np.zeros((req.size, 0), dtype=np.int64),
+        *empty_cache(1024, 16), X,
     )
     assert f[0] == pytest.approx(length, rel=1e-12)
 

@@ -52,11 +52,16 @@ import numpy as np
 from numba import njit
 
 from ..core._interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
-from ..core.constants import ROUNDING, SLACK
-from ._kernels import cheapest_insertion, insert_at, path_length, two_opt
+from ..core.constants import ROUNDING
+from ._memso_kernels import decode_routes, empty_cache, step
 from ._param_validation import Interval, check_ranges, param
 from ._pso import PSOParameters, Swarm
 from ._routing import extend_plan, make_feasible
+
+#: how many nearest requests' routes a request its slot cannot take tries (see ``decode``)
+GRANULAR = 20
+#: rows of the neighbour search done at once
+_BLOCK = 256
 
 __all__ = ["MEMSO", "MEMSOParameters", "decode", "evaluate_swarm", "multi_swarm", "migrate"]
 
@@ -98,7 +103,6 @@ class MEMSOParameters:
         return PSOParameters(self.inertia, self.c1, self.c2, self.neighbourhood, self.velocity_clamp)
 
 
-@njit(cache=True)
 def decode(
     D: np.ndarray,
     demand: np.ndarray,
@@ -113,6 +117,7 @@ def decode(
     x: np.ndarray,
     tours: np.ndarray,
     sizes: np.ndarray,
+    granular: np.ndarray | None = None,
 ) -> float:
     """Build the routes of one particle and return their total length (one fitness evaluation).
 
@@ -133,17 +138,20 @@ def decode(
         long as inserted is kept there if 2-OPT brings the route back within
         the day: otherwise a route that is tight in time (a vehicle that left
         the depot as late as it could) could not even take back the requests
-        of its own last plan.  Overwritten with the slot that took each
-        request; an entry whose request had to open an overflow route is left
-        as it was, since no slot of ``Z_m`` names that route.
+        of its own last plan.  A request its slot cannot take is inserted
+        after every slot's route is built (see
+        :mod:`hyperdvrp.algorithms._memso_kernels`).  Overwritten with the slot
+        that took each request; an entry whose request went to an overflow
+        route is left as it was, since no slot of ``Z_m`` names that route.
     tours, sizes
         Work space of shapes ``(m + n, n + 2)`` and ``(m + n,)``.  On return
         route ``j`` is ``tours[j, :sizes[j]]`` (start node, requests, depot);
         rows from ``m`` on are overflow routes from the depot, the unused ones
         of size 2.
-
-    Kept whole: it is the compiled loop of every evaluation, and its work arrays serve both its
-    phases (insertion with the fallback route, then 2-OPT); compiled helpers would pass them all.
+    granular
+        ``(n, K)`` vector indices of each request's nearest free requests: a
+        request its slot cannot take tries only their routes, the empty slots
+        and the overflow routes; by default (or ``K = 0``) every route.
 
     Returns
     -------
@@ -151,70 +159,12 @@ def decode(
         The total length of the free parts (an existing vehicle with no new
         stop still counts its way back to the depot).
     """
-    m = start_node.shape[0]
-    n = req.shape[0]
-    load = np.empty(m + n)
-    busy = np.empty(m + n)  # when the vehicle would be back at the depot along its current tour
-    for j in range(m + n):
-        s = start_node[j] if j < m else 0
-        tours[j, 0] = s
-        tours[j, 1] = 0
-        sizes[j] = 2
-        load[j] = start_load[j] if j < m else 0.0
-        busy[j] = (start_time[j] if j < m else now) + D[s, 0]
-    over = m
-    backup = np.empty(n + 2, dtype=np.int64)
-    for phase in range(2):  # first the requests with a slot, then the new ones
-        for i in range(n):
-            v = x[i]
-            if (phase == 0) != (v >= 0):
-                continue
-            r = req[i]
-            d = demand[r]
-            sv = service[r]
-            took = -1
-            bpos = 0
-            bdelta = np.inf
-            if v >= 0 and load[v] + d <= capacity + SLACK:
-                pos, delta = cheapest_insertion(D, tours[v], sizes[v], 1, r)
-                if busy[v] + delta + sv <= day + SLACK:
-                    took, bpos, bdelta = v, pos, delta
-                elif sizes[v] > 2:
-                    # too long as inserted: judge the route after 2-OPT, as it will end up
-                    n0 = sizes[v]
-                    backup[:n0] = tours[v, :n0]
-                    sizes[v] = insert_at(tours[v], n0, pos, r)
-                    saved = two_opt(D, tours[v], 1, sizes[v] - 2)
-                    if busy[v] + delta - saved + sv <= day + SLACK:
-                        load[v] += d
-                        busy[v] += delta - saved + sv
-                        continue
-                    tours[v, :n0] = backup[:n0]
-                    sizes[v] = n0
-            if took < 0:
-                for j in range(m):
-                    if load[j] + d > capacity + SLACK:
-                        continue
-                    pos, delta = cheapest_insertion(D, tours[j], sizes[j], 1, r)
-                    if delta < bdelta and busy[j] + delta + sv <= day + SLACK:
-                        took, bpos, bdelta = j, pos, delta
-            if took < 0:
-                took = over
-                over += 1
-                bpos = 1
-                bdelta = 2.0 * D[0, r]
-            else:
-                x[i] = took
-            sizes[took] = insert_at(tours[took], sizes[took], bpos, r)
-            load[took] += d
-            busy[took] += bdelta + sv
-    total = 0.0
-    for j in range(over):
-        if sizes[j] > 3:
-            two_opt(D, tours[j], 1, sizes[j] - 2)
-        if sizes[j] > 2 or tours[j, 0] != 0:
-            total += path_length(D, tours[j], sizes[j])
-    return total
+    if granular is None:
+        granular = np.zeros((req.shape[0], 0), dtype=np.int64)
+    return decode_routes(
+        D, demand, service, capacity, day, now, req, start_node, start_time, start_load, x, tours, sizes,
+        granular, *empty_cache(0, 0),
+    )  # fmt: skip
 
 
 @njit(cache=True)
@@ -229,18 +179,28 @@ def evaluate_swarm(
     start_node: np.ndarray,
     start_time: np.ndarray,
     start_load: np.ndarray,
+    granular: np.ndarray,
+    keys: np.ndarray,
+    meta: np.ndarray,
+    paths: np.ndarray,
     X: np.ndarray,
 ) -> np.ndarray:
-    """Decode and score every particle (row) of ``X``; rows are rewritten as in :func:`decode`."""
+    """Decode and score every particle (row) of ``X`` through the route cache ``keys, meta, paths``.
+
+    Rows are rewritten as in :func:`decode` (with the neighbour lists ``granular``); the cache (see
+    :mod:`hyperdvrp.algorithms._memso_kernels`) must belong to this slice's
+    requests and slots.
+    """
     p, n = X.shape
     m = start_node.shape[0]
     tours = np.empty((m + n, n + 2), dtype=np.int64)
     sizes = np.empty(m + n, dtype=np.int64)
     out = np.empty(p)
     for k in range(p):
-        out[k] = decode(
-            D, demand, service, capacity, day, now, req, start_node, start_time, start_load, X[k], tours, sizes
-        )
+        out[k] = decode_routes(
+            D, demand, service, capacity, day, now, req, start_node, start_time, start_load, X[k], tours, sizes,
+            granular, keys, meta, paths,
+        )  # fmt: skip
     return out
 
 
@@ -330,24 +290,29 @@ class MEMSO(Algorithm):
         args = (self._D, self._demand, self._service, self._capacity, self._day, snapshot.time, req, *slots)
 
         k = min(size, budget)  # a budget below the population evaluates only its first particles
+        cache = self._cache(m, req.size)
+        granular = self._nearest(req, GRANULAR)
         f = np.full(size, np.inf)
-        f[:k] = evaluate_swarm(*args, X[:k])
+        f[:k] = evaluate_swarm(*args, granular, *cache, X[:k])
         used = k
         if k == size:
-            near = self._nearest(req)
+            near = granular[:, : p.neighbours]
             swarm = multi_swarm(X, f, p.swarms, p.pso(), self.rng, m)
+            vmax = p.velocity_clamp * m
             iteration = 0
             while used + size <= budget and not snapshot.out_of_time():
-                x = swarm.ask()
-                self._turbulence(x, near)
-                swarm.tell(evaluate_swarm(*args, x))
+                step(
+                    swarm.x, swarm.v, swarm.best_x, swarm.best_f, swarm.neighbours,
+                    p.inertia, p.c1, p.c2, vmax, near, p.turbulence, self.rng,
+                )  # fmt: skip
+                swarm.tell(evaluate_swarm(*args, granular, *cache, swarm.x))
                 used += size
                 iteration += 1
                 if iteration % p.migration_period == 0:
                     migrate(swarm, p.swarms)
             X, f = swarm.best_x, swarm.best_f
         best = int(np.argmin(f))
-        routes = self._routes_of(snapshot, args, X[best].copy())
+        routes = self._routes_of(snapshot, args, granular, X[best].copy())
         X[[0, best]] = X[[best, 0]]  # the best first: it is spared by the next slice's noise
         self._remember(snapshot, X, m, req, routes)
         return Plan(routes=routes, evaluations=used)
@@ -374,32 +339,43 @@ class MEMSO(Algorithm):
 
         A vehicle keeps its slot; a depot slot whose route in the last plan got
         committed becomes that vehicle's slot; the other depot slots follow the
-        vehicles in their old order.  Committed requests leave the vector and
-        new ones get ``-1`` (inserted greedily by the first decoding).
-        Returns the positions and the number of depot slots.
+        vehicles in their old order.  The overflow routes of the last plan are
+        made slots too, the same way, and the first particle (the last best,
+        whose plan that was) puts their requests there: a plan needing more
+        routes than the capacity estimate (late in the day, when time binds)
+        gets them as slots instead of reopening them in every decoding.
+        Committed requests leave the vector and new ones get ``-1`` (inserted
+        greedily by the first decoding).  Returns the positions and the number
+        of depot slots.
         """
         owner = {r: i for i, v in enumerate(snapshot.vehicles) for r in v.committed}
         nveh = len(snapshot.vehicles)
-        slot_map = np.full(self._memory_slots + 1, -1, dtype=np.int64)  # index -1: new stays new
+        routes = len(self._routes)
+        slot_map = np.full(max(routes, self._memory_slots) + 1, -1, dtype=np.int64)  # index -1: new stays new
         fresh = 0
-        for j in range(self._memory_slots):
+        for j in range(max(routes, self._memory_slots)):
             if j < self._vehicles:
                 slot_map[j] = j
                 continue
-            vehicle = next((owner[r] for r in self._routes[j] if r in owner), None)
+            route = self._routes[j] if j < routes else []
+            vehicle = next((owner[r] for r in route if r in owner), None)
             if vehicle is None:
-                slot_map[j] = nveh + fresh
-                fresh += 1
+                if route or j < self._memory_slots:
+                    slot_map[j] = nveh + fresh
+                    fresh += 1
             else:
                 slot_map[j] = vehicle
         memory = self._memory
         assert memory is not None  # _adapt follows a slice that remembered its swarm
         old = {int(r): k for k, r in enumerate(self._req)}
+        overflow = {r: j for j in range(self._memory_slots, routes) for r in self._routes[j]}
         X = np.full((memory.shape[0], req.size), -1, dtype=np.int64)
         for i, r in enumerate(req.tolist()):
             k = old.get(r)
             if k is not None:
                 X[:, i] = slot_map[memory[:, k]]
+                if r in overflow:
+                    X[0, i] = slot_map[overflow[r]]
         return X, max(fresh, self._new_slots(snapshot))
 
     def _diversify(self, X: np.ndarray, m: int) -> None:
@@ -412,33 +388,43 @@ class MEMSO(Algorithm):
         redraw[0] = False
         X[redraw] = self.rng.integers(0, m, size=int(redraw.sum()))
 
-    def _nearest(self, req: np.ndarray) -> np.ndarray:
-        """For each free request (by vector index), its ``neighbours`` nearest other free requests."""
+    def _cache(self, m: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """An empty route cache for a slice of ``m`` slots and ``n`` free requests.
+
+        Room for four routes per slot and particle; routes up to twice the
+        mean length plus eight requests are stored.
+        """
+        size = self.parameters.swarms * self.parameters.particles
+        entries = 1 << int(np.ceil(np.log2(max(1024, 4 * size * m))))
+        return empty_cache(min(entries, 1 << 16), 2 + min(n, 2 * -(-n // m) + 8))
+
+    def _nearest(self, req: np.ndarray, k: int) -> np.ndarray:
+        """For each free request (by vector index), its ``max(k, neighbours)`` nearest other free requests.
+
+        Nearest first, ties by vector index; computed a block of rows at a time, so that no
+        ``n x n`` array is made besides the distance matrix.
+        """
         if req.size < 2:
             return np.zeros((req.size, 1), dtype=np.int64)
-        d = self._D[np.ix_(req, req)]
-        np.fill_diagonal(d, np.inf)
-        k = min(self.parameters.neighbours, req.size - 1)
-        return np.argsort(d, axis=1, kind="stable")[:, :k]
-
-    def _turbulence(self, x: np.ndarray, near: np.ndarray) -> None:
-        """Relocate requests of every particle to the slot of a near request (in place)."""
-        t = self.parameters.turbulence
-        rounds = int(np.ceil(t))
-        for k in range(rounds):
-            hit = np.flatnonzero(self.rng.random(x.shape[0]) < t - k)
-            if hit.size:
-                i = self.rng.integers(0, x.shape[1], size=hit.size)
-                j = near[i, self.rng.integers(0, near.shape[1], size=hit.size)]
-                x[hit, i] = x[hit, j]
+        k = min(max(k, self.parameters.neighbours), req.size - 1)
+        out = np.empty((req.size, k), dtype=np.int64)
+        for a in range(0, req.size, _BLOCK):
+            rows = np.arange(a, min(a + _BLOCK, req.size))
+            d = self._D[np.ix_(req[rows], req)]
+            d[np.arange(rows.size), rows] = np.inf
+            part = np.argpartition(d, k - 1, axis=1)[:, :k] if k < req.size else np.argsort(d, axis=1)
+            dist = np.take_along_axis(d, part, axis=1)
+            order = np.lexsort((part, dist), axis=1)  # nearest first, ties by vector index
+            out[rows] = np.take_along_axis(part, order, axis=1)
+        return out
 
     # -- plan ---------------------------------------------------------------------------------
-    def _routes_of(self, snapshot: Snapshot, args: tuple, x: np.ndarray) -> list[list[int]]:
+    def _routes_of(self, snapshot: Snapshot, args: tuple, granular: np.ndarray, x: np.ndarray) -> list[list[int]]:
         """The plan of particle ``x``: one route per slot, then any overflow routes, made feasible."""
         m, n = args[7].shape[0], args[6].shape[0]
         tours = np.empty((m + n, n + 2), dtype=np.int64)
         sizes = np.empty(m + n, dtype=np.int64)
-        decode(*args, x, tours, sizes)
+        decode(*args, x, tours, sizes, granular)
         routes = [tours[j, 1 : sizes[j] - 1].tolist() for j in range(m + n)]
         while len(routes) > m and not routes[-1]:
             routes.pop()
