@@ -17,7 +17,7 @@ def _line(xs: list[float]) -> np.ndarray:
 
 def _c100_swarm(seed: int, particles: int = 30, m: int = 12):
     inst = load_instance("c100")
-    D = inst.distances
+    D = inst.distance_matrix()
     req = np.arange(1, 101, dtype=np.int64)
     rng = np.random.default_rng(seed)
     X = rng.integers(0, m, size=(particles, req.size))
