@@ -1,4 +1,4 @@
-"""MEMSO's compiled kernels: the route cache changes no result, orphans share routes, the step moves to bests."""
+"""MEMSO's compiled kernels: the route cache changes no result, orphans share routes, where the step moves."""
 
 from __future__ import annotations
 
@@ -86,7 +86,7 @@ def test_an_orphan_tries_only_the_routes_of_its_neighbours():
     assert x[2] == 1  # neighbour lists: the route of request 2 only
 
 
-def test_step_moves_only_to_the_slots_of_the_bests():
+def test_step_moves_to_a_best_or_to_a_near_requests_slot():
     rng = np.random.default_rng(3)
     p, n = 8, 40
     best = rng.integers(0, 6, size=(p, n))
@@ -95,14 +95,16 @@ def test_step_moves_only_to_the_slots_of_the_bests():
     x[:, :10] = rng.integers(0, 6, size=(p, 10))
     before = x.copy()
     nbrs = np.ones((p, p), dtype=np.bool_)
-    step(x, np.zeros((p, n)), best, best_f, nbrs, 0.0, 2.2, 0.6, 3.0, np.zeros((n, 1), dtype=np.int64), 0.0, rng)
+    local = np.full((n, 1), 39, dtype=np.int64)  # every request's nearest request is the last one
+    none = np.zeros((n, 1), dtype=np.int64)
+    step(x, np.zeros((p, n)), best, best_f, nbrs, 0.0, 2.2, 0.6, 3.0, none, 0.0, rng, 6, local)
     g = int(np.argmin(best_f))
-    allowed = (x == before) | (x == best) | (x == best[g])
+    allowed = (x == before) | (x == best) | (x == best[g]) | (x == before[:, 39:40])
     assert allowed.all()
-    assert not np.array_equal(x, before)
+    assert (x != before).sum() >= 10
     # a particle at both bests stays where it is
     y = np.tile(best[g], (p, 1))
-    step(y, np.zeros((p, n)), y.copy(), best_f, nbrs, 0.0, 2.2, 0.6, 3.0, np.zeros((n, 1), dtype=np.int64), 0.0, rng)
+    step(y, np.zeros((p, n)), y.copy(), best_f, nbrs, 0.0, 2.2, 0.6, 3.0, none, 0.0, rng, 6, local)
     assert np.array_equal(y, np.tile(best[g], (p, 1)))
 
 
@@ -111,7 +113,8 @@ def test_step_turbulence_copies_a_neighbours_slot():
     p, n = 50, 6
     x = np.tile(np.arange(n), (p, 1))
     near = np.array([[1], [0], [3], [2], [5], [4]], dtype=np.int64)
-    step(x, np.zeros((p, n)), x.copy(), np.zeros(p), np.eye(p, dtype=np.bool_), 0.0, 2.2, 0.6, 3.0, near, 1.0, rng)
+    alone = np.eye(p, dtype=np.bool_)
+    step(x, np.zeros((p, n)), x.copy(), np.zeros(p), alone, 0.0, 2.2, 0.6, 3.0, near, 1.0, rng, n, near)
     moved = x != np.arange(n)
     assert (moved.sum(axis=1) == 1).all()  # exactly one relocation each (turbulence 1)
     i = np.argmax(moved, axis=1)

@@ -6,22 +6,32 @@ A particle is an integer vector ``x`` in ``Z_m^n``: one *vehicle slot* for
 each of the ``n`` free requests (revealed, not committed).  Slots
 ``0..len(snapshot.vehicles)-1`` are the vehicles that already have committed
 stops, in the snapshot's order, so a vehicle keeps its slot from slice to
-slice; the other slots are new vehicles waiting at the depot.  The discrete
-mode of the shared :class:`hyperdvrp.algorithms._pso.Swarm` (``modulus=m``) moves the
-particles: integer velocity, position ``(x + v) mod m``.
+slice; the other slots are new vehicles waiting at the depot.  The particles
+keep the state of the shared :class:`hyperdvrp.algorithms._pso.Swarm`
+(``modulus=m``) and move by the compiled discrete step
+:func:`hyperdvrp.algorithms._memso_kernels.step`: integer velocity, position
+``(x + v) mod m`` when it lands on the slot of the particle's own or
+neighbourhood best, else the slot of one of the request's nearest requests.
 
 Decoding and fitness
 --------------------
-The requests are taken in the vector's order (farthest from the depot first)
-and each is inserted at the cheapest position of its slot's route, after the
-committed stops (greedy insertion).  When the route would come back after the
-end of the day as inserted, it is judged again after 2-OPT, the shape it will
-end up in.  When the route cannot take it (capacity, or back too late) the
-request goes where it lengthens the plan least among the routes that can; when
-none can, a new route is opened from the depot.  Every route is then
-improved by 2-OPT, and the fitness is the total length of the routes' free
-parts.  The slot that really took each request is written back into the
-particle, so a position is always the assignment it was scored for.  One compiled call decodes and scores a whole swarm
+First every slot's route is built from its own requests, in the vector's
+order (farthest from the depot first): each is inserted at the cheapest
+position after the committed stops (greedy insertion); when the route would
+come back after the end of the day as inserted, it is judged again after
+2-OPT, the shape it will end up in; a request the route cannot take
+(capacity, or back too late) is set aside.  The route is improved by 2-OPT.
+Then the requests set aside, and those new in the slice, go where they
+lengthen the plan least among the routes that can take them (for a request
+set aside: the routes of its nearest free requests, the empty slots and the
+overflow routes), a new overflow route from the depot when none can, and the
+routes they went to are improved by 2-OPT again.  The fitness is the total
+length of the routes' free parts.  The slot that really took each request is
+written back into the particle, so a position is always the assignment it was
+scored for.  A route depends only on its slot and the sequence of its
+requests, so it is built once per slice and reused by every particle that has
+it (the route cache of :mod:`hyperdvrp.algorithms._memso_kernels`, which
+changes no result).  One compiled call decodes and scores a whole swarm
 (:func:`evaluate_swarm`); each decoding is one fitness evaluation.
 
 Swarms and knowledge transfer
@@ -35,7 +45,8 @@ iterations the best particle of each swarm replaces the worst of the next one
 adapted (the adaptive memory): every particle's personal best keeps the slots
 of the requests that are still free, committed requests leave the vector,
 each depot slot whose route got committed becomes that vehicle's slot (the
-alignment of :func:`hyperdvrp.algorithms._routing.carry_over`), a share ``noise`` of the
+alignment of :func:`hyperdvrp.algorithms._routing.carry_over`), the overflow
+routes of the last plan become slots too, a share ``noise`` of the
 entries of every particle but the best is redrawn, and every new request is
 inserted greedily (cheapest feasible slot) into every particle by the first
 decoding of the slice.
@@ -303,7 +314,7 @@ class MEMSO(Algorithm):
             while used + size <= budget and not snapshot.out_of_time():
                 step(
                     swarm.x, swarm.v, swarm.best_x, swarm.best_f, swarm.neighbours,
-                    p.inertia, p.c1, p.c2, vmax, near, p.turbulence, self.rng,
+                    p.inertia, p.c1, p.c2, vmax, near, p.turbulence, self.rng, m, granular,
                 )  # fmt: skip
                 swarm.tell(evaluate_swarm(*args, granular, *cache, swarm.x))
                 used += size

@@ -326,16 +326,20 @@ def step(
     near: np.ndarray,
     turbulence: float,
     rng: np.random.Generator,
+    m: int,
+    local: np.ndarray,
 ) -> None:
     """Move every particle one discrete PSO step, then relocate requests by turbulence (in place).
 
     The velocity of :class:`hyperdvrp.algorithms._pso.Swarm` in ``Z_m``,
     ``v <- rint(clip(w*v + u1*c1*(x_best_i - x) + u2*c2*(x_best_N - x)))`` with
-    ``x_best_N`` the best personal best among the particle's neighbours, says
-    *whether* a request moves; *where* is the slot of the attractor that pulled
-    harder (the larger of the two terms): a slot is a label, and
-    ``(x + v) mod m`` would land on an arbitrary vehicle, which with a hundred
-    slots scatters requests over the city (see ``docs/algorithms/memso.md``).
+    ``x_best_N`` the best personal best among the particle's neighbours, and
+    ``x <- (x + v) mod m`` when that lands on the slot of one of the two bests.
+    A slot is a label, so any other landing is an arbitrary vehicle, which with
+    a hundred slots scatters requests over the city: such a move gives the
+    request instead the slot of one of its ``local`` requests (a random
+    relocation, as the published move is, but to a route nearby; see
+    ``docs/algorithms/memso.md``).
     ``u1, u2`` are drawn only where the velocity can be nonzero (a dimension
     at rest, equal to both bests, stays).  Turbulence:
     ``turbulence`` expected relocations per particle, each giving a random
@@ -361,7 +365,11 @@ def step(
             u = np.rint(min(max(w + a1 + a2, -vmax), vmax))
             v[k, i] = u
             if u != 0.0:
-                x[k, i] = best_x[k, i] if abs(a1) >= abs(a2) else best_x[nb, i]
+                t = (xi + np.int64(u)) % m
+                if t == best_x[k, i] or t == best_x[nb, i]:
+                    x[k, i] = t
+                else:
+                    x[k, i] = x[k, local[i, rng.integers(0, local.shape[1])]]
         for t in range(rounds):
             if rng.random() < turbulence - t:
                 i = rng.integers(0, n)
