@@ -435,7 +435,7 @@ class MEMSO(Algorithm):
         m, n = args[7].shape[0], args[6].shape[0]
         tours = np.empty((m + n, n + 2), dtype=np.int64)
         sizes = np.empty(m + n, dtype=np.int64)
-        decode(*args, x, tours, sizes, granular)
+        decode(*(*args, x, tours, sizes, granular))
         routes = [tours[j, 1 : sizes[j] - 1].tolist() for j in range(m + n)]
         while len(routes) > m and not routes[-1]:
             routes.pop()

@@ -176,7 +176,7 @@ def decode_routes(
         b = count[j + 1]
         s = start_node[j]
         size = b - a + 2
-        e = -1
+        e = np.int64(-1)
         h1 = uint64(0)
         h2 = uint64(0)
         if T > 0 and size <= W:
@@ -372,5 +372,5 @@ def step(
                     x[k, i] = x[k, local[i, rng.integers(0, local.shape[1])]]
         for t in range(rounds):
             if rng.random() < turbulence - t:
-                i = rng.integers(0, n)
-                x[k, i] = x[k, near[i, rng.integers(0, near.shape[1])]]
+                q = int(rng.integers(0, n))
+                x[k, q] = x[k, near[q, rng.integers(0, near.shape[1])]]
