@@ -1,0 +1,169 @@
+"""The hindsight bound: the whole day solved as a static VRP, every request known at the start.
+
+    python benchmarks/bound.py --instances c50,c100 --seconds 60
+    python benchmarks/bound.py --instances uniform-1000-s1,clustered-1000-s1 --seconds 60
+
+PyVRP's HGS (Wouda, Lan & Kool 2024) solves each day for a fixed time with
+the day's constraints: the capacity, the service times, and every route back
+at the depot by the end of the day (the depot's time window ``[0, T]``); the
+availability times are ignored, which is what "in hindsight" means.  It is a
+heuristic value, not a proven lower bound: for the benchmarks it is checked
+against the best known value of the static counterpart (which has no day
+length and no service times, so it may be a little lower).
+
+Integers as in ``algorithms/_hgs.py``: distances times ``--scale``, rounded;
+travel and service times rounded up and the end of the day down, so the
+solution is feasible in real arithmetic.  The distance printed is the real
+(float) length of the routes PyVRP returns.  Each value is written to
+``--output`` (CSV, one line per day, time and seed; a day is recognised by a
+digest of its data, so a changed generator does not reuse a stale bound).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import hashlib
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+from _days import load_day
+
+from hyperdvrp.core import Instance, static_bks
+from hyperdvrp.core.constants import ROUNDING
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_OUTPUT = ROOT / "benchmarks" / "results" / "bounds.csv"
+FIELDS = ("instance", "digest", "n", "seconds", "seed", "distance", "vehicles", "static_bks", "above_bks_percent")
+
+
+def digest(inst: Instance) -> str:
+    """A short hash of the day's data: the same day gives the same digest, whatever its file is called."""
+    h = hashlib.sha256()
+    h.update(np.float64([inst.capacity, inst.day_length]).tobytes())
+    for arr in (inst.coords, inst.demand, inst.service, inst.available):
+        h.update(np.ascontiguousarray(arr, dtype=np.float64).tobytes())
+    return h.hexdigest()[:16]
+
+
+def static_problem(inst: Instance, scale: int):
+    """PyVRP's ProblemData of the whole day: node ``i`` of the instance is location ``i``."""
+    import pyvrp
+
+    n = inst.n_requests
+    D = inst.distances
+    locations = [pyvrp.Location(float(x), float(y)) for x, y in inst.coords]
+    end = math.floor(inst.day_length * scale)
+    depots = [pyvrp.Depot(0, tw_early=0, tw_late=end)]
+    clients = [
+        pyvrp.Client(
+            i,
+            delivery=[int(round(inst.demand[i]))],
+            service_duration=math.ceil(inst.service[i] * scale),
+        )
+        for i in range(1, n + 1)
+    ]
+    vehicles = [
+        pyvrp.VehicleType(
+            num_available=n,
+            capacity=[int(math.floor(inst.capacity + ROUNDING))],
+            tw_early=0,
+            tw_late=end,
+        )
+    ]
+    distance = np.rint(D * scale).astype(np.int64)
+    duration = np.ceil(D * scale).astype(np.int64)
+    return pyvrp.ProblemData(locations, clients, depots, vehicles, [distance], [duration])
+
+
+def solve_static(inst: Instance, seconds: float, seed: int = 1, scale: int = 1000) -> tuple[float, list[list[int]]]:
+    """The real length and the routes (instance nodes) of PyVRP's best feasible plan in ``seconds``."""
+    import pyvrp
+    from pyvrp.stop import MaxRuntime
+
+    data = static_problem(inst, scale)
+    res = pyvrp.solve(data, MaxRuntime(seconds), seed=seed, display=False, collect_stats=False)
+    if not res.best.is_feasible():
+        raise SystemExit(f"{inst.name}: PyVRP found no feasible plan in {seconds:g} s; give it more --seconds")
+    # a route's activities name clients by their index among the clients: node = index + 1
+    routes = [[a.idx + 1 for a in route if a.is_client()] for route in res.best.routes()]
+    D = inst.distances
+    if sorted(v for r in routes for v in r) != list(range(1, inst.n_requests + 1)):
+        raise SystemExit(f"{inst.name}: PyVRP's plan does not visit every request once")
+    total = sum(float(D[0, r[0]] + D[r[:-1], r[1:]].sum() + D[r[-1], 0]) for r in routes if r)
+    return total, routes
+
+
+def read_bounds(path: Path) -> list[dict[str, str]]:
+    if not path.exists():
+        return []
+    with path.open(encoding="utf-8", newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def best_bound(path: Path, inst_digest: str) -> float | None:
+    """The smallest stored bound of the day with this digest, or ``None``."""
+    values = [float(r["distance"]) for r in read_bounds(path) if r["digest"] == inst_digest]
+    return min(values) if values else None
+
+
+def store_bound(path: Path, row: dict[str, object]) -> None:
+    """Write ``row`` into the CSV at ``path``, replacing the line of the same day, time and seed."""
+    key = (str(row["digest"]), str(row["seconds"]), str(row["seed"]))
+    rows = [r for r in read_bounds(path) if (r["digest"], r["seconds"], r["seed"]) != key]
+    rows.append({k: str(row[k]) for k in FIELDS})
+    rows.sort(key=lambda r: (r["instance"], float(r["seconds"]), int(r["seed"])))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    with tmp.open("w", encoding="utf-8", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=FIELDS, lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+    tmp.replace(path)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument(
+        "--instances",
+        default="c50,c100",
+        help="comma-separated benchmark names, instance files or generated days (uniform-1000-s1)",
+    )
+    ap.add_argument("--seconds", type=float, default=60.0, help="PyVRP's time per day")
+    ap.add_argument("--seed", type=int, default=1, help="PyVRP's seed")
+    ap.add_argument("--scale", type=int, default=1000, help="factor turning distances and times into integers")
+    ap.add_argument("--output", type=Path, default=DEFAULT_OUTPUT, help="CSV the bounds are written to")
+    args = ap.parse_args()
+    bks = static_bks()
+    print(f"{'instance':<24} {'n':>5} {'wall s':>7} {'distance':>10} {'vehicles':>8} {'static BKS':>10} {'above':>7}")
+    for name in args.instances.split(","):
+        inst = load_day(name)
+        t = time.perf_counter()
+        total, routes = solve_static(inst, args.seconds, args.seed, args.scale)
+        wall = time.perf_counter() - t
+        ref = bks.get(inst.name)
+        above = 100 * (total / ref - 1) if ref else None
+        store_bound(
+            args.output,
+            {
+                "instance": inst.name,
+                "digest": digest(inst),
+                "n": inst.n_requests,
+                "seconds": f"{args.seconds:g}",
+                "seed": args.seed,
+                "distance": f"{total:.2f}",
+                "vehicles": len(routes),
+                "static_bks": "" if ref is None else f"{ref:.2f}",
+                "above_bks_percent": "" if above is None else f"{above:.2f}",
+            },
+        )
+        print(
+            f"{inst.name:<24} {inst.n_requests:>5} {wall:>7.1f} {total:>10.2f} {len(routes):>8} "
+            f"{'' if ref is None else f'{ref:.2f}':>10} {'' if above is None else f'{above:+.2f}%':>7}"
+        )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,271 @@
+"""Quality at scale: generated 1,000-request days, 2MPSO and MEMSO against rolling-horizon HGS and the bound.
+
+    python benchmarks/scale.py                       # 9 days x 3 algorithms, then docs/scale.md
+    python benchmarks/scale.py --budget 10000 --layouts uniform --day-seeds 1 --runs /tmp/smoke.csv --docs ''
+    python benchmarks/scale.py --no-run              # only rewrite the tables from the stored runs
+
+The days are ``<layout>-<n>-s<seed>`` of ``benchmarks/_days.py``.  Each day
+is run by 2MPSO and MEMSO at ``--budget`` evaluations (their published
+settings otherwise), then by rolling-horizon HGS given the wall time of the
+*slower* of the two on that day, so each PSO is compared with an HGS that had
+at least its own time: the day's time is split evenly over HGS's slices (each
+slice's deadline is its share of the day from the start, so a slice that runs
+over is paid for by the next ones).  The hindsight bound of every day is read
+from ``--bounds`` (written by ``benchmarks/bound.py``) and computed there if
+missing.
+
+Every run is appended to ``--runs`` (CSV) as soon as it ends, and a run that
+is already there (same day data, algorithm, budget, seed) is not repeated, so
+an interrupted sweep goes on where it stopped.  The tables go to stdout and
+into the generated sections of ``--docs``; the prose around them is kept.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import statistics
+import subprocess
+import time
+from pathlib import Path
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+from _days import LAYOUTS, day_name, load_day
+from _docs import markdown_table, replace_section
+from bound import DEFAULT_OUTPUT as DEFAULT_BOUNDS
+from bound import best_bound, digest, solve_static, store_bound
+
+from hyperdvrp.algorithms import default_config, make_algorithm
+from hyperdvrp.core import (
+    DaySimulation,
+    Instance,
+    Result,
+    check_schedule,
+    instance_request,
+    submission_order,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_RUNS = ROOT / "benchmarks" / "results" / "scale_runs.csv"
+DEFAULT_DOCS = ROOT / "docs" / "scale.md"
+PSOS = ("2mpso", "memso")
+LABELS = {"2mpso": "2MPSO", "memso": "MEMSO", "hgs": "HGS"}
+FIELDS = (
+    "day",
+    "digest",
+    "algorithm",
+    "budget",
+    "seed",
+    "distance",
+    "vehicles",
+    "rejected",
+    "evaluations",
+    "wall_s",
+    "time_limit_s",
+    "commit",
+)
+#: HGS iterations per slice and budget high enough that only the clock stops it
+UNBOUNDED = 10**9
+
+
+def _commit() -> str:
+    try:
+        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
+    except OSError:
+        return ""
+    return out.stdout.strip() if out.returncode == 0 else ""
+
+
+def run_pso(inst: Instance, algorithm: str, budget: int, seed: int) -> Result:
+    """A day with ``algorithm`` at ``budget`` evaluations, its published settings, the schedule checked."""
+    from hyperdvrp.algorithms import solve
+
+    return solve(inst, algorithm, seed=seed, budget=budget)
+
+
+def run_timed(inst: Instance, algorithm: str, seconds: float, seed: int) -> Result:
+    """A day with ``algorithm`` limited only by the clock: ``seconds`` for the whole day, split over its slices."""
+    algo = make_algorithm(algorithm, iterations=UNBOUNDED)
+    cfg = default_config(algorithm, budget=UNBOUNDED * 1000)
+    day = DaySimulation(tuple(inst.coords[0]), inst.capacity, inst.day_length, algo, cfg, seed, inst.name)
+    start = time.monotonic()
+    for s, ids in enumerate(submission_order(inst, cfg)):
+        for r in ids:
+            day.submit(instance_request(inst, r))
+        day.plan_slice(start + seconds * (s + 1) / cfg.slices)
+    result = day.result()
+    check_schedule(inst, result.schedule, cfg)
+    return result
+
+
+def read_runs(path: Path) -> list[dict[str, str]]:
+    if not path.exists():
+        return []
+    with path.open(encoding="utf-8", newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def append_run(path: Path, row: dict[str, object]) -> None:
+    new = not path.exists()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("a", encoding="utf-8", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=FIELDS, lineterminator="\n")
+        if new:
+            w.writeheader()
+        w.writerow(row)
+
+
+def find_run(runs: list[dict[str, str]], dig: str, algorithm: str, budget: int, seed: int) -> dict[str, str] | None:
+    """The last stored run of that day (by digest), algorithm, budget and seed."""
+    hits = [
+        r
+        for r in runs
+        if r["digest"] == dig and r["algorithm"] == algorithm and int(r["budget"]) == budget and int(r["seed"]) == seed
+    ]
+    return hits[-1] if hits else None
+
+
+def _row(inst: Instance, algorithm: str, budget: int, seed: int, r: Result, limit: float | None) -> dict[str, object]:
+    return {
+        "day": inst.name,
+        "digest": digest(inst),
+        "algorithm": algorithm,
+        "budget": budget,
+        "seed": seed,
+        "distance": f"{r.total_distance:.2f}",
+        "vehicles": r.vehicles,
+        "rejected": len(r.rejected),
+        "evaluations": r.evaluations,
+        "wall_s": f"{r.wall_time_s:.2f}",
+        "time_limit_s": "" if limit is None else f"{limit:.2f}",
+        "commit": _commit(),
+    }
+
+
+def _pct(value: float, bound: float | None) -> str:
+    return "—" if bound is None else f"{100 * (value / bound - 1):+.1f}%"
+
+
+def render(days: list[tuple[str, float | None]], runs: dict[tuple[str, str], dict[str, str]]) -> str:
+    """The per-day table and the means, in markdown; ``runs[(day, algorithm)]`` is a stored run.
+
+    A day missing a run shows a dash; the means are over the days that have
+    the run (and a bound, for the percentage), with their count.
+    """
+    algorithms = (*PSOS, "hgs")
+    header = ["day", "bound", "algorithm", "distance", "above bound", "wall s", "evaluations", "rejected"]
+    rows: list[list[object]] = []
+    for day, bound in days:
+        for a in algorithms:
+            r = runs.get((day, a))
+            if r is None:
+                rows.append([day, _num(bound), LABELS[a], "—", "—", "—", "—", "—"])
+                continue
+            d = float(r["distance"])
+            rows.append(
+                [day, _num(bound), LABELS[a], f"{d:,.2f}", _pct(d, bound), r["wall_s"], f"{int(r['evaluations']):,}",
+                 r["rejected"]]
+            )  # fmt: skip
+    means: list[list[object]] = []
+    for a in algorithms:
+        have = [(runs[(day, a)], bound) for day, bound in days if (day, a) in runs]
+        if not have:
+            means.append([LABELS[a], 0, "—", "—", "—", "—", "—"])
+            continue
+        gaps = [100 * (float(r["distance"]) / b - 1) for r, b in have if b]
+        means.append(
+            [
+                LABELS[a],
+                len(have),
+                f"{statistics.mean(float(r['distance']) for r, _ in have):,.2f}",
+                f"{statistics.mean(gaps):+.1f}%" if gaps else "—",
+                f"{statistics.mean(float(r['wall_s']) for r, _ in have):.1f}",
+                f"{statistics.mean(int(r['evaluations']) for r, _ in have):,.0f}",
+                sum(int(r["rejected"]) for r, _ in have),
+            ]
+        )
+    mean_header = ["algorithm", "days", "mean distance", "mean above bound", "mean wall s", "mean evaluations",
+                   "rejected (all days)"]  # fmt: skip
+    return (
+        markdown_table(header, rows, "lrlrrrrr")
+        + "\n"
+        + markdown_table(mean_header, means)
+        + "\n'above bound' is 100 (distance / bound - 1) for each day; its mean is the mean of the days' percentages.\n"
+    )
+
+
+def _num(x: float | None) -> str:
+    return "—" if x is None else f"{x:,.2f}"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=1000, help="requests per generated day")
+    ap.add_argument("--layouts", default=",".join(LAYOUTS), help="comma-separated layouts of the days")
+    ap.add_argument("--day-seeds", default="1,2,3", help="comma-separated seeds of the days")
+    ap.add_argument("--budget", type=int, default=1_000_000, help="fitness evaluations of each PSO run")
+    ap.add_argument("--seed", type=int, default=1, help="seed of the runs")
+    ap.add_argument("--bound-seconds", type=float, default=60.0, help="PyVRP's time for a bound not yet stored")
+    ap.add_argument("--bounds", type=Path, default=DEFAULT_BOUNDS, help="CSV of the bounds (benchmarks/bound.py)")
+    ap.add_argument("--runs", type=Path, default=DEFAULT_RUNS, help="CSV the runs are appended to and resumed from")
+    ap.add_argument("--docs", default=str(DEFAULT_DOCS), help="page whose generated sections are rewritten; '' none")
+    ap.add_argument("--no-run", action="store_true", help="run nothing; only print and write the tables")
+    args = ap.parse_args()
+    names = [day_name(layout, args.n, int(s)) for layout in args.layouts.split(",") for s in args.day_seeds.split(",")]
+    days = [load_day(name) for name in names]
+    if not args.no_run:
+        from hyperdvrp.algorithms import solve
+
+        solve("c50", "2mpso", seed=0, budget=2_000)  # compile / load the kernel cache before timing
+    bounds: list[tuple[str, float | None]] = []
+    chosen: dict[tuple[str, str], dict[str, str]] = {}
+    for inst in days:
+        dig = digest(inst)
+        bound = best_bound(args.bounds, dig)
+        if bound is None and not args.no_run:
+            print(f"{inst.name}: hindsight bound, {args.bound_seconds:g} s of PyVRP", flush=True)
+            bound, routes = solve_static(inst, args.bound_seconds)
+            store_bound(
+                args.bounds,
+                {"instance": inst.name, "digest": dig, "n": inst.n_requests, "seconds": f"{args.bound_seconds:g}",
+                 "seed": 1, "distance": f"{bound:.2f}", "vehicles": len(routes), "static_bks": "",
+                 "above_bks_percent": ""},
+            )  # fmt: skip
+        bounds.append((inst.name, bound))
+        for a in PSOS:
+            r = find_run(read_runs(args.runs), dig, a, args.budget, args.seed)
+            if r is None and not args.no_run:
+                res = run_pso(inst, a, args.budget, args.seed)
+                append_run(args.runs, _row(inst, a, args.budget, args.seed, res, None))
+                print(f"{inst.name}: {a} {res.total_distance:.2f} in {res.wall_time_s:.1f} s", flush=True)
+                r = find_run(read_runs(args.runs), dig, a, args.budget, args.seed)
+            if r is not None:
+                chosen[(inst.name, a)] = r
+        r = find_run(read_runs(args.runs), dig, "hgs", args.budget, args.seed)
+        pso_walls = [float(chosen[(inst.name, a)]["wall_s"]) for a in PSOS if (inst.name, a) in chosen]
+        if r is None and not args.no_run and len(pso_walls) == len(PSOS):
+            limit = max(pso_walls)
+            res = run_timed(inst, "hgs", limit, args.seed)
+            append_run(args.runs, _row(inst, "hgs", args.budget, args.seed, res, limit))
+            print(
+                f"{inst.name}: hgs {res.total_distance:.2f} in {res.wall_time_s:.1f} s (given {limit:.1f})", flush=True
+            )
+            r = find_run(read_runs(args.runs), dig, "hgs", args.budget, args.seed)
+        if r is not None:
+            chosen[(inst.name, "hgs")] = r
+    text = render(bounds, chosen)
+    print(text)
+    if args.docs:
+        intro = (
+            f"`python benchmarks/scale.py --n {args.n} --layouts {args.layouts} --day-seeds {args.day_seeds} "
+            f"--budget {args.budget} --seed {args.seed}`: 2MPSO and MEMSO at {args.budget:,} evaluations, HGS "
+            "given the wall time of the slower of the two on each day (its 'evaluations' are HGS iterations); "
+            "the bound is the best stored in `benchmarks/results/bounds.csv`.\n\n"
+        )
+        replace_section(Path(args.docs), f"scale n={args.n} budget={args.budget}", intro + text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,104 @@
+"""The logic of the scale benchmarks that can be wrong without any timing: fits, tables, resuming."""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hyperdvrp.core import load_instance
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+
+import _docs  # noqa: E402
+import bound  # noqa: E402
+import scale  # noqa: E402
+import speed  # noqa: E402
+
+
+def test_the_exponent_fit_recovers_a_power_law_and_needs_two_sizes():
+    ns = [100, 250, 500, 1000, 2000]
+    assert speed.fit_exponent(ns, [3.0 * n**1.5 for n in ns]) == pytest.approx(1.5)
+    # least squares, not the end points: a bump in the middle moves the slope only a little
+    bumped = [3.0 * n**1.2 * (1.5 if n == 500 else 1.0) for n in ns]
+    assert 1.2 < speed.fit_exponent(ns, bumped) < 1.3
+    assert speed.fit_exponent([100, 100], [1.0, 2.0]) is None
+    assert speed.fit_exponent([100], [1.0]) is None
+
+
+def test_markdown_table_aligns_columns_and_refuses_ragged_rows():
+    text = _docs.markdown_table(["a", "b"], [["x", 1]])
+    assert text == "| a | b |\n| :--- | ---: |\n| x | 1 |\n"
+    with pytest.raises(ValueError):
+        _docs.markdown_table(["a", "b"], [["x"]])
+
+
+def test_a_section_is_replaced_in_place_and_the_prose_kept(tmp_path):
+    page = tmp_path / "p.md"
+    page.write_text("# Title\n\nprose before\n")
+    _docs.replace_section(page, "t", "one")
+    assert page.read_text() == "# Title\n\nprose before\n\n<!-- begin t -->\none\n<!-- end t -->\n"
+    page.write_text(page.read_text() + "\nprose after\n")
+    _docs.replace_section(page, "t", "two\n")
+    assert page.read_text() == "# Title\n\nprose before\n\n<!-- begin t -->\ntwo\n<!-- end t -->\n\nprose after\n"
+    page.write_text("<!-- begin t -->\nno end\n")
+    with pytest.raises(SystemExit, match="only one of its two markers"):
+        _docs.replace_section(page, "t", "three")
+
+
+def test_the_digest_names_the_data_not_the_file():
+    c50 = load_instance("c50")
+    assert bound.digest(replace(c50, name="other")) == bound.digest(c50)
+    demand = np.array(c50.demand)
+    demand[3] += 1
+    assert bound.digest(replace(c50, demand=demand)) != bound.digest(c50)
+    assert bound.digest(load_instance("c75")) != bound.digest(c50)
+
+
+def test_a_stored_bound_replaces_the_same_day_time_and_seed_only(tmp_path):
+    path = tmp_path / "bounds.csv"
+    row = dict.fromkeys(bound.FIELDS, "")
+    bound.store_bound(path, {**row, "instance": "d", "digest": "x", "seconds": "60", "seed": 1, "distance": "10"})
+    bound.store_bound(path, {**row, "instance": "d", "digest": "x", "seconds": "60", "seed": 1, "distance": "9"})
+    bound.store_bound(path, {**row, "instance": "d", "digest": "x", "seconds": "60", "seed": 2, "distance": "11"})
+    assert len(bound.read_bounds(path)) == 2
+    assert bound.best_bound(path, "x") == 9.0
+    assert bound.best_bound(path, "y") is None
+
+
+def test_a_stored_run_is_found_again_by_day_algorithm_budget_and_seed(tmp_path):
+    path = tmp_path / "runs.csv"
+    row = dict.fromkeys(scale.FIELDS, "")
+    scale.append_run(path, {**row, "digest": "x", "algorithm": "2mpso", "budget": 100, "seed": 1, "distance": "5"})
+    scale.append_run(path, {**row, "digest": "x", "algorithm": "memso", "budget": 100, "seed": 1, "distance": "6"})
+    runs = scale.read_runs(path)
+    assert scale.find_run(runs, "x", "memso", 100, 1)["distance"] == "6"
+    assert scale.find_run(runs, "x", "2mpso", 1000, 1) is None
+    assert scale.find_run(runs, "y", "2mpso", 100, 1) is None
+
+
+def _run(distance: float, wall: float = 1.0, evaluations: int = 100, rejected: int = 0) -> dict[str, str]:
+    return {"distance": str(distance), "wall_s": str(wall), "evaluations": str(evaluations), "rejected": str(rejected)}
+
+
+def test_the_quality_table_gives_percentages_above_the_bound_and_means_over_the_days_run():
+    days = [("d1", 100.0), ("d2", 200.0)]
+    runs = {
+        ("d1", "2mpso"): _run(110, rejected=1),
+        ("d2", "2mpso"): _run(220, rejected=2),
+        ("d1", "memso"): _run(105),
+        ("d1", "hgs"): _run(130),
+        ("d2", "hgs"): _run(200),
+    }
+    text = scale.render(days, runs)
+    lines = text.splitlines()
+    assert "| d1 | 100.00 | 2MPSO | 110.00 | +10.0% | 1.0 | 100 | 1 |" in lines
+    assert "| d2 | 200.00 | MEMSO | — | — | — | — | — |" in lines
+    assert "| 2MPSO | 2 | 165.00 | +10.0% | 1.0 | 100 | 3 |" in lines
+    # MEMSO ran one day: its mean is over that day only, and says so
+    assert "| MEMSO | 1 | 105.00 | +5.0% | 1.0 | 100 | 0 |" in lines
+    # the mean percentage is the mean of the days' percentages (30% and 0%), not of the distances
+    assert "| HGS | 2 | 165.00 | +15.0% | 1.0 | 100 | 0 |" in lines
