@@ -1,7 +1,7 @@
 """The hindsight bound: the whole day solved as a static VRP, every request known at the start.
 
     python benchmarks/bound.py --instances c50,c100 --seconds 60
-    python benchmarks/bound.py --instances uniform-1000-s1,clustered-1000-s1 --seconds 60
+    python benchmarks/bound.py --instances uniform-n1000-s1,clustered-n1000-s1 --seconds 60
 
 PyVRP's HGS (Wouda, Lan & Kool 2024) solves each day for a fixed time with
 the day's constraints: the capacity, the service times, and every route back
@@ -129,7 +129,7 @@ def main() -> None:
     ap.add_argument(
         "--instances",
         default="c50,c100",
-        help="comma-separated benchmark names, instance files or generated days (uniform-1000-s1)",
+        help="comma-separated benchmark names, instance files or generated days (uniform-n1000-s1)",
     )
     ap.add_argument("--seconds", type=float, default=60.0, help="PyVRP's time per day")
     ap.add_argument("--seed", type=int, default=1, help="PyVRP's seed")

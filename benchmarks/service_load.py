@@ -33,9 +33,8 @@ from pathlib import Path
 import httpx
 import numpy as np
 
-from hyperdvrp.core import load_instance
-from hyperdvrp.core import instance_request, known_at_start
 from hyperdvrp.algorithms import default_config
+from hyperdvrp.core import instance_request, known_at_start, load_instance
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 
