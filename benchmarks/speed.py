@@ -5,7 +5,9 @@
     python benchmarks/speed.py --sizes 5000 --budget 10000    # the memory line of docs/scale.md
     python benchmarks/speed.py --instances c50,c100,c199 --budget 1000000  # benchmarks only
 
-Each (algorithm, day) runs once, on one core (``NUMBA_NUM_THREADS=1``), in a
+µs per evaluation is the run's CPU time (the child's, single-threaded)
+over its evaluations, so it holds on a loaded machine, where the wall time
+does not.  Each (algorithm, day) runs once, on one core (``NUMBA_NUM_THREADS=1``), in a
 fresh child process that first runs a small warm-up day (the numba kernels
 are compiled or loaded from their cache there, not in the timed run), so the
 peak resident memory printed is that run's own (the child's ``ru_maxrss``;
@@ -60,14 +62,15 @@ def run_child(spec: dict) -> dict:
     solve("c50", spec["algorithm"], seed=0, budget=2_000)  # compile / load the kernel cache
     base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     inst = load_day(spec["day"])
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     r = solve(inst, spec["algorithm"], seed=spec["seed"], budget=spec["budget"])
-    wall = time.perf_counter() - t
+    wall, cpu = time.perf_counter() - t, time.process_time() - c
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return {
         "n": inst.n_requests,
         "evaluations": r.evaluations,
         "wall_s": wall,
+        "cpu_s": cpu,
         "distance": r.total_distance,
         "rejected": len(r.rejected),
         "base_mb": base / 1024,
@@ -116,8 +119,8 @@ def main() -> None:
     days = [day_name(args.layout, n, args.day_seed) for n in sizes]
     extra = [s for s in args.instances.split(",") if s.strip()]
     print(
-        f"{'algorithm':<8} {'day':<20} {'n':>5} {'budget':>9} {'evals':>9} {'wall s':>8} {'µs/eval':>8} "
-        f"{'distance':>10} {'rej':>4} {'base MB':>8} {'peak MB':>8}",
+        f"{'algorithm':<8} {'day':<20} {'n':>5} {'budget':>9} {'evals':>9} {'wall s':>8} {'cpu s':>8} "
+        f"{'µs/eval':>8} {'distance':>10} {'rej':>4} {'base MB':>8} {'peak MB':>8}",
         flush=True,
     )
     table: list[list[object]] = []
@@ -126,12 +129,13 @@ def main() -> None:
         per_size: dict[int, float] = {}
         for day in extra + days:
             m = measure(algorithm, day, args.budget, args.seed)
-            us = 1e6 * m["wall_s"] / m["evaluations"] if m["evaluations"] else float("nan")
+            us = 1e6 * m["cpu_s"] / m["evaluations"] if m["evaluations"] else float("nan")
             if day in days:
                 per_size[m["n"]] = us
             print(
                 f"{algorithm:<8} {day:<20} {m['n']:>5} {args.budget:>9} {m['evaluations']:>9} {m['wall_s']:>8.2f} "
-                f"{us:>8.1f} {m['distance']:>10.2f} {m['rejected']:>4} {m['base_mb']:>8.0f} {m['peak_mb']:>8.0f}",
+                f"{m['cpu_s']:>8.2f} {us:>8.1f} {m['distance']:>10.2f} {m['rejected']:>4} "
+                f"{m['base_mb']:>8.0f} {m['peak_mb']:>8.0f}",
                 flush=True,
             )
             table.append(
@@ -141,6 +145,7 @@ def main() -> None:
                     f"{m['n']:,}",
                     f"{m['evaluations']:,}",
                     f"{m['wall_s']:.2f}",
+                    f"{m['cpu_s']:.2f}",
                     f"{us:.1f}",
                     f"{m['distance']:.2f}",
                     m["rejected"],
@@ -164,7 +169,8 @@ def main() -> None:
             "n",
             "evaluations",
             "wall s",
-            "µs/evaluation",
+            "CPU s",
+            "µs/evaluation (CPU)",
             "distance",
             "rejected",
             "peak RSS MB",
@@ -172,7 +178,7 @@ def main() -> None:
         body = (
             f"`python benchmarks/speed.py {' '.join(sys.argv[1:])}` (budget {args.budget:,}, seed {args.seed}; "
             f"base RSS after the warm-up about {m['base_mb']:.0f} MB):\n\n"
-            + markdown_table(header, table, "llrrrrrrr")
+            + markdown_table(header, table, "llrrrrrrrr")
             + "".join(f"\n- {f}" for f in fits)
         )
         replace_section(args.docs, f"speed {args.docs_section}", body)
