@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 from _days import load_day
 
-from hyperdvrp.core import Instance, static_bks
+from hyperdvrp.core import Instance, leg_lengths, static_bks
 from hyperdvrp.core.constants import ROUNDING
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -53,7 +53,7 @@ def static_problem(inst: Instance, scale: int):
     import pyvrp
 
     n = inst.n_requests
-    D = inst.distances
+    D = inst.distance_matrix()
     locations = [pyvrp.Location(float(x), float(y)) for x, y in inst.coords]
     end = math.floor(inst.day_length * scale)
     depots = [pyvrp.Depot(0, tw_early=0, tw_late=end)]
@@ -73,8 +73,11 @@ def static_problem(inst: Instance, scale: int):
             tw_late=end,
         )
     ]
-    distance = np.rint(D * scale).astype(np.int64)
-    duration = np.ceil(D * scale).astype(np.int64)
+    D *= scale
+    distance = np.rint(D).astype(np.int64)
+    np.ceil(D, out=D)
+    duration = D.astype(np.int64)
+    del D
     return pyvrp.ProblemData(locations, clients, depots, vehicles, [distance], [duration])
 
 
@@ -89,10 +92,10 @@ def solve_static(inst: Instance, seconds: float, seed: int = 1, scale: int = 100
         raise SystemExit(f"{inst.name}: PyVRP found no feasible plan in {seconds:g} s; give it more --seconds")
     # a route's activities name clients by their index among the clients: node = index + 1
     routes = [[a.idx + 1 for a in route if a.is_client()] for route in res.best.routes()]
-    D = inst.distances
     if sorted(v for r in routes for v in r) != list(range(1, inst.n_requests + 1)):
         raise SystemExit(f"{inst.name}: PyVRP's plan does not visit every request once")
-    total = sum(float(D[0, r[0]] + D[r[:-1], r[1:]].sum() + D[r[-1], 0]) for r in routes if r)
+    legs = [np.array([0, *r, 0]) for r in routes if r]
+    total = sum(float(leg_lengths(inst.coords, p[:-1], p[1:]).sum()) for p in legs)
     return total, routes
 
 
