@@ -16,7 +16,9 @@ travel and service times rounded up and the end of the day down, so the
 solution is feasible in real arithmetic.  The distance printed is the real
 (float) length of the routes PyVRP returns.  Each value is written to
 ``--output`` (CSV, one line per day, time and seed; a day is recognised by a
-digest of its data, so a changed generator does not reuse a stale bound).
+digest of its data, so a changed generator does not reuse a stale bound);
+``--write-docs`` puts every stored bound into the ``bounds`` section of
+``docs/scale.md`` (``--no-run --write-docs``: only that).
 """
 
 from __future__ import annotations
@@ -30,12 +32,14 @@ from pathlib import Path
 
 import numpy as np
 from _days import load_day
+from _docs import markdown_table, replace_section
 
-from hyperdvrp.core import Instance, leg_lengths, static_bks
+from hyperdvrp.core import BENCHMARKS, Instance, leg_lengths, static_bks
 from hyperdvrp.core.constants import ROUNDING
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_OUTPUT = ROOT / "benchmarks" / "results" / "bounds.csv"
+DOCS = ROOT / "docs" / "scale.md"
 FIELDS = ("instance", "digest", "n", "seconds", "seed", "distance", "vehicles", "static_bks", "above_bks_percent")
 
 
@@ -127,6 +131,28 @@ def store_bound(path: Path, row: dict[str, object]) -> None:
     tmp.replace(path)
 
 
+def bounds_section(rows: list[dict[str, str]]) -> str:
+    """The stored bounds as markdown: the benchmarks next to their static best known, then the other days."""
+    order = {name: i for i, name in enumerate(BENCHMARKS)}
+    bench = sorted(
+        (r for r in rows if r["static_bks"]), key=lambda r: (order.get(r["instance"], len(order)), r["instance"])
+    )
+    other = [r for r in rows if not r["static_bks"]]
+    out = ""
+    if bench:
+        out += markdown_table(
+            ["benchmark", "n", "PyVRP s", "bound", "vehicles", "static best known", "above it"],
+            [[r["instance"], r["n"], r["seconds"], r["distance"], r["vehicles"], r["static_bks"],
+              f"{float(r['above_bks_percent']):+.2f}%"] for r in bench],
+        )  # fmt: skip
+    if other:
+        out += ("\n" if out else "") + markdown_table(
+            ["day", "n", "PyVRP s", "bound", "vehicles"],
+            [[r["instance"], r["n"], r["seconds"], r["distance"], r["vehicles"]] for r in other],
+        )
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument(
@@ -138,7 +164,19 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1, help="PyVRP's seed")
     ap.add_argument("--scale", type=int, default=1000, help="factor turning distances and times into integers")
     ap.add_argument("--output", type=Path, default=DEFAULT_OUTPUT, help="CSV the bounds are written to")
+    ap.add_argument("--docs", type=Path, default=DOCS, help="the page --write-docs writes its section into")
+    ap.add_argument(
+        "--write-docs", action="store_true", help="write every stored bound into section 'bounds' of --docs"
+    )
+    ap.add_argument("--no-run", action="store_true", help="solve nothing (with --write-docs: only rewrite the section)")
     args = ap.parse_args()
+    if not args.no_run:
+        run(args)
+    if args.write_docs:
+        replace_section(args.docs, "bounds", bounds_section(read_bounds(args.output)))
+
+
+def run(args: argparse.Namespace) -> None:
     bks = static_bks()
     print(f"{'instance':<24} {'n':>5} {'wall s':>7} {'distance':>10} {'vehicles':>8} {'static BKS':>10} {'above':>7}")
     for name in args.instances.split(","):
