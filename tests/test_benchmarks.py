@@ -9,10 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hyperdvrp.core import load_instance
+from hyperdvrp.core import generate_day, load_instance
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 
+import _days  # noqa: E402
 import _docs  # noqa: E402
 import bound  # noqa: E402
 import scale  # noqa: E402
@@ -102,3 +103,24 @@ def test_the_quality_table_gives_percentages_above_the_bound_and_means_over_the_
     assert "| MEMSO | 1 | 105.00 | +5.0% | 1.0 | 100 | 0 |" in lines
     # the mean percentage is the mean of the days' percentages (30% and 0%), not of the distances
     assert "| HGS | 2 | 165.00 | +15.0% | 1.0 | 100 | 0 |" in lines
+
+
+def test_a_generated_day_is_named_by_its_recipe_and_other_names_are_instances():
+    day = _days.load_day(_days.day_name("mixed", 30, 2))
+    assert day.name == "mixed-n30-s2"
+    assert bound.digest(day) == bound.digest(generate_day(30, layout="mixed", seed=2))
+    assert bound.digest(day) != bound.digest(generate_day(30, layout="mixed", seed=3))
+    assert _days.load_day("c50").n_requests == 50
+
+
+def test_the_bounds_section_puts_benchmarks_in_the_papers_order_next_to_their_best_known():
+    row = dict.fromkeys(bound.FIELDS, "1")
+    rows = [
+        {**row, "instance": "tai75a", "static_bks": "100", "above_bks_percent": "0.5"},
+        {**row, "instance": "c50", "static_bks": "100", "above_bks_percent": "-0.001"},
+        {**row, "instance": "uniform-n1000-s1", "static_bks": "", "above_bks_percent": ""},
+    ]
+    lines = bound.bounds_section(rows).splitlines()
+    assert lines[2].startswith("| c50 |") and lines[2].endswith("| -0.00% |")
+    assert lines[3].startswith("| tai75a |") and lines[3].endswith("| +0.50% |")
+    assert lines[-1] == "| uniform-n1000-s1 | 1 | 1 | 1 | 1 |"
