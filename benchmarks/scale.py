@@ -63,6 +63,7 @@ FIELDS = (
     "rejected",
     "evaluations",
     "wall_s",
+    "cpu_s",
     "time_limit_s",
     "commit",
 )
@@ -127,7 +128,9 @@ def find_run(runs: list[dict[str, str]], dig: str, algorithm: str, budget: int, 
     return hits[-1] if hits else None
 
 
-def _row(inst: Instance, algorithm: str, budget: int, seed: int, r: Result, limit: float | None) -> dict[str, object]:
+def _row(
+    inst: Instance, algorithm: str, budget: int, seed: int, r: Result, cpu: float, limit: float | None
+) -> dict[str, object]:
     return {
         "day": inst.name,
         "digest": digest(inst),
@@ -139,6 +142,7 @@ def _row(inst: Instance, algorithm: str, budget: int, seed: int, r: Result, limi
         "rejected": len(r.rejected),
         "evaluations": r.evaluations,
         "wall_s": f"{r.wall_time_s:.2f}",
+        "cpu_s": f"{cpu:.2f}",
         "time_limit_s": "" if limit is None else f"{limit:.2f}",
         "commit": _commit(),
     }
@@ -155,24 +159,24 @@ def render(days: list[tuple[str, float | None]], runs: dict[tuple[str, str], dic
     the run (and a bound, for the percentage), with their count.
     """
     algorithms = (*PSOS, "hgs")
-    header = ["day", "bound", "algorithm", "distance", "above bound", "wall s", "evaluations", "rejected"]
+    header = ["day", "bound", "algorithm", "distance", "above bound", "wall s", "CPU s", "evaluations", "rejected"]
     rows: list[list[object]] = []
     for day, bound in days:
         for a in algorithms:
             r = runs.get((day, a))
             if r is None:
-                rows.append([day, _num(bound), LABELS[a], "—", "—", "—", "—", "—"])
+                rows.append([day, _num(bound), LABELS[a], "—", "—", "—", "—", "—", "—"])
                 continue
             d = float(r["distance"])
             rows.append(
-                [day, _num(bound), LABELS[a], f"{d:,.2f}", _pct(d, bound), r["wall_s"], f"{int(r['evaluations']):,}",
-                 r["rejected"]]
+                [day, _num(bound), LABELS[a], f"{d:,.2f}", _pct(d, bound), r["wall_s"], r["cpu_s"],
+                 f"{int(r['evaluations']):,}", r["rejected"]]
             )  # fmt: skip
     means: list[list[object]] = []
     for a in algorithms:
         have = [(runs[(day, a)], bound) for day, bound in days if (day, a) in runs]
         if not have:
-            means.append([LABELS[a], 0, "—", "—", "—", "—", "—"])
+            means.append([LABELS[a], 0, "—", "—", "—", "—", "—", "—"])
             continue
         gaps = [100 * (float(r["distance"]) / b - 1) for r, b in have if b]
         means.append(
@@ -182,14 +186,15 @@ def render(days: list[tuple[str, float | None]], runs: dict[tuple[str, str], dic
                 f"{statistics.mean(float(r['distance']) for r, _ in have):,.2f}",
                 f"{statistics.mean(gaps):+.1f}%" if gaps else "—",
                 f"{statistics.mean(float(r['wall_s']) for r, _ in have):.1f}",
+                f"{statistics.mean(float(r['cpu_s']) for r, _ in have):.1f}",
                 f"{statistics.mean(int(r['evaluations']) for r, _ in have):,.0f}",
                 sum(int(r["rejected"]) for r, _ in have),
             ]
         )
-    mean_header = ["algorithm", "days", "mean distance", "mean above bound", "mean wall s", "mean evaluations",
-                   "rejected (all days)"]  # fmt: skip
+    mean_header = ["algorithm", "days", "mean distance", "mean above bound", "mean wall s", "mean CPU s",
+                   "mean evaluations", "rejected (all days)"]  # fmt: skip
     return (
-        markdown_table(header, rows, "lrlrrrrr")
+        markdown_table(header, rows, "lrlrrrrrr")
         + "\n"
         + markdown_table(mean_header, means)
         + "\n'above bound' is 100 (distance / bound - 1) for each day; its mean is the mean of the days' percentages.\n"
@@ -237,8 +242,10 @@ def main() -> None:
         for a in PSOS:
             r = find_run(read_runs(args.runs), dig, a, args.budget, args.seed)
             if r is None and not args.no_run:
+                cpu = time.process_time()
                 res = run_pso(inst, a, args.budget, args.seed)
-                append_run(args.runs, _row(inst, a, args.budget, args.seed, res, None))
+                cpu = time.process_time() - cpu
+                append_run(args.runs, _row(inst, a, args.budget, args.seed, res, cpu, None))
                 print(f"{inst.name}: {a} {res.total_distance:.2f} in {res.wall_time_s:.1f} s", flush=True)
                 r = find_run(read_runs(args.runs), dig, a, args.budget, args.seed)
             if r is not None:
@@ -247,8 +254,10 @@ def main() -> None:
         pso_walls = [float(chosen[(inst.name, a)]["wall_s"]) for a in PSOS if (inst.name, a) in chosen]
         if r is None and not args.no_run and len(pso_walls) == len(PSOS):
             limit = max(pso_walls)
+            cpu = time.process_time()
             res = run_timed(inst, "hgs", limit, args.seed)
-            append_run(args.runs, _row(inst, "hgs", args.budget, args.seed, res, limit))
+            cpu = time.process_time() - cpu
+            append_run(args.runs, _row(inst, "hgs", args.budget, args.seed, res, cpu, limit))
             print(
                 f"{inst.name}: hgs {res.total_distance:.2f} in {res.wall_time_s:.1f} s (given {limit:.1f})", flush=True
             )

@@ -82,7 +82,13 @@ def test_a_stored_run_is_found_again_by_day_algorithm_budget_and_seed(tmp_path):
 
 
 def _run(distance: float, wall: float = 1.0, evaluations: int = 100, rejected: int = 0) -> dict[str, str]:
-    return {"distance": str(distance), "wall_s": str(wall), "evaluations": str(evaluations), "rejected": str(rejected)}
+    return {
+        "distance": str(distance),
+        "wall_s": str(wall),
+        "cpu_s": str(wall / 2),
+        "evaluations": str(evaluations),
+        "rejected": str(rejected),
+    }
 
 
 def test_the_quality_table_gives_percentages_above_the_bound_and_means_over_the_days_run():
@@ -96,13 +102,13 @@ def test_the_quality_table_gives_percentages_above_the_bound_and_means_over_the_
     }
     text = scale.render(days, runs)
     lines = text.splitlines()
-    assert "| d1 | 100.00 | 2MPSO | 110.00 | +10.0% | 1.0 | 100 | 1 |" in lines
-    assert "| d2 | 200.00 | MEMSO | — | — | — | — | — |" in lines
-    assert "| 2MPSO | 2 | 165.00 | +10.0% | 1.0 | 100 | 3 |" in lines
+    assert "| d1 | 100.00 | 2MPSO | 110.00 | +10.0% | 1.0 | 0.5 | 100 | 1 |" in lines
+    assert "| d2 | 200.00 | MEMSO | — | — | — | — | — | — |" in lines
+    assert "| 2MPSO | 2 | 165.00 | +10.0% | 1.0 | 0.5 | 100 | 3 |" in lines
     # MEMSO ran one day: its mean is over that day only, and says so
-    assert "| MEMSO | 1 | 105.00 | +5.0% | 1.0 | 100 | 0 |" in lines
+    assert "| MEMSO | 1 | 105.00 | +5.0% | 1.0 | 0.5 | 100 | 0 |" in lines
     # the mean percentage is the mean of the days' percentages (30% and 0%), not of the distances
-    assert "| HGS | 2 | 165.00 | +15.0% | 1.0 | 100 | 0 |" in lines
+    assert "| HGS | 2 | 165.00 | +15.0% | 1.0 | 0.5 | 100 | 0 |" in lines
 
 
 def test_a_generated_day_is_named_by_its_recipe_and_other_names_are_instances():
