@@ -146,9 +146,10 @@ def main() -> None:
                     f"{m['evaluations']:,}",
                     f"{m['wall_s']:.2f}",
                     f"{m['cpu_s']:.2f}",
-                    f"{us:.1f}",
+                    f"{us:.1f}" if m["evaluations"] else "—",
                     f"{m['distance']:.2f}",
                     m["rejected"],
+                    f"{m['base_mb']:.0f}",
                     f"{m['peak_mb']:.0f}",
                 ]
             )
@@ -173,12 +174,13 @@ def main() -> None:
             "µs/evaluation (CPU)",
             "distance",
             "rejected",
+            "base RSS MB",
             "peak RSS MB",
         ]
         body = (
             f"`python benchmarks/speed.py {' '.join(sys.argv[1:])}` (budget {args.budget:,}, seed {args.seed}; "
-            f"base RSS after the warm-up about {m['base_mb']:.0f} MB):\n\n"
-            + markdown_table(header, table, "llrrrrrrrr")
+            "base RSS: the child after the warm-up, before the day is made):\n\n"
+            + markdown_table(header, table, "llrrrrrrrrr")
             + "".join(f"\n- {f}" for f in fits)
         )
         replace_section(args.docs, f"speed {args.docs_section}", body)
