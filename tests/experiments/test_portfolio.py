@@ -2,6 +2,7 @@
 
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from helpers import record
@@ -45,6 +46,7 @@ def test_scores_are_found_by_planning_the_same_runs(tmp_path):
 
 def test_a_rejected_request_costs_a_round_trip(tmp_path):
     scores = portfolio_scores(_store(tmp_path, rejected=[{"request": 3, "time": 1.0, "reason": "late"}]), DAYS, ARMS)
-    trip = 2 * load_day(DAYS[1].key).distances[0, 3]
+    x, y = load_day(DAYS[1].key).coords[[0, 3]].T
+    trip = 2 * float(np.hypot(x[1] - x[0], y[1] - y[0]))
     assert scores[1].scores["g"][0] == pytest.approx(100.0 + trip)
     assert scores[0].scores["g"][0] == 100.0

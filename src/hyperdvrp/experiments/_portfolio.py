@@ -21,6 +21,9 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
+from ..core import leg_lengths
 from ..core._limits import MAX_GRID_RUNS
 from ..core._simulation import SimulationConfig
 from ._arms import Arm
@@ -88,7 +91,7 @@ def _penalty(day: CorpusDay, rejected: Iterable[Mapping[str, object]] | None) ->
         return 0.0
     inst = load_day(day.key)
     ids = [int(r["request"]) for r in rejected if isinstance(r.get("request"), int)]  # type: ignore[call-overload]
-    return float(2.0 * inst.distances[0, ids].sum()) if ids else 0.0
+    return float(2.0 * leg_lengths(inst.coords, np.zeros(len(ids), dtype=np.int64), np.array(ids)).sum()) if ids else 0.0
 
 
 def portfolio_scores(

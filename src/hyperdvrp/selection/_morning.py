@@ -25,6 +25,7 @@ import math
 
 import numpy as np
 
+from ..core._distances import leg_lengths
 from ..core._instance import Instance
 from ..core._simulation import known_at_start
 from ._features import DEFAULT_N_REFS, FEATURES, compute_features
@@ -48,6 +49,7 @@ def morning_features(
     out["n_known"] = float(n)
     out["cutoff"] = float(cutoff)
     out["cap_tight"] = out["m_v"] / n if n else math.nan
-    trips = 2.0 * instance.distances[0, known] + np.asarray(instance.service)[known]
+    ids = np.flatnonzero(known)
+    trips = 2.0 * leg_lengths(instance.coords, np.zeros_like(ids), ids) + np.asarray(instance.service)[ids]
     out["day_tight"] = float(trips.mean() / instance.day_length) if n else math.nan
     return {name: out[name] for name in PORTFOLIO_FEATURES}
