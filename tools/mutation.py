@@ -34,7 +34,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: module -> (files to mutate, mutant-name patterns or None for all, tests that pin it)
 MODULES: dict[str, tuple[list[str], list[str] | None, list[str]]] = {
-    "instance": (["core/_instance.py"], None, ["tests/core/test_instance.py"]),
+    # without the CLI test whose experiment spawns a worker: a spawned child re-imports the mutmut script
+    # as its __main__ in the test's temporary directory, and mutmut cannot find its configuration there
+    "instance": (["core/_instance.py"], None,
+                 ["tests/core/test_instance.py", "-k", "not the_cli_never_takes_a_local_file_for_a_benchmark"]),
     # without the 42 greedy days of test_simulation: they cover every line and take minutes per mutant
     "simulation": (
         ["core/_simulation.py"],

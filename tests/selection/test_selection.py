@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -430,3 +431,141 @@ def test_significance_stars(p, stars):
 def test_significance_stars_on_the_cutpoints_as_r():
     """R's printCoefmat uses symnum(cutpoints = c(0, .001, .01, .05, .1, 1)): right-closed intervals."""
     assert [_summary._stars(p) for p in (0.001, 0.01, 0.05, 0.1)] == ["***", "**", "*", "."]
+
+
+# ----------------------------------------------------------------- printing, exactly (issue 17)
+
+
+def _shape(line: str) -> str:
+    return re.sub(r"\d", "9", line)
+
+
+def test_listing1_coefficients_are_laid_out_as_the_paper_prints_them(listing1):
+    """Listing 1's coefficient block, every column where R puts it: the paper's lines with each
+    digit replaced by 9 (the digits themselves are checked against the paper's in
+    test_listing1_coefficients; ours differ in the last place for the reason given above)."""
+    paper = [
+        "            Estimate Std. Error t value Pr(>|t|)    ",
+        "(Intercept)  1.42899    0.15676   9.116 9.64e-07 ***",
+        "sd_x         1.23119    0.26551   4.637 0.000573 ***",
+        "mu_y        -1.11031    0.16881  -6.577 2.62e-05 ***",
+        "sd_y        -1.56756    0.28836  -5.436 0.000151 ***",
+        "skew_y      -0.04576    0.02481  -1.844 0.089977 .  ",
+        "mu_s         2.72795    1.25435   2.175 0.050362 .  ",
+        "sd_s        -3.39358    0.71918  -4.719 0.000498 ***",
+        "skew_s       0.21507    0.04592   4.683 0.000529 ***",
+        "---",
+    ]
+    lines = listing1.summary().splitlines()
+    start = lines.index("Coefficients:") + 1
+    assert [_shape(s) for s in lines[start : start + len(paper)]] == [_shape(s) for s in paper]
+
+
+# REGRESSION value: the whole summary() of Listing 1's fit, from a run of our own code; the
+# coefficient block's layout is the paper's (above), the rest is R's summary.lm layout.
+REGRESSION_LISTING1_SUMMARY = "\n".join([
+    '',
+    'Call:',
+    'lm(formula = ratio ~ sd_x + mu_y + sd_y + skew_y + mu_s + sd_s + skew_s)',
+    '',
+    'Residuals:',
+    '      Min        1Q    Median        3Q       Max',
+    '-0.056461 -0.016690 -0.004099  0.024201  0.067159',
+    '',
+    'Coefficients:',
+    '            Estimate Std. Error t value Pr(>|t|)    ',
+    '(Intercept)  1.42899    0.15675   9.116 9.64e-07 ***',
+    'sd_x         1.23119    0.26549   4.637 0.000573 ***',
+    'mu_y        -1.11030    0.16880  -6.577 2.62e-05 ***',
+    'sd_y        -1.56756    0.28834  -5.436 0.000151 ***',
+    'skew_y      -0.04576    0.02481  -1.844 0.089957 .  ',
+    'mu_s         2.72788    1.25428   2.175 0.050355 .  ',
+    'sd_s        -3.39356    0.71913  -4.719 0.000498 ***',
+    'skew_s       0.21506    0.04592   4.684 0.000529 ***',
+    '---',
+    "Signif. codes:  0 '***' 0.001 '**' 0.01 '*' 0.05 '.' 0.1 ' ' 1",
+    '',
+    'Residual standard error: 0.03914 on 12 degrees of freedom',
+    'Multiple R-squared:  0.8588,\tAdjusted R-squared:  0.7765',
+    'F-statistic: 10.43 on 7 and 12 DF,  p-value: 0.0002862',
+    '',
+    'Selected by step-AIC from 10 candidates (mu_x, sd_x, skew_x, mu_y, sd_y, skew_y, mu_s, sd_s, skew_s, nc); AIC = -123.84; n = 20.',
+])
+
+
+def test_listing1_summary_as_a_whole(paper_tables):
+    """Fitted here, not through the ``listing1`` fixture (see docs/mutation.md, the pitfall)."""
+    F, R = paper_tables
+    model = fit_model(F, R, instances=[n for n in R if n != PAPER_LISTING1_EXCLUDED])
+    assert model.summary() == REGRESSION_LISTING1_SUMMARY
+
+
+def test_summary_of_an_intercept_only_fit_on_three_instances():
+    """y = 1, 2, 4 on the intercept alone, by hand: mean 7/3, residuals -4/3, -1/3, 5/3 (printed by
+    instance when n <= 5, as R does), s = sqrt(42/9 / 2) = sqrt(7/3) = 1.5275, se = s / sqrt(3) =
+    0.8819, t = sqrt(7) = 2.646 and, with 2 df, p = 1 - sqrt(7)/3 = 0.118; no R-squared lines."""
+    import statsmodels.api as sm
+
+    from hyperdvrp.selection._model import FittedModel
+
+    y = np.array([1.0, 2.0, 4.0])
+    res = sm.OLS(y, np.ones((3, 1))).fit()
+    model = FittedModel(selected=[], features=["a"], instances=["i1", "i2", "i3"],
+                        params={"(Intercept)": 7 / 3}, result=res, aic=1.5)
+    assert model.summary().splitlines() == [
+        "", "Call:", "lm(formula = ratio ~ 1)", "",
+        "Residuals:",
+        "     i1      i2      i3",
+        "-1.3333 -0.3333  1.6667",
+        "",
+        "Coefficients:",
+        "            Estimate Std. Error t value Pr(>|t|)    ",
+        "(Intercept)   2.3333     0.8819   2.646    0.118    ",
+        "---",
+        "Signif. codes:  0 '***' 0.001 '**' 0.01 '*' 0.05 '.' 0.1 ' ' 1",
+        "",
+        "Residual standard error: 1.528 on 2 degrees of freedom",
+        "",
+        "Selected by step-AIC from 1 candidates (a); AIC = 1.50; n = 3.",
+    ]
+
+
+def test_loo_table_by_hand():
+    from hyperdvrp.selection import LooResult, LooRow
+
+    rows = (LooRow("c50", 0.95123, "MEMSO", True, True, 4.1449), LooRow("f71", 1.02, "2MPSO", False, False, -7.5735),
+            LooRow("tai75a", 1.1, "2MPSO", True, None, 0.5))
+    table = LooResult(rows, accuracy=2 / 3, accuracy_significant=1.0, n_significant=1).table()
+    assert table.splitlines() == [
+        "instance   prediction chosen correct significant     gain",
+        "-" * 57,
+        "c50            0.9512  MEMSO       T         yes    4.14%",
+        "f71            1.0200  2MPSO       F          no   -7.57%",
+        "tai75a         1.1000  2MPSO       T         n/a    0.50%",
+        "",
+        "accuracy: 67% (2 of 3)",
+        "accuracy on significant cases: 100% (1 of 1)",
+    ]
+    unknown = LooResult(rows[2:], accuracy=1.0, accuracy_significant=None, n_significant=0).table()
+    assert unknown.splitlines()[-2:] == [
+        "accuracy: 100% (1 of 1)", "accuracy on significant cases: n/a (significance unknown)"]
+
+
+@pytest.mark.parametrize(
+    "pv,digits,expected",
+    [
+        ([0.5, 1e-20], 3, ["0.5", "<2e-16"]),  # R: digits - 2 = 1 and a width of 3: no space
+        ([math.nan, 0.5], 3, ["NA", "0.5"]),
+        ([0.5, 0.25], 3, ["0.50", "0.25"]),  # one group, formatted together
+        ([2e-5, 0.5], 3, ["2e-05", "0.5"]),  # exponent -5: a group of its own
+    ],
+)
+def test_p_values_print_as_r_format_pval(pv, digits, expected):
+    assert _summary._format_pvalues(pv, digits) == expected
+
+
+@pytest.mark.xfail(strict=True, reason="R prints format(eps, digits = 2) = 2.2e-16 for summary.lm's F p-value; "
+                   "_format_pvalues always prints 2e-16 (docs/mutation.md)")
+def test_a_p_value_below_eps_alone_prints_as_r():
+    """R's summary.lm prints a perfect fit's F-test as 'p-value: < 2.2e-16' (format.pval, digits 4)."""
+    assert _summary._format_pvalues([1e-20], 4) == ["< 2.2e-16"]

@@ -254,7 +254,7 @@ _HEADER = re.compile(r"^\s*([A-Z_]+)\s*:\s*(.*?)\s*$")
 _SECTION = re.compile(r"^\s*([A-Z_]+)\s*$")
 
 # section name -> (expected columns, header giving the row count)
-_SECTIONS: dict[str, tuple[int, str | None]] = {
+_SECTIONS: dict[str, tuple[int, str]] = {
     "DEPOTS": (1, "NUM_DEPOTS"),
     "DEMAND_SECTION": (2, "NUM_VISITS"),
     "LOCATION_COORD_SECTION": (3, "NUM_LOCATIONS"),
@@ -380,9 +380,10 @@ def _parse(path: Path, text: str) -> _Parsed:
             current = key
             continue
         if current is None:
-            first = line.split()[0] if line.split() else ""
-            if first.rstrip(":") in _OTHER_FORMATS:
-                raise _other_format(path, lineno, first.rstrip(":"))
+            # a first word "WORD:" would have made the line a header
+            first = line.split()[0]
+            if first in _OTHER_FORMATS:
+                raise _other_format(path, lineno, first)
             raise InstanceFormatError(
                 path,
                 lineno,
@@ -465,9 +466,9 @@ def _check_sections(path: Path, parsed: _Parsed, counts: dict[str, int]) -> None
     for key, (ncols, count_key) in _SECTIONS.items():
         if key not in rows:
             raise InstanceFormatError(path, None, f"missing section {key}; {_expected_format()}")
-        expected = counts[count_key] if count_key else None
+        expected = counts[count_key]
         got = len(rows[key])
-        if expected is not None and got != expected:
+        if got != expected:
             at = rows[key][-1][0] if rows[key] else section_line[key]
             raise InstanceFormatError(path, at, f"section {key} has {got} rows, expected {expected} ({count_key})")
         for lineno, tokens in rows[key]:
@@ -497,7 +498,7 @@ def _build_arrays(
 
     Returns ``(coords, demand, service, available, day_length)``.
     """
-    rows, section_line = parsed.rows, parsed.section_line
+    rows = parsed.rows
     n_visits, n_locations = counts["NUM_VISITS"], counts["NUM_LOCATIONS"]
 
     visit_ids = range(1, n_visits + 1)
@@ -505,9 +506,8 @@ def _build_arrays(
     depot_id = _integer(path, depot_line, depot_tokens[0], "depot id")
     if depot_id < 0:
         raise InstanceFormatError(path, depot_line, f"depot id {depot_id} is negative")
+    # NUM_LOCATIONS rows (checked), each id once: as many locations as NUM_LOCATIONS says
     locations = _keyed(path, parsed, "LOCATION_COORD_SECTION", range(0, n_locations + depot_id + 1), "location")
-    if len(locations) != n_locations:
-        raise InstanceFormatError(path, section_line["LOCATION_COORD_SECTION"], "location ids are not distinct")
     xy = {
         loc: (_number(path, ln, t[0], f"x of location {loc}"), _number(path, ln, t[1], f"y of location {loc}"))
         for loc, (ln, t) in locations.items()
@@ -589,19 +589,17 @@ def read_instance(path: str | Path, name: str | None = None) -> Instance:
     headers = parsed.headers
     if name is None:
         name = printable(headers["NAME"][1]) if "NAME" in headers and headers["NAME"][1] else path.stem
-    try:
-        return Instance(
-            name=name,
-            capacity=capacity,
-            day_length=day_close,
-            coords=coords,
-            demand=demand,
-            service=service,
-            available=available,
-            source=str(path),
-        )
-    except InstanceDataError as exc:  # the checks above should leave nothing; keep the file's name
-        raise InstanceFormatError(path, None, str(exc)) from None
+    # every value the Instance checks was checked above with its line
+    return Instance(
+        name=name,
+        capacity=capacity,
+        day_length=day_close,
+        coords=coords,
+        demand=demand,
+        service=service,
+        available=available,
+        source=str(path),
+    )
 
 
 def benchmark_name(text: str) -> str | None:
