@@ -569,3 +569,90 @@ def test_p_values_print_as_r_format_pval(pv, digits, expected):
 def test_a_p_value_below_eps_alone_prints_as_r():
     """R's summary.lm prints a perfect fit's F-test as 'p-value: < 2.2e-16' (format.pval, digits 4)."""
     assert _summary._format_pvalues([1e-20], 4) == ["< 2.2e-16"]
+
+
+# ----------------------------------------------------------------- the CSV tables, message by message (issue 17)
+
+_RESULTS_HEAD = "instance,memso_avg,twompso_avg\n"
+
+
+@pytest.mark.parametrize(
+    "text,line,problem",
+    [
+        ("", None, "empty file (expected a header line)"),
+        ("instance,memso_avg\n", 1, "missing column(s) twompso_avg in the header"),
+        ("instance\n", 1, "missing column(s) memso_avg, twompso_avg in the header"),
+        ("instance,x,memso_avg,twompso_avg,x,memso_avg\n", 1, "duplicate column(s) memso_avg, x"),
+        (_RESULTS_HEAD, None, "no data rows"),
+        (_RESULTS_HEAD + "\n,,\n", None, "no data rows"),  # blank rows are skipped
+        (_RESULTS_HEAD + "c50,1,2\nc75,1\n", 3, "2 cells, the header has 3"),
+        (_RESULTS_HEAD + "c50,1," + "9" * 200_000 + "\n", 2, "bad CSV: field larger than field limit (131072)"),
+        (_RESULTS_HEAD + ",1,2\n", 2, "empty instance name"),
+        (_RESULTS_HEAD + "c50,1,2\n\nc50,1,2\n", 4, "the instance on this line is repeated (first on line 2)"),
+        (_RESULTS_HEAD + "c50,x,2\n", 2, "column memso_avg is not a number"),
+        (_RESULTS_HEAD + "c50,1,inf\n", 2, "column twompso_avg is not finite"),
+        (_RESULTS_HEAD + "c50,1,0\n", 2, "the instance on this line: twompso_avg must be positive"),
+    ],
+)
+def test_each_results_csv_rule_has_its_line_and_message(tmp_path, text, line, problem):
+    from hyperdvrp.selection import read_results_csv
+
+    p = tmp_path / "r.csv"
+    p.write_text(text)
+    with pytest.raises(TableFormatError) as err:
+        read_results_csv(p)
+    assert (err.value.source, err.value.line, err.value.problem) == (str(p), line, problem)
+
+
+def test_a_csv_that_cannot_be_read(tmp_path):
+    from hyperdvrp.selection import read_features_csv, read_results_csv
+
+    cases = [(tmp_path / "none.csv", "no such results file"), (tmp_path, "cannot read: Is a directory")]
+    for path, problem in cases:
+        with pytest.raises(TableFormatError) as err:
+            read_results_csv(path)
+        assert str(err.value) == f"{path}: {problem}"
+    with pytest.raises(TableFormatError) as err:
+        read_features_csv(tmp_path / "none.csv")
+    assert err.value.problem == "no such features file"
+    p = tmp_path / "x.csv"
+    p.write_bytes(b"instance,memso_avg,twompso_avg\n\xff,1,2\n")
+    with pytest.raises(TableFormatError) as err:
+        read_results_csv(p)
+    assert str(err.value) == f"{p}: not UTF-8 text"
+
+
+def test_csv_tables_read_with_their_lines(tmp_path):
+    from hyperdvrp.selection import read_features_csv, read_results_csv
+
+    p = tmp_path / "r.csv"
+    p.write_text(" instance , memso_avg ,twompso_avg,note\nc50, 1.5 ,2,x\n\nc75,3,4,y\n")
+    table, lines = read_results_csv(p)
+    assert table == {"c50": {"memso_avg": 1.5, "twompso_avg": 2.0}, "c75": {"memso_avg": 3.0, "twompso_avg": 4.0}}
+    assert lines == {"c50": 2, "c75": 4}
+    p.write_text("instance,a,b,m_v,note\nc50,1,2,3,x\n")
+    table, lines = read_features_csv(p, features=("a", "b"))
+    assert table == {"c50": {"a": 1.0, "b": 2.0, "m_v": 3.0}} and lines == {"c50": 2}
+    p.write_text("instance,a,b\nc50,1,x\n")
+    with pytest.raises(TableFormatError) as err:
+        read_features_csv(p, features=("a", "b"))
+    assert str(err.value) == f"{p}:2: column b is not a number"
+
+
+def test_both_tables_must_hold_the_same_instances():
+    from hyperdvrp.selection import check_same_instances
+
+    check_same_instances({"a": 1, "b": 2}, {"b": 2, "a": 1})
+    cases = [
+        (({"a": 1}, {"a": 1, "b": 2}), {}, "results: instance b is not in features"),
+        (({"a": 1}, {"a": 1, "b": 2}), {"results_lines": {"b": 3}},
+         "results:3: the instance on this line is not in features"),
+        (({"a": 1, "c": 2}, {"a": 1}), {"features_source": "f.csv", "results_source": "r.csv"},
+         "f.csv: instance c is not in r.csv"),
+        (({"a": 1, "c": 2}, {"a": 1}), {"features_lines": {"c": 7}},
+         "features:7: the instance on this line is not in results"),
+    ]
+    for tables, kwargs, message in cases:
+        with pytest.raises(TableFormatError) as err:
+            check_same_instances(*tables, **kwargs)
+        assert str(err.value) == message
