@@ -43,15 +43,16 @@ MODULES: dict[str, tuple[list[str], list[str] | None, list[str]]] = {
         ["core/_simulation.py"],
         None,
         ["tests/core/test_rules.py", "tests/core/test_simulation.py", "tests/core/test_rejections.py",
-         "-k", "not every_benchmark"],
+         "tests/service/test_service_simulation.py", "-k", "not every_benchmark"],
     ),
     "budget": (
         ["core/_interface.py", "core/_simulation.py"],
         ["hyperdvrp.core._interface.xǁSimulationConfigǁ*", "hyperdvrp.core._simulation.x__check_plan__mutmut_*"],
         ["tests/core/test_rules.py", "tests/core/test_simulation.py"],
     ),
-    "validate": (["core/_validate.py"], None, ["tests/core/test_validate.py", "tests/core/test_rules.py",
-                                               "tests/core/test_rejections.py"]),
+    "validate": (["core/_validate.py", "core/_schedule_checks.py"], None,
+                 ["tests/core/test_validate.py", "tests/core/test_rules.py", "tests/core/test_rejections.py",
+                  "tests/core/test_schedule_checks.py"]),
     "features": (["selection/_features.py"], None, ["tests/selection/test_features.py"]),
     # test_cli_hh reads the CSV tables; test_hyperheuristic is left out: its store fixtures make a
     # looping step_aic mutant take minutes to time out

@@ -656,3 +656,35 @@ def test_both_tables_must_hold_the_same_instances():
         with pytest.raises(TableFormatError) as err:
             check_same_instances(*tables, **kwargs)
         assert str(err.value) == message
+
+
+def _line_tables():
+    """ratio = 0.5 + 0.25 a exactly (MEMSO 2 + a, 2MPSO 4) for a = 0..3: each instance left out is
+    predicted by the line through the other three, 0.5, 0.75, 1.0 and 1.25 (up to rounding)."""
+    F = {f"i{a}": {"a": float(a)} for a in range(4)}
+    R = {f"i{a}": {"memso_avg": 2.0 + a, "twompso_avg": 4.0, "significant": False} for a in range(4)}
+    return F, R
+
+
+def test_leave_one_out_on_a_line_by_hand():
+    F, R = _line_tables()
+    res = leave_one_out(F, R, ("a",), alpha=0.01)
+    assert [r.prediction for r in res.rows] == pytest.approx([0.5, 0.75, 1.0, 1.25], abs=1e-12)
+    # MEMSO below 1; the gains 100 (4 - 2) / 4, 100 (4 - 3) / 4, 0 (a tie) and 100 (5 - 4) / 5
+    assert [(r.chosen, r.correct, r.gain, r.selected) for r in res.rows] == [
+        ("MEMSO", True, 50.0, ("a",)), ("MEMSO", True, 25.0, ("a",)), ("2MPSO", True, 0.0, ("a",)),
+        ("2MPSO", True, 20.0, ("a",))]
+    # significance known (every flag False) but nothing significant: no accuracy on significant cases
+    assert (res.accuracy, res.accuracy_significant, res.n_significant, res.alpha) == (1.0, None, 0, 0.01)
+    with pytest.raises(HyperdvrpError) as err:
+        leave_one_out({k: v for k, v in F.items() if k != "i0"}, R, ("a",))
+    assert str(err.value) == "instance 'i0' has results but no features"
+
+
+@pytest.mark.parametrize("prediction,chosen", [(1.0, "2MPSO"), (0.99, "MEMSO")])
+def test_a_tie_is_a_correct_choice_either_way(monkeypatch, prediction, chosen):
+    """A prediction of exactly 1 chooses 2MPSO (MEMSO only below 1); equal averages make either choice correct."""
+    F, R = _line_tables()
+    monkeypatch.setattr(_model.FittedModel, "predict", lambda self, row: prediction)
+    tie = leave_one_out(F, R, ("a",)).rows[2]  # i2: 4 and 4
+    assert (tie.chosen, tie.correct, tie.gain) == (chosen, True, 0.0)
