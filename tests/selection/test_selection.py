@@ -564,11 +564,38 @@ def test_p_values_print_as_r_format_pval(pv, digits, expected):
     assert _summary._format_pvalues(pv, digits) == expected
 
 
-@pytest.mark.xfail(strict=True, reason="R prints format(eps, digits = 2) = 2.2e-16 for summary.lm's F p-value; "
-                   "_format_pvalues always prints 2e-16 (docs/mutation.md)")
-def test_a_p_value_below_eps_alone_prints_as_r():
-    """R's summary.lm prints a perfect fit's F-test as 'p-value: < 2.2e-16' (format.pval, digits 4)."""
-    assert _summary._format_pvalues([1e-20], 4) == ["< 2.2e-16"]
+@pytest.mark.parametrize(
+    "pv,digits,expected",
+    [
+        ([1e-20], 4, ["< 2.2e-16"]),  # summary.lm's F-test of a perfect fit: eps to digits - 2 = 2, a space
+        ([1e-20], 3, ["<2e-16"]),  # alone, digits - 2 = 1: no space
+        ([0.5, 1e-20], 4, ["0.5", "<2e-16"]),  # the others are narrow (width 3 < 2 + 6): eps to 1 digit
+        # 0.123456789 needs 9 of the 10 digits, width 11; 8 digits wanted, 11 - 7 = 4: 2.220 -> 2.22
+        ([0.123456789, 1e-20], 10, ["0.123456789", "< 2.22e-16"]),
+        ([2.220446049250313e-16], 3, ["2.22e-16"]),  # eps itself is a p-value, not "< eps"
+    ],
+)
+def test_p_values_below_eps_print_as_r(pv, digits, expected):
+    """R's format.pval: ``< format(eps, digits = max(1, digits - 2))``, fewer digits when the other
+    p-values are narrow (``digits + 6 > nc``: ``nc - 7``), no space for one digit and ``nc <= 6``.
+    The first is R's well-known 'p-value: < 2.2e-16'; the earlier code printed '< 2e-16' for all."""
+    assert _summary._format_pvalues(pv, digits) == expected
+
+
+@pytest.mark.parametrize(
+    "values,digits,expected",
+    [
+        ([10000.0], 3, ["10000"]),  # fixed 5 wide, scientific 1e+04 as wide: fixed (print(1e5) is 1e+05)
+        ([1000.0, 0.5], 3, ["1e+03", "5e-01"]),  # fixed 1000.0 is 6 wide, 1e+03 5: scientific
+        ([0.00015], 3, ["0.00015"]),  # 7 and 1.5e-04 7: fixed
+        ([0.0, 1.5], 3, ["0.0", "1.5"]),
+        ([math.nan, 1.0], 3, ["NA", "1"]),
+        ([math.nan], 3, ["NA"]),
+    ],
+)
+def test_more_numbers_print_as_r_formats_them(values, digits, expected):
+    """R's formatReal: fixed unless scientific is narrower (widths worked out in the comments)."""
+    assert _summary._r_format(values, digits) == expected
 
 
 # ----------------------------------------------------------------- the CSV tables, message by message (issue 17)
@@ -679,6 +706,8 @@ def test_leave_one_out_on_a_line_by_hand():
     with pytest.raises(HyperdvrpError) as err:
         leave_one_out({k: v for k, v in F.items() if k != "i0"}, R, ("a",))
     assert str(err.value) == "instance 'i0' has results but no features"
+    assert fit_model(F, R, ("a",)).convention == "paper"
+    assert fit_model(F, R, ("a",), convention="yours").convention == "yours"
 
 
 @pytest.mark.parametrize("prediction,chosen", [(1.0, "2MPSO"), (0.99, "MEMSO")])

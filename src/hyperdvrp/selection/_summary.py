@@ -21,24 +21,20 @@ def _r_format(values: Sequence[float], digits: int) -> list[str]:
     finite = [v for v in vals if math.isfinite(v)]
     if not finite:
         return ["NA" if math.isnan(v) else ("Inf" if v > 0 else "-Inf") for v in vals]
+    # R's formatReal, less what never decides: the minus sign widens both notations alike, a zero
+    # needs what the starting values give, and a 3-digit exponent only where fixed is far wider
     rgt = 0  # decimals in fixed notation
     left = 1
     sig_max = 1
-    exp_wide = False
-    neg = any(v < 0 for v in finite)
     for v in finite:
-        if v == 0.0:
-            continue
-        mant = f"{abs(v):.{digits - 1}e}"
-        m, e = mant.split("e")
+        m, e = f"{abs(v):.{digits - 1}e}".split("e")
         kp = int(e)
-        nsig = len(m.replace(".", "").rstrip("0")) or 1
+        nsig = len(m.replace(".", "").rstrip("0"))  # at least the leading digit, but 0 for a zero
         sig_max = max(sig_max, nsig)
         rgt = max(rgt, nsig - kp - 1)
         left = max(left, kp + 1)
-        exp_wide = exp_wide or abs(kp) >= 100
-    fixed_width = neg + left + (1 if rgt > 0 else 0) + rgt
-    sci_width = neg + (sig_max + 1 if sig_max > 1 else sig_max) + (5 if exp_wide else 4)
+    fixed_width = left + (1 if rgt > 0 else 0) + rgt
+    sci_width = (sig_max + 1 if sig_max > 1 else sig_max) + 4
     out = []
     for v in vals:
         if not math.isfinite(v):
@@ -72,9 +68,16 @@ def _format_pvalues(pv: Sequence[float], digits: int) -> list[str]:
         if group:
             for i, s in zip(group, _r_format([pv[i] for i in group], digits)):
                 out[i] = s
-    width = max((len(out[i]) for i in ok), default=0)
-    eps_s = f"{eps:.0e}"  # R: format(eps, digits = 1) = "2e-16"
-    sep = "" if (max(1, digits - 2) == 1 and width <= 6 and ok) else " "
+    # R: "< eps" with eps formatted to digits - 2, fewer if the other p-values are narrow
+    eps_digits = max(1, digits - 2)
+    if ok:
+        width = max(len(out[i]) for i in ok)
+        if eps_digits > 1 and eps_digits + 6 > width:
+            eps_digits = max(1, width - 7)
+        sep = "" if eps_digits == 1 and width <= 6 else " "
+    else:
+        sep = "" if eps_digits == 1 else " "
+    eps_s = _r_format([eps], eps_digits)[0]  # 2e-16, 2.2e-16, ...
     for i, p in enumerate(pv):
         if math.isnan(p):
             out[i] = "NA"
