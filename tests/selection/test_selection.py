@@ -489,7 +489,8 @@ REGRESSION_LISTING1_SUMMARY = "\n".join([
     'Multiple R-squared:  0.8588,\tAdjusted R-squared:  0.7765',
     'F-statistic: 10.43 on 7 and 12 DF,  p-value: 0.0002862',
     '',
-    'Selected by step-AIC from 10 candidates (mu_x, sd_x, skew_x, mu_y, sd_y, skew_y, mu_s, sd_s, skew_s, nc); AIC = -123.84; n = 20.',
+    'Selected by step-AIC from 10 candidates (mu_x, sd_x, skew_x, mu_y, sd_y, skew_y, mu_s, sd_s, skew_s, nc); '
+    'AIC = -123.84; n = 20.',
 ])
 
 
