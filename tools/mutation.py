@@ -126,6 +126,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="take src/ and tests/ from this directory (e.g. an older commit's, for a score before)")
     ap.add_argument("--survivors", action="store_true", help="list every surviving mutant")
     ap.add_argument("--fresh", action="store_true", help="forget the scratch copy's earlier verdicts")
+    ap.add_argument("--retest-survivors", action="store_true",
+                    help="after new tests: re-test the last run's survivors, then what changed (a killed mutant "
+                         "stays killed while its test stays)")
     ap.add_argument("--report-only", action="store_true", help="print the scores of the last run, run nothing")
     args = ap.parse_args(argv)
     unknown = sorted(set(args.modules) - set(MODULES))
@@ -140,10 +143,17 @@ def main(argv: list[str] | None = None) -> int:
         if not args.report_only:
             if args.fresh and (workdir / "mutants").exists():
                 shutil.rmtree(workdir / "mutants")
+            runs = [patterns or []]
+            if args.retest_survivors and not args.fresh and (workdir / "mutants").exists():
+                survivors = [k for k, v in _statuses(workdir, mutmut, patterns).items() if v not in KILLED]
+                # named mutants are re-run whatever their verdict; the second run takes those whose
+                # function changed (mutmut forgot their verdict) and nothing else
+                runs = [survivors, patterns or []] if survivors else [patterns or []]
             _prepare(workdir, module_files, tests, args.tree)
-            cmd = ["nice", "-n", "19", mutmut, "run", "--max-children", str(args.max_children), *(patterns or [])]
-            print(f"== {module}: {' '.join(cmd[3:])} (in {workdir})", flush=True)
-            subprocess.run(cmd, cwd=workdir, stdout=subprocess.DEVNULL, check=False)
+            for names in runs:
+                cmd = ["nice", "-n", "19", mutmut, "run", "--max-children", str(args.max_children), *names]
+                print(f"== {module}: mutmut run ({len(names) or 'all'} names) in {workdir}", flush=True)
+                subprocess.run(cmd, cwd=workdir, stdout=subprocess.DEVNULL, check=False)
         statuses = _statuses(workdir, mutmut, patterns)
         counts = Counter(statuses.values())
         checked = sum(n for s, n in counts.items() if s not in UNCOUNTED)

@@ -103,6 +103,8 @@ def test_aliased_column_is_dropped_first():
     sel, trace = step_aic(X, y, ["x0", "x1", "x2", "x3"])
     assert trace[0].term == "x3"  # R drops the last zero-df term first
     assert sel == ["x0", "x1"]
+    # dropping an aliased column changes neither the RSS nor the rank: the AIC stays that of x0 + x1 + x2
+    assert (trace[0].action, trace[0].aic) == ("-", pytest.approx(_aic(X, y, [0, 1, 2]), abs=1e-9))
 
 
 # ----------------------------------------------------------------- the paper
@@ -718,3 +720,22 @@ def test_a_tie_is_a_correct_choice_either_way(monkeypatch, prediction, chosen):
     monkeypatch.setattr(_model.FittedModel, "predict", lambda self, row: prediction)
     tie = leave_one_out(F, R, ("a",)).rows[2]  # i2: 4 and 4
     assert (tie.chosen, tie.correct, tie.gain) == (chosen, True, 0.0)
+
+
+def test_the_model_chooses_memso_below_one_only():
+    from hyperdvrp.selection._model import FittedModel
+
+    def model(intercept):
+        return FittedModel(selected=[], features=["a"], instances=[], params={"(Intercept)": intercept}, result=None)
+
+    assert [model(b).choose([0.0]) for b in (0.99, 1.0, 1.01)] == ["MEMSO", "2MPSO", "2MPSO"]
+
+
+def test_a_quoted_instance_name_keeps_its_line_break(tmp_path):
+    """The CSV is opened with newline="" (what the csv module asks for): a CRLF inside quotes is data."""
+    from hyperdvrp.selection import read_results_csv
+
+    p = tmp_path / "r.csv"
+    p.write_bytes(b'instance,memso_avg,twompso_avg\r\n"a\r\nb",1,2\r\nc,3,4\r\n')
+    table, lines = read_results_csv(p)
+    assert list(table) == ["a\r\nb", "c"] and lines == {"a\r\nb": 3, "c": 4}
