@@ -603,6 +603,7 @@ def test_the_size_of_the_matrix_that_is_refused(tmp_path, monkeypatch):
         p.write_text(_edit({4: f"NUM_VISITS: {n}"}))
         with pytest.raises(InstanceFormatError) as err:
             read_instance(p)
+        assert (err.value.path, err.value.line) == (str(p), 4)
         assert err.value.problem == (
             f"{n} visits are more than the 10000 supported (the distance matrix alone would take {gib} GiB); "
             "split the day into smaller instances, or set HYPERDVRP_MAX_VISITS if the machine has the memory"
