@@ -424,7 +424,7 @@ def _edit(edits: dict, text: str = TINY) -> str:
 
 def test_the_tiny_day_reads_as_built_by_hand(tmp_path):
     p = tmp_path / "tiny.vrp"
-    p.write_text(TINY + "anything after EOF is not read\n")
+    p.write_text(TINY.replace("DATA_SECTION\n", "DATA_SECTION\n\n   \n") + "anything after EOF is not read\n")
     inst = read_instance(p)
     assert (inst.name, inst.source, inst.capacity, inst.day_length) == ("tiny", str(p), 10.0, 100.0)
     assert type(inst.capacity) is float and type(inst.day_length) is float
@@ -509,6 +509,7 @@ _STRAY = f"a line that is neither a header, a section name nor a row of a sectio
 READER_ERRORS = [
     # (edits, line, message)
     ({6.5: "NUM_VISITS: 2"}, 7, "header NUM_VISITS is repeated (first on line 4)"),
+    ({6.5: "TYPE : CVRP"}, 7, f"this looks like a TSPLIB/CVRPLIB file (TYPE); {_KILBY}"),
     ({7: "NODE_COORD_SECTION"}, 7, f"this looks like a TSPLIB/CVRPLIB file (NODE_COORD_SECTION); {_KILBY}"),
     ({1.5: "CUSTOMER  XCOORD.  YCOORD."}, 2, f"this looks like a Solomon file (CUSTOMER); {_KILBY}"),
     ({7: "FOO_SECTION"}, 7, _UNKNOWN_SECTION),
