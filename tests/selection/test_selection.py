@@ -739,3 +739,26 @@ def test_a_quoted_instance_name_keeps_its_line_break(tmp_path):
     p.write_bytes(b'instance,memso_avg,twompso_avg\r\n"a\r\nb",1,2\r\nc,3,4\r\n')
     table, lines = read_results_csv(p)
     assert list(table) == ["a\r\nb", "c"] and lines == {"a\r\nb": 3, "c": 4}
+
+
+def test_step_aic_can_drop_every_variable():
+    """x = 0, 1, 1, 0 says nothing of y = 1, 1, 3, 3 (mean 2 at either x): RSS 4 with or without it,
+    so the AIC falls from 4 log(1) + 2 * 2 = 4 to 4 log(1) + 2 = 2 and nothing is left to drop."""
+    sel, trace = step_aic(np.array([[0.0], [1.0], [1.0], [0.0]]), np.array([1.0, 1.0, 3.0, 3.0]), ["x"])
+    assert sel == [] and [(t.action, t.term) for t in trace] == [("-", "x")]
+    assert trace[0].aic == pytest.approx(2.0, abs=1e-12)
+
+
+def test_summary_with_one_residual_degree_of_freedom():
+    """y = 1, 3 on the intercept: residuals -1, 1, s = sqrt(2 / 1) = 1.414, se = s / sqrt(2) = 1,
+    t = 2 and, with 1 df, p = 1 - (2/pi) atan(2) = 0.295."""
+    import statsmodels.api as sm
+
+    from hyperdvrp.selection._model import FittedModel
+
+    res = sm.OLS(np.array([1.0, 3.0]), np.ones((2, 1))).fit()
+    lines = FittedModel(selected=[], features=["a"], instances=["i1", "i2"], params={"(Intercept)": 2.0},
+                        result=res, aic=0.0).summary().splitlines()
+    assert lines[5:7] == ["i1 i2", "-1  1"]
+    assert "(Intercept)        2          1       2    0.295    " in lines
+    assert "Residual standard error: 1.414 on 1 degrees of freedom" in lines
