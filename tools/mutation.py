@@ -34,21 +34,25 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: module -> (files to mutate, mutant-name patterns or None for all, tests that pin it)
 MODULES: dict[str, tuple[list[str], list[str] | None, list[str]]] = {
-    "instance": (["core/_instance.py"], None, ["tests/core/test_instance.py"]),
+    # without the CLI test whose experiment spawns a worker: a spawned child re-imports the mutmut script
+    # as its __main__ in the test's temporary directory, and mutmut cannot find its configuration there
+    "instance": (["core/_instance.py"], None,
+                 ["tests/core/test_instance.py", "-k", "not the_cli_never_takes_a_local_file_for_a_benchmark"]),
     # without the 42 greedy days of test_simulation: they cover every line and take minutes per mutant
     "simulation": (
         ["core/_simulation.py"],
         None,
         ["tests/core/test_rules.py", "tests/core/test_simulation.py", "tests/core/test_rejections.py",
-         "-k", "not every_benchmark"],
+         "tests/service/test_service_simulation.py", "-k", "not every_benchmark"],
     ),
     "budget": (
         ["core/_interface.py", "core/_simulation.py"],
         ["hyperdvrp.core._interface.xǁSimulationConfigǁ*", "hyperdvrp.core._simulation.x__check_plan__mutmut_*"],
         ["tests/core/test_rules.py", "tests/core/test_simulation.py"],
     ),
-    "validate": (["core/_validate.py"], None, ["tests/core/test_validate.py", "tests/core/test_rules.py",
-                                               "tests/core/test_rejections.py"]),
+    "validate": (["core/_validate.py", "core/_schedule_checks.py"], None,
+                 ["tests/core/test_validate.py", "tests/core/test_rules.py", "tests/core/test_rejections.py",
+                  "tests/core/test_schedule_checks.py"]),
     "features": (["selection/_features.py"], None, ["tests/selection/test_features.py"]),
     # test_cli_hh reads the CSV tables; test_hyperheuristic is left out: its store fixtures make a
     # looping step_aic mutant take minutes to time out
@@ -122,6 +126,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="take src/ and tests/ from this directory (e.g. an older commit's, for a score before)")
     ap.add_argument("--survivors", action="store_true", help="list every surviving mutant")
     ap.add_argument("--fresh", action="store_true", help="forget the scratch copy's earlier verdicts")
+    ap.add_argument("--retest-survivors", action="store_true",
+                    help="after new tests: re-test the last run's survivors, then what changed (a killed mutant "
+                         "stays killed while its test stays)")
     ap.add_argument("--report-only", action="store_true", help="print the scores of the last run, run nothing")
     args = ap.parse_args(argv)
     unknown = sorted(set(args.modules) - set(MODULES))
@@ -136,10 +143,17 @@ def main(argv: list[str] | None = None) -> int:
         if not args.report_only:
             if args.fresh and (workdir / "mutants").exists():
                 shutil.rmtree(workdir / "mutants")
+            runs = [patterns or []]
+            if args.retest_survivors and not args.fresh and (workdir / "mutants").exists():
+                survivors = [k for k, v in _statuses(workdir, mutmut, patterns).items() if v not in KILLED]
+                # named mutants are re-run whatever their verdict; the second run takes those whose
+                # function changed (mutmut forgot their verdict) and nothing else
+                runs = [survivors, patterns or []] if survivors else [patterns or []]
             _prepare(workdir, module_files, tests, args.tree)
-            cmd = ["nice", "-n", "19", mutmut, "run", "--max-children", str(args.max_children), *(patterns or [])]
-            print(f"== {module}: {' '.join(cmd[3:])} (in {workdir})", flush=True)
-            subprocess.run(cmd, cwd=workdir, stdout=subprocess.DEVNULL, check=False)
+            for names in runs:
+                cmd = ["nice", "-n", "19", mutmut, "run", "--max-children", str(args.max_children), *names]
+                print(f"== {module}: mutmut run ({len(names) or 'all'} names) in {workdir}", flush=True)
+                subprocess.run(cmd, cwd=workdir, stdout=subprocess.DEVNULL, check=False)
         statuses = _statuses(workdir, mutmut, patterns)
         counts = Counter(statuses.values())
         checked = sum(n for s, n in counts.items() if s not in UNCOUNTED)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -102,6 +103,8 @@ def test_aliased_column_is_dropped_first():
     sel, trace = step_aic(X, y, ["x0", "x1", "x2", "x3"])
     assert trace[0].term == "x3"  # R drops the last zero-df term first
     assert sel == ["x0", "x1"]
+    # dropping an aliased column changes neither the RSS nor the rank: the AIC stays that of x0 + x1 + x2
+    assert (trace[0].action, trace[0].aic) == ("-", pytest.approx(_aic(X, y, [0, 1, 2]), abs=1e-9))
 
 
 # ----------------------------------------------------------------- the paper
@@ -430,3 +433,332 @@ def test_significance_stars(p, stars):
 def test_significance_stars_on_the_cutpoints_as_r():
     """R's printCoefmat uses symnum(cutpoints = c(0, .001, .01, .05, .1, 1)): right-closed intervals."""
     assert [_summary._stars(p) for p in (0.001, 0.01, 0.05, 0.1)] == ["***", "**", "*", "."]
+
+
+# ----------------------------------------------------------------- printing, exactly (issue 17)
+
+
+def _shape(line: str) -> str:
+    return re.sub(r"\d", "9", line)
+
+
+def test_listing1_coefficients_are_laid_out_as_the_paper_prints_them(listing1):
+    """Listing 1's coefficient block, every column where R puts it: the paper's lines with each
+    digit replaced by 9 (the digits themselves are checked against the paper's in
+    test_listing1_coefficients; ours differ in the last place for the reason given above)."""
+    paper = [
+        "            Estimate Std. Error t value Pr(>|t|)    ",
+        "(Intercept)  1.42899    0.15676   9.116 9.64e-07 ***",
+        "sd_x         1.23119    0.26551   4.637 0.000573 ***",
+        "mu_y        -1.11031    0.16881  -6.577 2.62e-05 ***",
+        "sd_y        -1.56756    0.28836  -5.436 0.000151 ***",
+        "skew_y      -0.04576    0.02481  -1.844 0.089977 .  ",
+        "mu_s         2.72795    1.25435   2.175 0.050362 .  ",
+        "sd_s        -3.39358    0.71918  -4.719 0.000498 ***",
+        "skew_s       0.21507    0.04592   4.683 0.000529 ***",
+        "---",
+    ]
+    lines = listing1.summary().splitlines()
+    start = lines.index("Coefficients:") + 1
+    assert [_shape(s) for s in lines[start : start + len(paper)]] == [_shape(s) for s in paper]
+
+
+# REGRESSION value: the whole summary() of Listing 1's fit, from a run of our own code; the
+# coefficient block's layout is the paper's (above), the rest is R's summary.lm layout.
+REGRESSION_LISTING1_SUMMARY = "\n".join([
+    '',
+    'Call:',
+    'lm(formula = ratio ~ sd_x + mu_y + sd_y + skew_y + mu_s + sd_s + skew_s)',
+    '',
+    'Residuals:',
+    '      Min        1Q    Median        3Q       Max',
+    '-0.056461 -0.016690 -0.004099  0.024201  0.067159',
+    '',
+    'Coefficients:',
+    '            Estimate Std. Error t value Pr(>|t|)    ',
+    '(Intercept)  1.42899    0.15675   9.116 9.64e-07 ***',
+    'sd_x         1.23119    0.26549   4.637 0.000573 ***',
+    'mu_y        -1.11030    0.16880  -6.577 2.62e-05 ***',
+    'sd_y        -1.56756    0.28834  -5.436 0.000151 ***',
+    'skew_y      -0.04576    0.02481  -1.844 0.089957 .  ',
+    'mu_s         2.72788    1.25428   2.175 0.050355 .  ',
+    'sd_s        -3.39356    0.71913  -4.719 0.000498 ***',
+    'skew_s       0.21506    0.04592   4.684 0.000529 ***',
+    '---',
+    "Signif. codes:  0 '***' 0.001 '**' 0.01 '*' 0.05 '.' 0.1 ' ' 1",
+    '',
+    'Residual standard error: 0.03914 on 12 degrees of freedom',
+    'Multiple R-squared:  0.8588,\tAdjusted R-squared:  0.7765',
+    'F-statistic: 10.43 on 7 and 12 DF,  p-value: 0.0002862',
+    '',
+    'Selected by step-AIC from 10 candidates (mu_x, sd_x, skew_x, mu_y, sd_y, skew_y, mu_s, sd_s, skew_s, nc); '
+    'AIC = -123.84; n = 20.',
+])
+
+
+def test_listing1_summary_as_a_whole(paper_tables):
+    """Fitted here, not through the ``listing1`` fixture (see docs/mutation.md, the pitfall)."""
+    F, R = paper_tables
+    model = fit_model(F, R, instances=[n for n in R if n != PAPER_LISTING1_EXCLUDED])
+    assert model.summary() == REGRESSION_LISTING1_SUMMARY
+
+
+def test_summary_of_an_intercept_only_fit_on_three_instances():
+    """y = 1, 2, 4 on the intercept alone, by hand: mean 7/3, residuals -4/3, -1/3, 5/3 (printed by
+    instance when n <= 5, as R does), s = sqrt(42/9 / 2) = sqrt(7/3) = 1.5275, se = s / sqrt(3) =
+    0.8819, t = sqrt(7) = 2.646 and, with 2 df, p = 1 - sqrt(7)/3 = 0.118; no R-squared lines."""
+    import statsmodels.api as sm
+
+    from hyperdvrp.selection._model import FittedModel
+
+    y = np.array([1.0, 2.0, 4.0])
+    res = sm.OLS(y, np.ones((3, 1))).fit()
+    model = FittedModel(selected=[], features=["a"], instances=["i1", "i2", "i3"],
+                        params={"(Intercept)": 7 / 3}, result=res, aic=1.5)
+    assert model.summary().splitlines() == [
+        "", "Call:", "lm(formula = ratio ~ 1)", "",
+        "Residuals:",
+        "     i1      i2      i3",
+        "-1.3333 -0.3333  1.6667",
+        "",
+        "Coefficients:",
+        "            Estimate Std. Error t value Pr(>|t|)    ",
+        "(Intercept)   2.3333     0.8819   2.646    0.118    ",
+        "---",
+        "Signif. codes:  0 '***' 0.001 '**' 0.01 '*' 0.05 '.' 0.1 ' ' 1",
+        "",
+        "Residual standard error: 1.528 on 2 degrees of freedom",
+        "",
+        "Selected by step-AIC from 1 candidates (a); AIC = 1.50; n = 3.",
+    ]
+
+
+def test_loo_table_by_hand():
+    from hyperdvrp.selection import LooResult, LooRow
+
+    rows = (LooRow("c50", 0.95123, "MEMSO", True, True, 4.1449), LooRow("f71", 1.02, "2MPSO", False, False, -7.5735),
+            LooRow("tai75a", 1.1, "2MPSO", True, None, 0.5))
+    table = LooResult(rows, accuracy=2 / 3, accuracy_significant=1.0, n_significant=1).table()
+    assert table.splitlines() == [
+        "instance   prediction chosen correct significant     gain",
+        "-" * 57,
+        "c50            0.9512  MEMSO       T         yes    4.14%",
+        "f71            1.0200  2MPSO       F          no   -7.57%",
+        "tai75a         1.1000  2MPSO       T         n/a    0.50%",
+        "",
+        "accuracy: 67% (2 of 3)",
+        "accuracy on significant cases: 100% (1 of 1)",
+    ]
+    unknown = LooResult(rows[2:], accuracy=1.0, accuracy_significant=None, n_significant=0).table()
+    assert unknown.splitlines()[-2:] == [
+        "accuracy: 100% (1 of 1)", "accuracy on significant cases: n/a (significance unknown)"]
+
+
+@pytest.mark.parametrize(
+    "pv,digits,expected",
+    [
+        ([0.5, 1e-20], 3, ["0.5", "<2e-16"]),  # R: digits - 2 = 1 and a width of 3: no space
+        ([math.nan, 0.5], 3, ["NA", "0.5"]),
+        ([0.5, 0.25], 3, ["0.50", "0.25"]),  # one group, formatted together
+        ([2e-5, 0.5], 3, ["2e-05", "0.5"]),  # exponent -5: a group of its own
+    ],
+)
+def test_p_values_print_as_r_format_pval(pv, digits, expected):
+    assert _summary._format_pvalues(pv, digits) == expected
+
+
+@pytest.mark.parametrize(
+    "pv,digits,expected",
+    [
+        ([1e-20], 4, ["< 2.2e-16"]),  # summary.lm's F-test of a perfect fit: eps to digits - 2 = 2, a space
+        ([1e-20], 3, ["<2e-16"]),  # alone, digits - 2 = 1: no space
+        ([0.5, 1e-20], 4, ["0.5", "<2e-16"]),  # the others are narrow (width 3 < 2 + 6): eps to 1 digit
+        # 0.123456789 needs 9 of the 10 digits, width 11; 8 digits wanted, 11 - 7 = 4: 2.220 -> 2.22
+        ([0.123456789, 1e-20], 10, ["0.123456789", "< 2.22e-16"]),
+        ([2.220446049250313e-16], 3, ["2.22e-16"]),  # eps itself is a p-value, not "< eps"
+    ],
+)
+def test_p_values_below_eps_print_as_r(pv, digits, expected):
+    """R's format.pval: ``< format(eps, digits = max(1, digits - 2))``, fewer digits when the other
+    p-values are narrow (``digits + 6 > nc``: ``nc - 7``), no space for one digit and ``nc <= 6``.
+    The first is R's well-known 'p-value: < 2.2e-16'; the earlier code printed '< 2e-16' for all."""
+    assert _summary._format_pvalues(pv, digits) == expected
+
+
+@pytest.mark.parametrize(
+    "values,digits,expected",
+    [
+        ([10000.0], 3, ["10000"]),  # fixed 5 wide, scientific 1e+04 as wide: fixed (print(1e5) is 1e+05)
+        ([1000.0, 0.5], 3, ["1e+03", "5e-01"]),  # fixed 1000.0 is 6 wide, 1e+03 5: scientific
+        ([0.00015], 3, ["0.00015"]),  # 7 and 1.5e-04 7: fixed
+        ([0.0, 1.5], 3, ["0.0", "1.5"]),
+        ([math.nan, 1.0], 3, ["NA", "1"]),
+        ([math.nan], 3, ["NA"]),
+    ],
+)
+def test_more_numbers_print_as_r_formats_them(values, digits, expected):
+    """R's formatReal: fixed unless scientific is narrower (widths worked out in the comments)."""
+    assert _summary._r_format(values, digits) == expected
+
+
+# ----------------------------------------------------------------- the CSV tables, message by message (issue 17)
+
+_RESULTS_HEAD = "instance,memso_avg,twompso_avg\n"
+
+
+@pytest.mark.parametrize(
+    "text,line,problem",
+    [
+        ("", None, "empty file (expected a header line)"),
+        ("instance,memso_avg\n", 1, "missing column(s) twompso_avg in the header"),
+        ("instance\n", 1, "missing column(s) memso_avg, twompso_avg in the header"),
+        ("instance,x,memso_avg,twompso_avg,x,memso_avg\n", 1, "duplicate column(s) memso_avg, x"),
+        (_RESULTS_HEAD, None, "no data rows"),
+        (_RESULTS_HEAD + "\n,,\n", None, "no data rows"),  # blank rows are skipped
+        (_RESULTS_HEAD + "c50,1,2\nc75,1\n", 3, "2 cells, the header has 3"),
+        (_RESULTS_HEAD + "c50,1," + "9" * 200_000 + "\n", 2, "bad CSV: field larger than field limit (131072)"),
+        (_RESULTS_HEAD + ",1,2\n", 2, "empty instance name"),
+        (_RESULTS_HEAD + "c50,1,2\n\nc50,1,2\n", 4, "the instance on this line is repeated (first on line 2)"),
+        (_RESULTS_HEAD + "c50,x,2\n", 2, "column memso_avg is not a number"),
+        (_RESULTS_HEAD + "c50,1,inf\n", 2, "column twompso_avg is not finite"),
+        (_RESULTS_HEAD + "c50,1,0\n", 2, "the instance on this line: twompso_avg must be positive"),
+    ],
+)
+def test_each_results_csv_rule_has_its_line_and_message(tmp_path, text, line, problem):
+    from hyperdvrp.selection import read_results_csv
+
+    p = tmp_path / "r.csv"
+    p.write_text(text)
+    with pytest.raises(TableFormatError) as err:
+        read_results_csv(p)
+    assert (err.value.source, err.value.line, err.value.problem) == (str(p), line, problem)
+
+
+def test_a_csv_that_cannot_be_read(tmp_path):
+    from hyperdvrp.selection import read_features_csv, read_results_csv
+
+    cases = [(tmp_path / "none.csv", "no such results file"), (tmp_path, "cannot read: Is a directory")]
+    for path, problem in cases:
+        with pytest.raises(TableFormatError) as err:
+            read_results_csv(path)
+        assert str(err.value) == f"{path}: {problem}"
+    with pytest.raises(TableFormatError) as err:
+        read_features_csv(tmp_path / "none.csv")
+    assert err.value.problem == "no such features file"
+    p = tmp_path / "x.csv"
+    p.write_bytes(b"instance,memso_avg,twompso_avg\n\xff,1,2\n")
+    with pytest.raises(TableFormatError) as err:
+        read_results_csv(p)
+    assert str(err.value) == f"{p}: not UTF-8 text"
+
+
+def test_csv_tables_read_with_their_lines(tmp_path):
+    from hyperdvrp.selection import read_features_csv, read_results_csv
+
+    p = tmp_path / "r.csv"
+    p.write_text(" instance , memso_avg ,twompso_avg,note\nc50, 1.5 ,2,x\n\nc75,3,4,y\n")
+    table, lines = read_results_csv(p)
+    assert table == {"c50": {"memso_avg": 1.5, "twompso_avg": 2.0}, "c75": {"memso_avg": 3.0, "twompso_avg": 4.0}}
+    assert lines == {"c50": 2, "c75": 4}
+    p.write_text("instance,a,b,m_v,note\nc50,1,2,3,x\n")
+    table, lines = read_features_csv(p, features=("a", "b"))
+    assert table == {"c50": {"a": 1.0, "b": 2.0, "m_v": 3.0}} and lines == {"c50": 2}
+    p.write_text("instance,a,b\nc50,1,x\n")
+    with pytest.raises(TableFormatError) as err:
+        read_features_csv(p, features=("a", "b"))
+    assert str(err.value) == f"{p}:2: column b is not a number"
+
+
+def test_both_tables_must_hold_the_same_instances():
+    from hyperdvrp.selection import check_same_instances
+
+    check_same_instances({"a": 1, "b": 2}, {"b": 2, "a": 1})
+    cases = [
+        (({"a": 1}, {"a": 1, "b": 2}), {}, "results: instance b is not in features"),
+        (({"a": 1}, {"a": 1, "b": 2}), {"results_lines": {"b": 3}},
+         "results:3: the instance on this line is not in features"),
+        (({"a": 1, "c": 2}, {"a": 1}), {"features_source": "f.csv", "results_source": "r.csv"},
+         "f.csv: instance c is not in r.csv"),
+        (({"a": 1, "c": 2}, {"a": 1}), {"features_lines": {"c": 7}},
+         "features:7: the instance on this line is not in results"),
+    ]
+    for tables, kwargs, message in cases:
+        with pytest.raises(TableFormatError) as err:
+            check_same_instances(*tables, **kwargs)
+        assert str(err.value) == message
+
+
+def _line_tables():
+    """ratio = 0.5 + 0.25 a exactly (MEMSO 2 + a, 2MPSO 4) for a = 0..3: each instance left out is
+    predicted by the line through the other three, 0.5, 0.75, 1.0 and 1.25 (up to rounding)."""
+    F = {f"i{a}": {"a": float(a)} for a in range(4)}
+    R = {f"i{a}": {"memso_avg": 2.0 + a, "twompso_avg": 4.0, "significant": False} for a in range(4)}
+    return F, R
+
+
+def test_leave_one_out_on_a_line_by_hand():
+    F, R = _line_tables()
+    res = leave_one_out(F, R, ("a",), alpha=0.01)
+    assert [r.prediction for r in res.rows] == pytest.approx([0.5, 0.75, 1.0, 1.25], abs=1e-12)
+    # MEMSO below 1; the gains 100 (4 - 2) / 4, 100 (4 - 3) / 4, 0 (a tie) and 100 (5 - 4) / 5
+    assert [(r.chosen, r.correct, r.gain, r.selected) for r in res.rows] == [
+        ("MEMSO", True, 50.0, ("a",)), ("MEMSO", True, 25.0, ("a",)), ("2MPSO", True, 0.0, ("a",)),
+        ("2MPSO", True, 20.0, ("a",))]
+    # significance known (every flag False) but nothing significant: no accuracy on significant cases
+    assert (res.accuracy, res.accuracy_significant, res.n_significant, res.alpha) == (1.0, None, 0, 0.01)
+    with pytest.raises(HyperdvrpError) as err:
+        leave_one_out({k: v for k, v in F.items() if k != "i0"}, R, ("a",))
+    assert str(err.value) == "instance 'i0' has results but no features"
+    assert fit_model(F, R, ("a",)).convention == "paper"
+    assert fit_model(F, R, ("a",), convention="yours").convention == "yours"
+
+
+@pytest.mark.parametrize("prediction,chosen", [(1.0, "2MPSO"), (0.99, "MEMSO")])
+def test_a_tie_is_a_correct_choice_either_way(monkeypatch, prediction, chosen):
+    """A prediction of exactly 1 chooses 2MPSO (MEMSO only below 1); equal averages make either choice correct."""
+    F, R = _line_tables()
+    monkeypatch.setattr(_model.FittedModel, "predict", lambda self, row: prediction)
+    tie = leave_one_out(F, R, ("a",)).rows[2]  # i2: 4 and 4
+    assert (tie.chosen, tie.correct, tie.gain) == (chosen, True, 0.0)
+
+
+def test_the_model_chooses_memso_below_one_only():
+    from hyperdvrp.selection._model import FittedModel
+
+    def model(intercept):
+        return FittedModel(selected=[], features=["a"], instances=[], params={"(Intercept)": intercept}, result=None)
+
+    assert [model(b).choose([0.0]) for b in (0.99, 1.0, 1.01)] == ["MEMSO", "2MPSO", "2MPSO"]
+
+
+def test_a_quoted_instance_name_keeps_its_line_break(tmp_path):
+    """The CSV is opened with newline="" (what the csv module asks for): a CRLF inside quotes is data."""
+    from hyperdvrp.selection import read_results_csv
+
+    p = tmp_path / "r.csv"
+    p.write_bytes(b'instance,memso_avg,twompso_avg\r\n"a\r\nb",1,2\r\nc,3,4\r\n')
+    table, lines = read_results_csv(p)
+    assert list(table) == ["a\r\nb", "c"] and lines == {"a\r\nb": 3, "c": 4}
+
+
+def test_step_aic_can_drop_every_variable():
+    """x = 0, 1, 1, 0 says nothing of y = 1, 1, 3, 3 (mean 2 at either x): RSS 4 with or without it,
+    so the AIC falls from 4 log(1) + 2 * 2 = 4 to 4 log(1) + 2 = 2 and nothing is left to drop."""
+    sel, trace = step_aic(np.array([[0.0], [1.0], [1.0], [0.0]]), np.array([1.0, 1.0, 3.0, 3.0]), ["x"])
+    assert sel == [] and [(t.action, t.term) for t in trace] == [("-", "x")]
+    assert trace[0].aic == pytest.approx(2.0, abs=1e-12)
+
+
+def test_summary_with_one_residual_degree_of_freedom():
+    """y = 1, 3 on the intercept: residuals -1, 1, s = sqrt(2 / 1) = 1.414, se = s / sqrt(2) = 1,
+    t = 2 and, with 1 df, p = 1 - (2/pi) atan(2) = 0.295."""
+    import statsmodels.api as sm
+
+    from hyperdvrp.selection._model import FittedModel
+
+    res = sm.OLS(np.array([1.0, 3.0]), np.ones((2, 1))).fit()
+    lines = FittedModel(selected=[], features=["a"], instances=["i1", "i2"], params={"(Intercept)": 2.0},
+                        result=res, aic=0.0).summary().splitlines()
+    assert lines[5:7] == ["i1 i2", "-1  1"]
+    assert "(Intercept)        2          1       2    0.295    " in lines
+    assert "Residual standard error: 1.414 on 1 degrees of freedom" in lines
