@@ -91,7 +91,9 @@ def _penalty(day: CorpusDay, rejected: Iterable[Mapping[str, object]] | None) ->
         return 0.0
     inst = load_day(day.key)
     ids = [int(r["request"]) for r in rejected if isinstance(r.get("request"), int)]  # type: ignore[call-overload]
-    return float(2.0 * leg_lengths(inst.coords, np.zeros(len(ids), dtype=np.int64), np.array(ids)).sum()) if ids else 0.0
+    if not ids:
+        return 0.0
+    return float(2.0 * leg_lengths(inst.coords, np.zeros(len(ids), dtype=np.int64), np.array(ids)).sum())
 
 
 def portfolio_scores(
