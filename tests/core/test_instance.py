@@ -432,7 +432,7 @@ def test_the_tiny_day_reads_as_built_by_hand(tmp_path):
     np.testing.assert_array_equal(inst.demand, [0, 4, 6])  # deliveries: the size is |demand|
     np.testing.assert_array_equal(inst.service, [0, 5, 5])
     np.testing.assert_array_equal(inst.available, [0, 0, 50])
-    np.testing.assert_allclose(inst.distances[0], [0, 10, 5])
+    np.testing.assert_allclose(inst.distance_matrix()[0], [0, 10, 5])
 
 
 ONE = """NAME: one
