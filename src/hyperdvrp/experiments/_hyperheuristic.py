@@ -239,7 +239,7 @@ def training_data(store: ResultsStore, budget: int = PAPER_BUDGET) -> TrainingDa
     }
     one_sided = tuple(sorted(set(memso) ^ set(twompso)))
     budgets = tuple(sorted({r.budget for alg in LABELS for r in store.runs(algorithm=alg)}))
-    return TrainingData(f"the store {store.path}", budget, configs, results, one_sided, budgets)
+    return TrainingData(f"the store {Path(store.path).name}", budget, configs, results, one_sided, budgets)
 
 
 # --------------------------------------------------------------------------- features
