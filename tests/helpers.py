@@ -263,3 +263,31 @@ def departures(result) -> dict[int, float]:
 def routes_of(result) -> list[list[int]]:
     """The served requests of every route, in file request ids."""
     return [r.requests for r in result.schedule.routes]
+
+
+#: a toy static CVRPLIB instance (6 nodes, depot 1), for the converter of static instances to days
+CVRPLIB = """NAME : toy-n6-k2
+COMMENT : a toy CVRPLIB instance
+TYPE : CVRP
+DIMENSION : 6
+EDGE_WEIGHT_TYPE : EUC_2D
+CAPACITY : 30
+NODE_COORD_SECTION
+1 50 50
+2 10 20
+3 80 90
+4 30 70
+5 60 10
+6 90 40
+DEMAND_SECTION
+1 0
+2 12
+3 7
+4 9
+5 14
+6 3
+DEPOT_SECTION
+1
+-1
+EOF
+"""

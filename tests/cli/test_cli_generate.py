@@ -7,33 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from helpers import one_line_error, run_cli
+from helpers import CVRPLIB, one_line_error, run_cli
 from hyperdvrp.core import generate_day, known_at_start, read_instance
-
-TOY = """NAME : toy-n6-k2
-TYPE : CVRP
-DIMENSION : 6
-EDGE_WEIGHT_TYPE : EUC_2D
-CAPACITY : 30
-NODE_COORD_SECTION
-1 50 50
-2 10 20
-3 80 90
-4 30 70
-5 60 10
-6 90 40
-DEMAND_SECTION
-1 0
-2 12
-3 7
-4 9
-5 14
-6 3
-DEPOT_SECTION
-1
--1
-EOF
-"""
 
 
 def _generate(capsys, *argv: str) -> tuple[int, str, str]:
@@ -71,7 +46,7 @@ def test_an_existing_instance_is_replaced_and_said(capsys, tmp_path: Path) -> No
 
 def test_from_a_cvrplib_file(capsys, tmp_path: Path, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)
-    (tmp_path / "toy.vrp").write_text(TOY)
+    (tmp_path / "toy.vrp").write_text(CVRPLIB)
     rc, stdout, _ = _generate(capsys, "--from", "toy.vrp", "--dynamism", "0.4", "--seed", "2")
     assert rc == 0 and "toy-n6-k2: 5 requests (2 revealed during the day), capacity 30" in stdout
     day = read_instance(tmp_path / "toyD.vrp")
@@ -120,11 +95,11 @@ def test_help_explains_every_option(capsys) -> None:
 )
 def test_bad_options_are_one_sentence(capsys, tmp_path: Path, monkeypatch, argv: list[str], words: str) -> None:
     monkeypatch.chdir(tmp_path)
-    (tmp_path / "toy.vrp").write_text(TOY)
+    (tmp_path / "toy.vrp").write_text(CVRPLIB)
     (tmp_path / "notes.txt").write_text("my notes\n")
     line = one_line_error(*_generate(capsys, *argv)[::2])
     assert words in line
-    assert (tmp_path / "notes.txt").read_text() == "my notes\n" and (tmp_path / "toy.vrp").read_text() == TOY
+    assert (tmp_path / "notes.txt").read_text() == "my notes\n" and (tmp_path / "toy.vrp").read_text() == CVRPLIB
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt", "toy.vrp"]
 
 

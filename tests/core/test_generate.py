@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from helpers import CVRPLIB
 from hyperdvrp.core import (
     GenerateError,
     Instance,
@@ -133,32 +134,6 @@ def test_bad_parameters_are_one_line_errors(kwargs: dict, words: str) -> None:
         generate_day(n, **kwargs)
     assert words in str(err.value) and "\n" not in str(err.value)
 
-
-CVRPLIB = """NAME : toy-n6-k2
-COMMENT : a toy CVRPLIB instance
-TYPE : CVRP
-DIMENSION : 6
-EDGE_WEIGHT_TYPE : EUC_2D
-CAPACITY : 30
-NODE_COORD_SECTION
-1 50 50
-2 10 20
-3 80 90
-4 30 70
-5 60 10
-6 90 40
-DEMAND_SECTION
-1 0
-2 12
-3 7
-4 9
-5 14
-6 3
-DEPOT_SECTION
-1
--1
-EOF
-"""
 
 
 def test_a_cvrplib_instance_becomes_a_dynamic_day(tmp_path: Path) -> None:
