@@ -244,28 +244,8 @@ def nearest_centres(x, k, m, xy, req, tiles, work, assign, regret):
     """
     first, items, middle, radius, block, block_middle, block_radius = tiles
     _, near, cand_first, cand, reach, block_first, block_cand, every = work
-    if m <= _FEW:
-        for a in range(req.shape[0]):
-            px = xy[req[a], 0]
-            py = xy[req[a], 1]
-            b1 = np.inf
-            b2 = np.inf
-            w1 = 0
-            for v in range(m):
-                dv = np.inf
-                for c in range(v * k, v * k + k):
-                    dx = x[2 * c] - px
-                    dy = x[2 * c + 1] - py
-                    dv = min(dv, dx * dx + dy * dy)
-                if dv < b2:
-                    if dv < b1:
-                        b2 = b1
-                        b1 = dv
-                        w1 = v
-                    else:
-                        b2 = dv
-            assign[a] = w1
-            regret[a] = np.sqrt(b2) - np.sqrt(b1)
+    if m <= _FEW:  # every request scans every vehicle, as the brute force
+        _scan(x, k, xy, req, items, 0, items.shape[0], every, 0, m, assign, regret)
         return
     nt = radius.shape[0]
     pos = 0
