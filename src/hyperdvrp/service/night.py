@@ -26,11 +26,14 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 
+import numpy as np
+
 from .. import __version__
+from ..core import Instance, write_instance
 from ..experiments import LABELS, ResultsStore, RunRecord, execute_run, published_spec
 from .storage import DayRow, RequestRow, ServiceStorage
 
-__all__ = ["NightRun", "day_file", "write_day_file", "train"]
+__all__ = ["NightRun", "day_file", "day_instance", "write_day_file", "train"]
 
 
 @dataclass(frozen=True)
@@ -53,45 +56,26 @@ def _submitted(rows: list[RequestRow]) -> list[RequestRow]:
     return [r for r in rows if r.source == "sim"]
 
 
-def write_day_file(path: Path, day: DayRow, rows: list[RequestRow]) -> None:
-    """The day as a Kilby-format instance: visit ``k`` is the ``k``-th submitted request."""
+def day_instance(day: DayRow, rows: list[RequestRow]) -> Instance:
+    """The day as an instance: visit ``k`` is the ``k``-th submitted request, available when it was posted."""
     spec = day.spec
-    n = len(rows)
-    fmt = repr
-    lines = [
-        "VRPTEST 1.0",
-        f"COMMENT: day {day.id} of the hyperdvrp dispatch service ({spec['algorithm']} -> {spec['chosen']})",
-        f"NAME: {spec['name']}",
-        "NUM_DEPOTS: 1",
-        "NUM_CAPACITIES: 1",
-        f"NUM_VISITS: {n}",
-        f"NUM_LOCATIONS: {n + 1}",
-        f"NUM_VEHICLES: {n}",
-        f"CAPACITIES: {fmt(float(spec['capacity']))}",
-        "DATA_SECTION",
-        "DEPOTS",
-        "  0",
-        "DEMAND_SECTION",
-        *(f"  {k} {fmt(-float(r.body['demand']))}" for k, r in enumerate(rows, 1)),
-        "LOCATION_COORD_SECTION",
-        f"  0 {fmt(float(spec['depot']['x']))} {fmt(float(spec['depot']['y']))}",
-        *(f"  {k} {fmt(float(r.body['x']))} {fmt(float(r.body['y']))}" for k, r in enumerate(rows, 1)),
-        "DEPOT_LOCATION_SECTION",
-        "  0 0",
-        "VISIT_LOCATION_SECTION",
-        *(f"  {k} {k}" for k in range(1, n + 1)),
-        "DURATION_SECTION",
-        *(f"  {k} {fmt(float(r.body['service']))}" for k, r in enumerate(rows, 1)),
-        "DEPOT_TIME_WINDOW_SECTION",
-        f"  0 0 {fmt(float(spec['day_length']))}",
-        "TIME_AVAIL_SECTION",
-        *(f"  {k} {fmt(float(r.posted))}" for k, r in enumerate(rows, 1)),
-        "EOF",
-    ]
+    depot = [float(spec["depot"]["x"]), float(spec["depot"]["y"])]
+    return Instance(
+        name=spec["name"],
+        capacity=float(spec["capacity"]),
+        day_length=float(spec["day_length"]),
+        coords=np.array([depot, *([float(r.body["x"]), float(r.body["y"])] for r in rows)]),
+        demand=np.array([0.0, *(float(r.body["demand"]) for r in rows)]),
+        service=np.array([0.0, *(float(r.body["service"]) for r in rows)]),
+        available=np.array([0.0, *(float(r.posted) for r in rows)]),
+    )
+
+
+def write_day_file(path: Path, day: DayRow, rows: list[RequestRow]) -> None:
+    """Write :func:`day_instance` in the Kilby format (atomically), making its folder."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    tmp.replace(path)
+    comment = f"day {day.id} of the hyperdvrp dispatch service ({day.spec['algorithm']} -> {day.spec['chosen']})"
+    write_instance(day_instance(day, rows), path, comments=(comment,))
 
 
 def _day_record(day: DayRow, key: str, digest: str, number: dict[int, int]) -> RunRecord:
