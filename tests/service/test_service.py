@@ -217,6 +217,27 @@ def test_admission_reasons_and_idempotency(client):
     assert st["counts"]["rejected"] == 3
 
 
+def test_a_day_holds_at_most_the_visits_an_instance_may_hold(client, monkeypatch):
+    """With HYPERDVRP_MAX_VISITS=4: the morning's 3 requests and one more fill the day.
+
+    A fifth is refused (409) with nothing stored, however the post is made; a
+    request already held may be posted again; a new day with 5 is refused (422).
+    """
+    monkeypatch.setenv("HYPERDVRP_MAX_VISITS", "4")
+    day = client.post("/days", json=day_body()).json()["id"]
+    r = client.post(f"/days/{day}/requests", json={"requests": [req(4), req(5)]})
+    assert r.status_code == 409
+    assert r.json()["detail"] == (f"day {day} holds 3 requests and 2 more would pass the 4 a day may hold "
+                                  "(HYPERDVRP_MAX_VISITS)")
+    assert len(client.get(f"/days/{day}/requests").json()) == 3
+    assert client.post(f"/days/{day}/requests", json=req(4)).json()["admissions"][0]["status"] == "accepted"
+    assert client.post(f"/days/{day}/requests", json=req(5)).status_code == 409
+    assert client.post(f"/days/{day}/requests", json=req(4)).status_code == 200  # the same request again
+    r = client.post("/days", json=day_body(requests=[req(i, 20 + i, 30) for i in range(1, 6)]))
+    assert r.status_code == 422
+    assert r.json()["detail"] == "requests: 5 requests are more than the 4 a day may hold (HYPERDVRP_MAX_VISITS)"
+
+
 def test_events_stream_tells_the_day(client):
     day = client.post("/days", json=day_body()).json()["id"]
     client.post(f"/days/{day}/clock", json={"time": 30})

@@ -24,6 +24,7 @@ from ._instance import (
     UnknownInstanceError,
     instance_key,
     load_instance,
+    max_visits,
     read_instance,
     resolve_instance,
 )
@@ -91,6 +92,7 @@ __all__ = [
     "leg_lengths",
     "LimitError",
     "load_instance",
+    "max_visits",
     "LocatedError",
     "MAX_BUDGET",
     "MAX_CONNECT_TIMEOUT",

@@ -27,7 +27,7 @@ from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from ..algorithms import default_config
-from ..core import ConfigError, HyperdvrpError
+from ..core import ConfigError, HyperdvrpError, max_visits
 from ..web.live import mount as mount_pages
 from .day import Day, ServiceError, request_from
 from .models import (
@@ -93,6 +93,13 @@ class Service:
         return day
 
     async def create(self, body: DayCreate) -> tuple[Day, dict[str, Any] | None]:
+        limit = max_visits()
+        if len(body.requests) > limit:
+            raise ServiceError(
+                422,
+                f"requests: {len(body.requests)} requests are more than the {limit} a day may hold "
+                "(HYPERDVRP_MAX_VISITS)",
+            )
         choice = None
         chosen = body.algorithm
         if chosen == "auto":

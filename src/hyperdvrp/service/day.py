@@ -30,7 +30,7 @@ from collections.abc import AsyncIterator
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..core import Admission, CommittedStop, Request, SimulationConfig
+from ..core import Admission, CommittedStop, Request, SimulationConfig, max_visits
 from ..core.constants import SLACK
 from .planner import Planner, make_planner
 from .storage import DayRow, GroupCommit, RequestRow, ServiceStorage, SliceRow
@@ -328,6 +328,7 @@ class Day:
                 known = known if known is not None else bodies.setdefault(req.id, _body(req))
                 if known != _body(req):
                     raise ServiceError(409, f"request {req.id} was already posted with other content")
+            self._check_room(len(bodies))
             answers: list[RequestRow | dict[str, Any]] = []
             waits: list[asyncio.Future] = []
             rows: list[RequestRow] = []
@@ -351,6 +352,22 @@ class Day:
         if waits:
             await asyncio.gather(*waits)
         return [self._row_admission(a) if isinstance(a, RequestRow) else a for a in answers]
+
+    def _check_room(self, fresh: int) -> None:
+        """Refuse a post whose new requests would take the day past the visits an instance may hold.
+
+        The night job replays the day as an instance file, which the reader
+        limits to :func:`max_visits` visits; a day that held more could never
+        be replayed, nor learned from.
+        """
+        limit = max_visits()
+        held = len(self.view.requests) + len(self._inflight)
+        if held + fresh > limit:
+            raise ServiceError(
+                409,
+                f"day {self.id} holds {held} requests and {fresh} more would pass the {limit} a day may hold "
+                "(HYPERDVRP_MAX_VISITS)",
+            )
 
     def _known_body(self, rid: int) -> dict[str, float] | None:
         old = self.view.requests.get(rid)
