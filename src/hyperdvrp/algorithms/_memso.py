@@ -155,7 +155,8 @@ def decode(
         that took each request; an entry whose request went to an overflow
         route is left as it was, since no slot of ``Z_m`` names that route.
     tours, sizes
-        Work space of shapes ``(m + n, n + 2)`` and ``(m + n,)``.  On return
+        Work space of shapes ``(m + n, n + 2)`` (int32: the largest array of a big day, so
+        half of an int64 one) and ``(m + n,)``.  On return
         route ``j`` is ``tours[j, :sizes[j]]`` (start node, requests, depot);
         rows from ``m`` on are overflow routes from the depot, the unused ones
         of size 2.
@@ -204,7 +205,7 @@ def evaluate_swarm(
     """
     p, n = X.shape
     m = start_node.shape[0]
-    tours = np.empty((m + n, n + 2), dtype=np.int64)
+    tours = np.empty((m + n, n + 2), dtype=np.int32)
     sizes = np.empty(m + n, dtype=np.int64)
     out = np.empty(p)
     for k in range(p):
@@ -437,7 +438,7 @@ class MEMSO(Algorithm):
     def _routes_of(self, snapshot: Snapshot, args: tuple, granular: np.ndarray, x: np.ndarray) -> list[list[int]]:
         """The plan of particle ``x``: one route per slot, then any overflow routes, made feasible."""
         m, n = args[7].shape[0], args[6].shape[0]
-        tours = np.empty((m + n, n + 2), dtype=np.int64)
+        tours = np.empty((m + n, n + 2), dtype=np.int32)
         sizes = np.empty(m + n, dtype=np.int64)
         decode(*(*args, x, tours, sizes, granular))
         routes = [tours[j, 1 : sizes[j] - 1].tolist() for j in range(m + n)]
