@@ -12,6 +12,7 @@ import importlib
 from ._parameters import ParameterError, ParameterSpec, parameter_specs, parse_params, split_assignment
 from ._registry import ALGORITHMS, Algorithm, UnknownAlgorithmError, algorithm_class, column, label, make_algorithm
 from ._solve import default_config, solve
+from ._switching import SlicePolicy, Switching
 
 #: class name -> module, for the registered classes, loaded on first use
 _LAZY = {path.split(":")[1]: path.split(":")[0] for path in ALGORITHMS.values()}
@@ -24,6 +25,8 @@ __all__ = [
     "MEMSO",
     "ParameterError",
     "ParameterSpec",
+    "SlicePolicy",
+    "Switching",
     "TwoMPSO",
     "UnknownAlgorithmError",
     "algorithm_class",

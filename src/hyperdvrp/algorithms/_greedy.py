@@ -23,8 +23,13 @@ class Greedy(Algorithm):
         super().start(day, config, rng)
         self._plan: list[list[int]] = []
         self._vehicles = 0
+        self._planned = -1
+        self.handovers = 0
 
     def optimize(self, snapshot: Snapshot) -> Plan:
+        if snapshot.handover(self._planned):
+            self._plan, self._vehicles = [list(r) for r in snapshot.previous], len(snapshot.vehicles)
+            self.handovers += 1
         routes = extend_plan(snapshot, self._plan, self._vehicles)
-        self._plan, self._vehicles = routes, len(snapshot.vehicles)
+        self._plan, self._vehicles, self._planned = routes, len(snapshot.vehicles), snapshot.slice_index
         return Plan(routes=routes, evaluations=0)

@@ -78,15 +78,20 @@ class HGS(Algorithm):
         super().start(day, config, rng)
         self._plan: list[list[int]] = []
         self._vehicles = 0
+        self._planned = -1
+        self.handovers = 0
 
     def optimize(self, snapshot: Snapshot) -> Plan:
+        if snapshot.handover(self._planned):  # another arm planned the last slice: warm-start from its plan
+            self._plan, self._vehicles = [list(r) for r in snapshot.previous], len(snapshot.vehicles)
+            self.handovers += 1
         warm = extend_plan(snapshot, self._plan, self._vehicles)
         iterations = min(self.parameters.iterations, snapshot.budget)
         if iterations > 0 and snapshot.pending.size:
             plan, iterations = self._hgs(snapshot, warm, iterations)
         else:
             plan, iterations = warm, 0
-        self._plan, self._vehicles = plan, len(snapshot.vehicles)
+        self._plan, self._vehicles, self._planned = plan, len(snapshot.vehicles), snapshot.slice_index
         return Plan(routes=plan, evaluations=iterations)
 
     def _hgs(self, snapshot: Snapshot, warm: list[list[int]], iterations: int) -> tuple[list[list[int]], int]:

@@ -274,7 +274,9 @@ class MEMSO(Algorithm):
         self._req = np.zeros(0, dtype=np.int64)  # the requests its columns stand for
         self._routes: list[list[int]] = []  # the last plan: one route per slot, then overflow routes
         self._vehicles = 0  # vehicles with committed stops at the last slice
+        self._planned = -1  # the last slice it planned
         self.repairs = 0
+        self.handovers = 0
 
     def optimize(self, snapshot: Snapshot) -> Plan:
         """Adapt the population to ``snapshot``, run the swarms on its budget, return the best plan."""
@@ -282,6 +284,10 @@ class MEMSO(Algorithm):
         self._D = snapshot.day.distances
         self._demand = snapshot.day.demand
         self._service = snapshot.day.service
+        if snapshot.handover(self._planned):  # another arm planned the last slice: a population from its plan
+            self._memory, self._memory_slots, self._req = None, 0, np.zeros(0, dtype=np.int64)
+            self._routes, self._vehicles = [list(r) for r in snapshot.previous], len(snapshot.vehicles)
+            self.handovers += 1
         req = snapshot.pending[np.argsort(-self._D[0, snapshot.pending], kind="stable")]
         budget = snapshot.budget
         if budget == 0 or req.size == 0:
@@ -455,4 +461,5 @@ class MEMSO(Algorithm):
         self._req = req
         self._routes = routes
         self._vehicles = len(snapshot.vehicles)
+        self._planned = snapshot.slice_index
         del self._D  # the slice's distance matrix is not kept (one at a time)

@@ -191,6 +191,13 @@ class Snapshot:
     deadline
         :func:`time.monotonic` time by which the plan is due (the real
         clock's slice deadline), or ``None`` when only the budget limits it.
+    previous
+        The previous slice's plan minus what it committed, as the simulator
+        executes from it: route ``i < len(vehicles)`` continues vehicle ``i``,
+        the others are routes not yet on the road.  It holds the pending
+        requests of the previous slice (not the new ones).  An algorithm that
+        did not plan the previous slice (:meth:`handover`) starts from it:
+        that is how arms hand over within a day.
     """
 
     day: KnownDay
@@ -203,6 +210,16 @@ class Snapshot:
     budget: int
     config: SimulationConfig
     deadline: float | None = None
+    previous: tuple[tuple[int, ...], ...] = ()
+
+    def handover(self, planned: int) -> bool:
+        """Whether an algorithm whose last planned slice was ``planned`` must start from :attr:`previous`.
+
+        True when another algorithm planned the previous slice: an
+        algorithm's own state is then stale.  An algorithm that plans every
+        slice of its day never takes this path.
+        """
+        return self.slice_index > 0 and planned != self.slice_index - 1
 
     def out_of_time(self) -> bool:
         """Whether the slice's deadline has passed: an optimizer checks this between iterations."""

@@ -272,6 +272,7 @@ class DaySimulation:
         self._pending: list[int] = []  # known indices, accepted and revealed, not committed
         self._vehicles: list[_Vehicle] = []
         self._witness: list[list[Request | int]] = []  # remaining plan: vehicle tails, then new routes
+        self._previous: tuple[tuple[int, ...], ...] = ()  # the last plan minus its commitments, for a handover
         self._rejected: list[Rejection] = []
         self._submitted: dict[int, Request] = {}
         self._rng = np.random.default_rng(seed)
@@ -461,6 +462,7 @@ class DaySimulation:
             budget=cfg.slice_budget(s),
             config=cfg,
             deadline=deadline,
+            previous=self._previous,
         )
         plan = self.algorithm.optimize(snapshot)
         routes = _check_plan(snapshot, plan, self.algorithm.name)
@@ -522,6 +524,7 @@ class DaySimulation:
             else:
                 tails[vi] = rest
         self._pending = [r for r in self._pending if r not in done]
+        self._previous = tuple(tuple(t) for t in [*tails, *fresh])
         self._witness = [list[Request | int](t) for t in [*tails, *fresh]]
         if last and self._pending:
             raise PlanError(f"{self.algorithm.name}: requests {self._pending[:5]} were never executed")

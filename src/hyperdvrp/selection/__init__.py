@@ -20,6 +20,7 @@ from ._features import (
     gap_curve,
     gap_statistic,
 )
+from ._inday import IN_DAY_FEATURES, SliceChoice, rest_of_day
 from ._loo import LooResult, LooRow, gain_percent, leave_one_out
 from ._model import FittedModel, fit_model
 from ._morning import EXTRA_FEATURES, PORTFOLIO_FEATURES, morning_features
@@ -41,6 +42,9 @@ from ._tables import (
 )
 
 __all__ = [
+    "IN_DAY_FEATURES",
+    "SliceChoice",
+    "rest_of_day",
     "EXTRA_FEATURES",
     "ForestSelector",
     "grouped_choices",

@@ -166,8 +166,10 @@ class TwoMPSO(Algorithm):
         self._plan: list[list[int]] = []
         self._vehicles = 0
         self._centres: list[np.ndarray | None] = []
+        self._planned = -1
         self.repairs = 0
         self.greedy_wins = 0
+        self.handovers = 0
 
     # -- slices ----------------------------------------------------------------------------
 
@@ -195,6 +197,10 @@ class TwoMPSO(Algorithm):
         self._know(snapshot.day)
         self._snapshot = snapshot
         nveh = len(snapshot.vehicles)
+        if snapshot.handover(self._planned):  # another arm planned the last slice: its plan, no centres
+            self._plan, self._vehicles = [list(r) for r in snapshot.previous], nveh
+            self._centres = [None] * len(self._plan)
+            self.handovers += 1
         baseline = extend_plan(snapshot, self._plan, self._vehicles)
         if snapshot.pending.size == 0:
             return self._finish(snapshot, [[] for _ in range(nveh)], [None] * nveh, 0)
@@ -310,6 +316,7 @@ class TwoMPSO(Algorithm):
             centres = (centres + [None] * len(fixed))[: len(fixed)]
             routes = fixed
         self._plan, self._vehicles, self._centres = routes, len(snapshot.vehicles), centres
+        self._planned = snapshot.slice_index
         del self._D, self._day, self._snapshot  # the slice's distance matrix is not kept (one at a time)
         return Plan(routes=[list(map(int, r)) for r in routes], evaluations=used)
 
