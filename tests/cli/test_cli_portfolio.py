@@ -70,3 +70,50 @@ def test_portfolio_errors_are_one_line(tmp_path, capsys):
     assert "at least 3 sources are needed" in one_line_error(rc, err)
     rc, _, err = run_cli(capsys, ["hh", "loo", "--store", str(store), "--arms", str(tmp_path / "missing.toml")])
     assert "no such arms file" in one_line_error(rc, err)
+
+
+def test_the_choice_during_the_day_runs_resumes_and_is_reported(tmp_path, capsys):
+    store = fill(tmp_path / "s.sqlite", BENCHMARKS, budget=1000)
+    arms = tmp_path / "pair.toml"
+    arms.write_text(PAIR)
+    argv = ["experiment", "inday", "--store", str(store), "--arms", str(arms), "--members", "2mpso,memso",
+            "--budget", "1000", "--step", "9"]
+    rc, out, _ = run_cli(capsys, argv)
+    assert rc == 0 and "3 in-day runs stored, 0 already there" in out  # 21 days, every 9th
+    rc, out, _ = run_cli(capsys, argv)
+    assert rc == 0 and "0 in-day runs stored, 3 already there" in out
+    docs = tmp_path / "docs"
+    rc, out, _ = run_cli(capsys, ["experiment", "portfolio", "--store", str(store), "--arms", str(arms),
+                                  "--budget", "1000", "--members", "2mpso,memso", "--out", str(docs)])
+    assert rc == 0
+    md = (docs / "portfolio.md").read_text()
+    assert "## The choice during the day" in md and "On the 3 held-out days with an in-day run" in md
+    assert "| in-day: the forest on the rest of the day every 10 slices | 2mpso, memso |" in md
+    assert (docs / "portfolio_in_day.png").read_bytes()[:4] == b"\x89PNG"
+    # the stored run is an ordinary run: its schedule valid, its slices' arms kept
+    from hyperdvrp.experiments._store import ResultsStore
+
+    with ResultsStore(store, create=False) as db:
+        runs = db.runs(algorithm="switch", schedules=True)
+    assert len(runs) == 3 and all(len(r.params["slice_arms"]) == 40 for r in runs)
+    assert {r.params["policy"]["held_out"] for r in runs} == {r.instance for r in runs}
+
+
+def test_in_day_errors_are_one_line(tmp_path, capsys):
+    store = fill(tmp_path / "s.sqlite", BENCHMARKS, budget=1000)
+    arms = tmp_path / "pair.toml"
+    arms.write_text(PAIR)
+    base = ["--store", str(store), "--arms", str(arms), "--budget", "1000"]
+    rc, _, err = run_cli(capsys, ["experiment", "inday", *base, "--members", "2mpso,hgs"])
+    assert "--members: 'hgs' is not an arm of the portfolio (2mpso, memso)" in one_line_error(rc, err)
+    rc, _, err = run_cli(capsys, ["experiment", "inday", *base, "--members", "2mpso,2mpso"])
+    assert "needs at least two different arms" in one_line_error(rc, err)
+    rc, _, err = run_cli(capsys, ["experiment", "inday", *base, "--every", "0"])
+    assert "--every" in one_line_error(rc, err)
+    rc, _, err = run_cli(capsys, ["experiment", "inday", "--store", str(tmp_path / "no.sqlite")])
+    assert "no such results store" in one_line_error(rc, err)
+    rc, _, err = run_cli(capsys, ["experiment", "portfolio", *base, "--members", "2mpso,memso",
+                                  "--out", str(tmp_path / "d")])
+    assert "no in-day runs of 2mpso,memso every 10 slices" in one_line_error(rc, err)
+    rc, _, err = run_cli(capsys, ["experiment", "portfolio", *base, "--controls", "x"])
+    assert "--controls" in one_line_error(rc, err)

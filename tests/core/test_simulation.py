@@ -187,3 +187,35 @@ def test_config_round_trip():
     cfg = SimulationConfig(slices=40, advance=0.04)
     assert SimulationConfig(**cfg.to_dict()) == cfg
     assert replace(cfg, budget=5).budget == 5
+
+
+def test_the_snapshot_carries_the_previous_plan_minus_its_commitments():
+    """What a member taking over starts from: the last plan's free stops, aligned to the vehicles, no new request."""
+    inst = load_instance("tai75a")
+    cfg = SimulationConfig(slices=20, budget=0)
+    plans: list[tuple[object, list[list[int]]]] = []
+    greedy = Greedy()
+    optimize = greedy.optimize
+
+    def watched(snapshot):
+        plan = optimize(snapshot)
+        plans.append((snapshot, [list(r) for r in plan.routes]))
+        return plan
+
+    greedy.optimize = watched
+    simulate(inst, greedy, cfg, seed=1)
+    assert plans[0][0].previous == ()
+    handed = 0
+    for (prev, routes), (cur, _) in zip(plans, plans[1:]):
+        previous = [list(r) for r in cur.previous]
+        done = {r for v in cur.vehicles for r in v.committed}
+        # every pending request of the last slice that is still pending, and only those
+        assert sorted(r for route in previous for r in route) == sorted(set(prev.pending.tolist()) - done)
+        assert not set(cur.new.tolist()) & {r for route in previous for r in route}
+        assert len(previous) >= len(cur.vehicles)
+        # the vehicles' tails are the planned routes of the last slice minus what got committed
+        for i in range(len(prev.vehicles)):
+            assert previous[i] == [r for r in routes[i] if r not in done]
+        handed += sum(map(len, previous)) > 0
+        assert not cur.handover(cur.slice_index - 1) and cur.handover(-1)
+    assert handed >= 10

@@ -27,7 +27,7 @@ from .common import Outputs, budget_arg, positive_int_arg, seed_arg, slices_arg,
 if TYPE_CHECKING:
     from ..experiments._runner import ExperimentReport
 
-__all__ = ["register", "run", "summary", "table3", "portfolio", "parse_runs", "grid_params"]
+__all__ = ["register", "run", "summary", "table3", "portfolio", "inday", "parse_runs", "grid_params"]
 
 
 def parse_runs(text: str) -> int | dict[str, int]:
@@ -85,6 +85,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _register_summary(sub)
     _register_table3(sub)
     _register_portfolio(sub)
+    _register_inday(sub)
 
 
 def _add_where_options(p: argparse.ArgumentParser) -> None:
@@ -313,7 +314,98 @@ def _register_portfolio(sub: argparse._SubParsersAction) -> None:
     )
     t.add_argument("--reference", metavar="ARM", help="the arm every ratio is taken to (default: the first arm)")
     t.add_argument("--out", default="docs", metavar="DIR", help="where to write the files (default: docs)")
+    _add_inday_options(t)
+    t.add_argument(
+        "--controls",
+        type=_intervals,
+        default=[],
+        metavar="K,...",
+        help="decision intervals of in-day runs to show beside --every (40 with 40 slices: the policy decides "
+        "once, at slice 0, i.e. the per-day choice at the members' shared settings); default: none",
+    )
     t.set_defaults(func=portfolio)
+
+
+def _add_inday_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--members",
+        default="",
+        metavar="ARM,...",
+        help="the arms the choice during the day switches among (at least two, of --arms; they share the first "
+        "member's simulation settings); for 'experiment portfolio' the in-day section is left out without it",
+    )
+    p.add_argument(
+        "--every",
+        type=positive_int_arg,
+        default=10,
+        metavar="K",
+        help="the in-day policy decides at every K-th slice and keeps its arm in between (default: 10)",
+    )
+
+
+def _intervals(text: str) -> list[int]:
+    """``"40,20"`` -> ``[40, 20]``: decision intervals of in-day runs."""
+    return [positive_int_arg(k) for k in _names(text)]
+
+
+def _members(args: argparse.Namespace, arms: tuple) -> tuple:
+    from ..experiments._arms import ArmsError
+
+    by_name = {a.name: a for a in arms}
+    names = _names(args.members.lower())
+    unknown = [n for n in names if n not in by_name]
+    if unknown:
+        raise ArmsError(f"--members: {unknown[0]!r} is not an arm of the portfolio ({', '.join(by_name)})")
+    if len(set(names)) < 2:
+        raise ArmsError(f"--members: the choice during the day needs at least two different arms, got {args.members!r}")
+    return tuple(by_name[n] for n in dict.fromkeys(names))
+
+
+def _register_inday(sub: argparse._SubParsersAction) -> None:
+    """experiment inday: the choice during the day on held-out days."""
+    t = sub.add_parser(
+        "inday",
+        help="run the choice during the day (one arm per time slice) on held-out days into the store",
+        description=(
+            "For every --step-th stored day with runs of every member (key order), fit the per-day random forest "
+            "(days weighted by score) on the days of the other sources, and play the day with the members, the "
+            "arm of every --every-th slice chosen from the rest of the day's features; the members hand over "
+            "through the plan. Runs are stored under the algorithm 'switch' and resumed like any grid; one "
+            "process (the runs are sequential). 'experiment portfolio --members' reports them."
+        ),
+    )
+    t.add_argument("--store", default=DEFAULT_STORE, metavar="PATH", help=f"results store (default: {DEFAULT_STORE})")
+    t.add_argument(
+        "--arms", metavar="FILE.toml", help="the portfolio's arms (default: the paper's pair, 2mpso and memso)"
+    )
+    t.add_argument("--arm", action="append", default=[], metavar="NAME=ALGORITHM[:KEY=VALUE,...]", help="an arm more")
+    t.add_argument(
+        "--budget",
+        type=budget_arg,
+        metavar="N",
+        help="the budget of the members' runs in the store and of the in-day runs (default: 10^6)",
+    )
+    _add_inday_options(t)
+    t.add_argument(
+        "--step", type=positive_int_arg, default=3, metavar="K", help="run every K-th stored day (default: 3)"
+    )
+    t.add_argument("--seed", type=seed_arg, default=1, metavar="N", help="the seed of every in-day run (default: 1)")
+    t.set_defaults(func=inday)
+
+
+def inday(args: argparse.Namespace) -> int:
+    """Run the in-day choice on the held-out days the store lacks."""
+    from ..experiments._arms import arms_from
+    from ..experiments._inday import InDay, run_in_day
+
+    arms = arms_from(args.arms, args.arm)
+    members = _members(args, arms) if args.members else arms
+    if not check_store(args.store):
+        raise StoreError(f"{printable(args.store)}: no such results store")
+    spec = InDay(members, args.every, args.budget)
+    done, skipped = run_in_day(args.store, spec, step=args.step, seed=args.seed, progress=print)
+    print(f"{done} in-day runs stored, {skipped} already there ({printable(args.store)})")
+    return 0
 
 
 def portfolio(args: argparse.Namespace) -> int:
@@ -328,7 +420,21 @@ def portfolio(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise HyperdvrpError(f"--out {out}: exists and is not a directory")
     report = build(args.store, arms, budget=args.budget, reference=args.reference)
-    for path in write(report, out):
+    extra: list[str] = []
+    figures: dict = {}
+    if args.members:
+        from ..experiments._inday import FIGURE, InDay, compare, figure_values, section
+        from ..plotting._choices import plot_choices
+
+        comparison = compare(report, args.store, InDay(_members(args, arms), args.every, args.budget), args.controls)
+        if comparison is None:
+            raise HyperdvrpError(
+                f"{printable(args.store)}: no in-day runs of {args.members} every {args.every} slices at this "
+                "budget on the report's days; run 'experiment inday' first"
+            )
+        extra = section(comparison)
+        figures = {FIGURE: lambda path: plot_choices(figure_values(comparison), path)}
+    for path in write(report, out, extra, figures):
         print(f"wrote {path}")
     sums = report.sums()
     sbs = sums[report.single_best()]

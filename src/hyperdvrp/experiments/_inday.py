@@ -18,8 +18,10 @@ slice (an outcome, outside the hash).
 
 from __future__ import annotations
 
+import math
 import socket
 import statistics
+from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,16 +33,27 @@ from ..algorithms._registry import make_algorithm
 from ..algorithms._switching import Switching
 from ..core._simulation import SimulationConfig, simulate
 from ..core._validate import check_schedule
-from ..selection._choice import ForestSelector
+from ..selection._choice import ForestSelector, grouped_choices
 from ..selection._inday import SliceChoice
 from ._arms import Arm
 from ._corpus import CorpusDay, load_day
-from ._portfolio import _penalty
-from ._portfolio_report import CANDIDATES, Training, training
+from ._portfolio import DayScores, _penalty
+from ._portfolio_report import CANDIDATES, PortfolioReport, Training, training
+from ._report import Column, render_table
 from ._runner import ExperimentError, _now
 from ._store import ResultsStore, RunRecord, config_hash
 
-__all__ = ["ALGORITHM", "InDay", "held_out_days", "run_in_day", "in_day_scores"]
+__all__ = [
+    "ALGORITHM",
+    "InDay",
+    "InDayComparison",
+    "compare",
+    "figure_values",
+    "held_out_days",
+    "in_day_scores",
+    "run_in_day",
+    "section",
+]
 
 #: the algorithm name of an in-day run in the store
 ALGORITHM = "switch"
@@ -122,7 +135,10 @@ def run_in_day(
     fitted: dict[str, ForestSelector] = {}
     for day in days:
         digest = inday.digest(day)
-        if any(k.instance == day.key and k.algorithm == ALGORITHM and k.config_hash == digest and k.seed == seed for k in stored):
+        if any(
+            k.instance == day.key and k.algorithm == ALGORITHM and k.config_hash == digest and k.seed == seed
+            for k in stored
+        ):
             skipped += 1
             continue
         if day.source not in fitted:
@@ -205,6 +221,177 @@ def in_day_scores(store: str | Path, days: Sequence[CorpusDay], inday: InDay, se
     return out
 
 
-def switched(scores: dict[str, InDayScore]) -> float:
-    """The share of in-day runs whose member changed at least once."""
-    return statistics.fmean(len(set(s.slice_arms)) > 1 for s in scores.values()) if scores else 0.0
+# --------------------------------------------------------------------------- the report's section
+
+FIGURE = "portfolio_in_day.png"
+PER_DAY = "random forest, days weighted by score"
+
+IN_DAY_COLUMNS = (
+    Column("choice", "choice"),
+    Column("among", "among"),
+    Column("resource", "resources"),
+    Column("sum", "sum of scores", ",.1f", "r"),
+    Column("vs", "sum vs single best [%]", "+.2f", "r"),
+    Column("captured", "oracle's gain captured"),
+    Column("wall", "mean wall time per day [s]", ".2f", "r"),
+)
+
+
+@dataclass(frozen=True)
+class InDayComparison:
+    """The in-day choice beside the per-day choices on the same held-out days; every figure from the store."""
+
+    inday: InDay
+    days: list[DayScores]  # the held-out days with an in-day run
+    runs: dict[str, InDayScore]
+    per_day: dict[str, str]  # the per-day forest among every arm
+    per_day_members: dict[str, str]  # the per-day forest among the members only
+    arms: tuple[Arm, ...]
+    controls: dict[int, dict[str, InDayScore]]  # other decision intervals, by interval
+
+    def total(self, pick: str | dict[str, str]) -> float:
+        """Sum over the days of the score of an arm (``str``), a choice (``{day: arm}``) or ``"(oracle)"``."""
+        names = [a.name for a in self.arms]
+        return math.fsum(
+            min(d.mean(a) for a in names)
+            if pick == "(oracle)"
+            else d.mean(pick if isinstance(pick, str) else pick[d.day.key])
+            for d in self.days
+        )
+
+    def oracle_members(self) -> float:
+        return math.fsum(min(d.mean(a) for a in self.inday.names) for d in self.days)
+
+    def in_day(self, every: int | None = None) -> float:
+        runs = self.runs if every is None else self.controls[every]
+        return math.fsum(runs[d.day.key].score for d in self.days)
+
+    def single_best(self) -> str:
+        return min((a.name for a in self.arms), key=self.total)
+
+
+def compare(
+    report: PortfolioReport, store: str | Path, inday: InDay, controls: Sequence[int] = (), seed: int = 1
+) -> InDayComparison | None:
+    """The in-day runs of ``inday`` in ``store`` beside ``report``'s per-day choices; ``None`` without any."""
+    days = [d.day for d in report.days]
+    runs = in_day_scores(store, days, inday, seed)
+    other = {
+        every: in_day_scores(store, days, InDay(inday.members, every, inday.budget, inday.n_refs), seed)
+        for every in controls
+    }
+    keep = [d for d in report.days if d.day.key in runs and all(d.day.key in o for o in other.values())]
+    if not keep:
+        return None
+    names = inday.names
+    means = {d.day.key: {a: d.mean(a) for a in names} for d in report.days}
+    groups = {d.day.key: d.day.source for d in report.days}
+    members = grouped_choices(
+        report.features, means, groups, names, names[0], report.candidates, [ForestSelector(weighted=True)]
+    )[PER_DAY]
+    return InDayComparison(inday, keep, runs, report.choices[PER_DAY], members, report.arms, other)
+
+
+def _rows(c: InDayComparison) -> list[dict]:
+    sbs_name = c.single_best()
+    sbs, oracle = c.total(sbs_name), c.total("(oracle)")
+    members = ", ".join(c.inday.names)
+    everyone = ", ".join(a.name for a in c.arms)
+
+    def wall(values: Sequence[float]) -> float:
+        return statistics.fmean(values)
+
+    def row(label: str, among: str, resource: str, total: float, walls: Sequence[float]) -> dict:
+        return {
+            "choice": label,
+            "among": among,
+            "resource": resource,
+            "sum": total,
+            "vs": 100.0 * (total - sbs) / sbs,
+            "captured": f"{100 * (sbs - total) / (sbs - oracle):.0f}%" if sbs > oracle else "n/a",
+            "wall": wall(walls),
+        }
+
+    own = "each arm at its own settings (the arms table)"
+    shared = f"one simulation: {c.inday.settings()}; each member its parameters and the slice's budget"
+    rows = [
+        row(f"single best arm in hindsight ({sbs_name})", everyone, own, sbs, [d.wall_time[sbs_name] for d in c.days]),
+        row(
+            "per day: random forest, days weighted",
+            everyone,
+            own,
+            c.total(c.per_day),
+            [d.wall_time[c.per_day[d.day.key]] for d in c.days],
+        ),
+        row(
+            "per day: random forest, days weighted",
+            members,
+            own,
+            c.total(c.per_day_members),
+            [d.wall_time[c.per_day_members[d.day.key]] for d in c.days],
+        ),
+    ]
+    for every in sorted(c.controls):
+        rows.append(
+            row(
+                f"per day at the shared settings (the in-day policy deciding every {every} slices)",
+                members,
+                shared,
+                c.in_day(every),
+                [c.controls[every][d.day.key].wall_time for d in c.days],
+            )
+        )
+    rows += [
+        row(
+            f"in-day: the forest on the rest of the day every {c.inday.every} slices",
+            members,
+            shared,
+            c.in_day(),
+            [c.runs[d.day.key].wall_time for d in c.days],
+        ),
+        row("oracle (every day's best arm)", members, own, c.oracle_members(), [0.0]),
+        row("oracle (every day's best arm)", everyone, own, c.total("(oracle)"), [0.0]),
+    ]
+    rows[-1]["wall"] = rows[-2]["wall"] = None  # no run of its own
+    return rows
+
+
+def section(c: InDayComparison, figure: bool = True) -> list[str]:
+    """The report's lines on the choice during the day."""
+    runs = [c.runs[d.day.key] for d in c.days]
+    slices = Counter(a for r in runs for a in r.slice_arms)
+    total = sum(slices.values())
+    rows = _rows(c)
+    per_day = {d.day.key: d.mean(c.per_day_members[d.day.key]) for d in c.days}
+    better = sum(c.runs[k].score < v for k, v in per_day.items())
+    lines = [
+        "## The choice during the day",
+        "",
+        f"On the {len(c.days)} held-out days with an in-day run (`experiment inday --step K` runs every K-th "
+        "stored day in key order), on the same folds: every day of the held-out day's source left out of "
+        "training. The in-day policy is the per-day random forest (days weighted by score, fitted on the "
+        f"training sources' per-day labels among the members {', '.join(c.inday.names)}) applied every "
+        f"{c.inday.every} slices to the features of the rest of the day: Table 2 and size over the pending "
+        "requests, the cut-off and day tightness over the time left (`hyperdvrp.selection.rest_of_day`); at "
+        "slice 0 they are the morning's, so its first choice is the per-day choice. The members share one "
+        f"simulation ({c.inday.settings()}, the first member's); a member that did not plan the previous slice "
+        "starts from the plan the simulator executes from.",
+        "",
+        render_table(rows, IN_DAY_COLUMNS, "md"),
+        "",
+        f"- The in-day choice changed arm during the day on {sum(len(set(r.slice_arms)) > 1 for r in runs)} of "
+        f"{len(runs)} days; slices planned by each member: "
+        + ", ".join(f"{a} {100 * slices[a] / total:.0f}%" for a in c.inday.names)
+        + f". It beat the per-day choice among the members on {better} of {len(c.days)} days.",
+        "- Captured share: of the gap between the single best arm and the oracle over every arm, on these days. "
+        "Wall times are loaded (a shared machine).",
+        "",
+    ]
+    if figure:
+        lines += [f"![in-day choice against the per-day choices, single best and oracle]({FIGURE})", ""]
+    return lines
+
+
+def figure_values(c: InDayComparison) -> list[tuple[str, float]]:
+    """``(label, sum vs single best [%])`` of every row of the section, for the figure."""
+    return [(f"{r['choice']}\namong {r['among']}", r["vs"]) for r in _rows(c)]

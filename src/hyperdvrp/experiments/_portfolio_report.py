@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 import statistics
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -417,8 +417,11 @@ def _wall_table(r: PortfolioReport) -> str:
     return render_table(rows, cols, "md")
 
 
-def render(r: PortfolioReport, figures: Sequence[str] = ()) -> str:
-    """``portfolio.md``: the arms, the choices, where each arm wins, and what the numbers mean."""
+def render(r: PortfolioReport, figures: Sequence[str] = (), extra: Sequence[str] = ()) -> str:
+    """``portfolio.md``: the arms, the choices, where each arm wins, and what the numbers mean.
+
+    ``extra`` are lines put after the per-day choice (the choice during the day's section).
+    """
     room = {kind: -r.vs_single_best(ORACLE, kind) for kind in ("sum", "mean")}
     families = Counter(d.day.family for d in r.days)
     runs = Counter(len(d.scores[r.reference]) for d in r.days)
@@ -453,8 +456,10 @@ def render(r: PortfolioReport, figures: Sequence[str] = ()) -> str:
         render_table(_selector_rows(r), SELECTOR_COLUMNS, "md"),
         "",
         *_verdict(r, room),
+        "",
+        *extra,
     ]
-    lines += ["", "## Where each arm wins", ""]
+    lines += ["## Where each arm wins", ""]
     for by in _GROUPS:
         lines += [
             f"By {by}"
@@ -568,8 +573,17 @@ def _noise(r: PortfolioReport) -> tuple[float, int] | None:
     return statistics.median(200.0 * abs(a - b) / (a + b) for a, b in pairs), len(pairs)
 
 
-def write(r: PortfolioReport, out: str | Path) -> list[Path]:
-    """Write ``portfolio.md`` and its figures (one per grouping) into ``out``; the paths written."""
+def write(
+    r: PortfolioReport,
+    out: str | Path,
+    extra: Sequence[str] = (),
+    extra_figures: Mapping[str, Callable[[Path], None]] | None = None,
+) -> list[Path]:
+    """Write ``portfolio.md`` and its figures (one per grouping) into ``out``; the paths written.
+
+    ``extra`` goes into the text (:func:`render`); ``extra_figures`` are
+    ``{file name: draw(path)}`` of the figures it shows.
+    """
     out = Path(out)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -577,7 +591,10 @@ def write(r: PortfolioReport, out: str | Path) -> list[Path]:
         for by, name in FIGURES.items():
             plot_wins(r.wins(by), r.names, by, out / name)
             written.append(out / name)
-        (out / "portfolio.md").write_text(render(r, list(FIGURES.values())), encoding="utf-8")
+        for name, draw in (extra_figures or {}).items():
+            draw(out / name)
+            written.append(out / name)
+        (out / "portfolio.md").write_text(render(r, list(FIGURES.values()), extra), encoding="utf-8")
     except OSError as exc:
         raise HyperdvrpError(f"cannot write into {out}: {exc.strerror or exc}") from None
     return [*written, out / "portfolio.md"]

@@ -52,7 +52,14 @@ def rest_of_day(snapshot: Snapshot, random_state: int = 0, n_refs: int = DEFAULT
     day = snapshot.day
     pending = np.asarray(snapshot.pending, dtype=np.int64)
     out: dict[str, float] = dict(
-        day_features(day.coords[0], day.capacity, day.coords[pending], day.demand[pending], random_state=random_state, n_refs=n_refs)
+        day_features(
+            day.coords[0],
+            day.capacity,
+            day.coords[pending],
+            day.demand[pending],
+            random_state=random_state,
+            n_refs=n_refs,
+        )
     )
     T, t = float(day.day_length), float(snapshot.time)
     left = max(T - t, 1e-12)
