@@ -93,10 +93,10 @@ def test_a_policy_naming_no_member_is_refused():
 
 def test_the_choice_during_the_day_sees_no_later_request():
     """The contract's twin test on the in-day policy over real features: the same arms and plans up to t."""
+    import numpy as np
+
     from hyperdvrp.selection import ForestSelector, SliceChoice
     from hyperdvrp.selection._inday import rest_of_day
-
-    import numpy as np
 
     names = ["2mpso", "greedy"]
     candidates = ["n_known", "mu_x", "sd_x", "cutoff", "day_tight"]

@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 
 from hyperdvrp.algorithms import default_config
+from hyperdvrp.algorithms._routing import extend_plan
 from hyperdvrp.core import load_instance, simulate
 from hyperdvrp.core._interface import Algorithm, Plan
 from hyperdvrp.selection import PORTFOLIO_FEATURES, SliceChoice, morning_features, rest_of_day
-from hyperdvrp.algorithms._routing import extend_plan
 
 
 class Recorder(Algorithm):
@@ -51,7 +50,8 @@ def test_later_the_features_describe_what_is_left(snapshots):
     assert rest["time_left"] == pytest.approx(1 - s.time / T)
     assert rest["cutoff"] == 0.0  # past the cut-off: nothing more will come
     assert 0 < rest["committed"] < 1
-    assert rest["day_tight"] == pytest.approx(np.mean(2 * s.day.distances[0, s.pending] + s.day.service[s.pending]) / (T - s.time))
+    trips = 2 * s.day.distances[0, s.pending] + s.day.service[s.pending]
+    assert rest["day_tight"] == pytest.approx(np.mean(trips) / (T - s.time))
     mid = rest_of_day(snaps[10], n_refs=10)
     assert mid["cutoff"] == pytest.approx((0.5 * T - snaps[10].time) / (T - snaps[10].time))
 
