@@ -16,7 +16,12 @@ The budget counts HGS iterations: each one evaluates one offspring after its
 local search, so it plays the part of a fitness evaluation, although it is
 far more work than one PSO evaluation.  Budgets are therefore not comparable
 with 2MPSO's or MEMSO's; :attr:`HGSParameters.iterations` caps the
-iterations per slice.
+iterations per slice.  To compare HGS with them at the same wall time,
+:attr:`HGSParameters.per_sqrt` makes the iterations of a slice grow with
+the square root of the number of requests revealed so far (at a fixed
+number of iterations, HGS's wall time per day grows more slowly with the
+size than 2MPSO's at a fixed budget): a count and not a clock, so the same
+seed gives the same day on any machine.
 """
 
 from __future__ import annotations
@@ -41,6 +46,12 @@ class HGSParameters:
         500, "most HGS iterations per time slice (fewer if the slice budget is smaller)", Interval(1)
     )
     scale: int = param(1000, "factor turning distances and times into PyVRP's integers", Interval(1))
+    per_sqrt: float = param(
+        0.0,
+        "if > 0, a slice runs round(per_sqrt * sqrt(revealed requests)) iterations (at least 1, at most "
+        "iterations): a deterministic way to give HGS another algorithm's wall time per day; 0: iterations",
+        Interval(0),
+    )
 
     def __post_init__(self) -> None:
         check_ranges(self)
@@ -86,13 +97,27 @@ class HGS(Algorithm):
             self._plan, self._vehicles = [list(r) for r in snapshot.previous], len(snapshot.vehicles)
             self.handovers += 1
         warm = extend_plan(snapshot, self._plan, self._vehicles)
-        iterations = min(self.parameters.iterations, snapshot.budget)
+        iterations = min(self.slice_iterations(snapshot.day.n_requests), snapshot.budget)
         if iterations > 0 and snapshot.pending.size:
             plan, iterations = self._hgs(snapshot, warm, iterations)
         else:
             plan, iterations = warm, 0
         self._plan, self._vehicles, self._planned = plan, len(snapshot.vehicles), snapshot.slice_index
         return Plan(routes=plan, evaluations=iterations)
+
+    def params(self) -> dict:
+        """The parameters; ``per_sqrt`` only when set, so runs stored before it existed keep their key."""
+        out = super().params()
+        if not out.get("per_sqrt"):
+            out.pop("per_sqrt", None)
+        return out
+
+    def slice_iterations(self, revealed: int) -> int:
+        """The iterations a slice may run when ``revealed`` requests are known (before the slice's budget)."""
+        p = self.parameters
+        if p.per_sqrt <= 0:
+            return p.iterations
+        return min(p.iterations, max(1, round(p.per_sqrt * math.sqrt(revealed))))
 
     def _hgs(self, snapshot: Snapshot, warm: list[list[int]], iterations: int) -> tuple[list[list[int]], int]:
         """PyVRP's best plan from ``warm`` within ``iterations``, and the iterations it ran."""
