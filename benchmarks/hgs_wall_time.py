@@ -1,0 +1,55 @@
+"""Calibrate HGS's per_sqrt so that its wall time per day matches 2MPSO's at the portfolio's budget.
+
+    python benchmarks/hgs_wall_time.py --per-sqrt 4 --days 24 --budget 20000
+
+Runs 2MPSO (published settings) and HGS (``iterations=1000, per_sqrt=K``) on
+``--days`` corpus days spread over the sizes (every k-th of the default
+corpus ordered by size), the two runs of a day one after the other so that
+both see the same load, and prints per size class the mean wall time per day
+of each, their ratio, and HGS's mean iterations per day.  The iteration count
+is deterministic; only the wall times depend on the machine and its load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+
+from hyperdvrp.algorithms import solve
+from hyperdvrp.experiments import default_corpus
+from hyperdvrp.experiments._corpus import load_day
+
+SIZES = ((0, 100, "< 100"), (100, 150, "100-149"), (150, 250, "150-249"), (250, 10**9, ">= 250"))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--per-sqrt", type=float, default=4.0)
+    ap.add_argument("--days", type=int, default=24)
+    ap.add_argument("--budget", type=int, default=20_000)
+    ap.add_argument("--seed", type=int, default=1)
+    args = ap.parse_args()
+    corpus = sorted(default_corpus(), key=lambda d: (load_day(d.key).n_requests, d.key))
+    step = max(1, len(corpus) // args.days)
+    rows = []
+    for day in corpus[::step][: args.days]:
+        inst = load_day(day.key)
+        kw = {"cutoff": day.cutoff} if day.family == "variant" else {}
+        a = solve(inst, "2mpso", args.seed, budget=args.budget, **kw)
+        b = solve(inst, "hgs", args.seed, budget=args.budget, params={"iterations": 1000, "per_sqrt": args.per_sqrt}, **kw)
+        rows.append((inst.n_requests, a.wall_time_s, b.wall_time_s, b.evaluations))
+        print(f"{day.key}: n={inst.n_requests} 2mpso {a.wall_time_s:.2f} s, hgs {b.wall_time_s:.2f} s "
+              f"({b.evaluations} iterations)", flush=True)  # fmt: skip
+    print(f"\nper_sqrt={args.per_sqrt:g}, budget {args.budget:,} (2MPSO's evaluations per day)")
+    print("| size | days | 2MPSO mean wall [s] | HGS mean wall [s] | HGS / 2MPSO | HGS iterations per day |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for lo, hi, label in (*SIZES, (0, 10**9, "all")):
+        sel = [r for r in rows if lo <= r[0] < hi]
+        if sel:
+            a, b = statistics.fmean(r[1] for r in sel), statistics.fmean(r[2] for r in sel)
+            it = statistics.fmean(r[3] for r in sel)
+            print(f"| {label} | {len(sel)} | {a:.2f} | {b:.2f} | {b / a:.2f} | {it:.0f} |")
+
+
+if __name__ == "__main__":
+    main()
