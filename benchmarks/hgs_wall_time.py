@@ -36,7 +36,8 @@ def main() -> None:
         inst = load_day(day.key)
         kw = {"cutoff": day.cutoff} if day.family == "variant" else {}
         a = solve(inst, "2mpso", args.seed, budget=args.budget, **kw)
-        b = solve(inst, "hgs", args.seed, budget=args.budget, params={"iterations": 1000, "per_sqrt": args.per_sqrt}, **kw)
+        params = {"iterations": 1000, "per_sqrt": args.per_sqrt}
+        b = solve(inst, "hgs", args.seed, budget=args.budget, params=params, **kw)
         rows.append((inst.n_requests, a.wall_time_s, b.wall_time_s, b.evaluations))
         print(f"{day.key}: n={inst.n_requests} 2mpso {a.wall_time_s:.2f} s, hgs {b.wall_time_s:.2f} s "
               f"({b.evaluations} iterations)", flush=True)  # fmt: skip
