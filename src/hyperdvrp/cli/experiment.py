@@ -27,7 +27,7 @@ from .common import Outputs, budget_arg, positive_int_arg, seed_arg, slices_arg,
 if TYPE_CHECKING:
     from ..experiments._runner import ExperimentReport
 
-__all__ = ["register", "run", "summary", "table3", "portfolio", "inday", "parse_runs", "grid_params"]
+__all__ = ["register", "run", "summary", "table3", "portfolio", "inday", "branch", "parse_runs", "grid_params"]
 
 
 def parse_runs(text: str) -> int | dict[str, int]:
@@ -323,6 +323,12 @@ def _register_portfolio(sub: argparse._SubParsersAction) -> None:
         help="decision intervals of in-day runs to show beside --every (40 with 40 slices: the policy decides "
         "once, at slice 0, i.e. the per-day choice at the members' shared settings); default: none",
     )
+    t.add_argument(
+        "--later",
+        action="store_true",
+        help="show too the in-day runs whose decisions after slice 0 use the forest on branching labels "
+        "('experiment inday --later')",
+    )
     t.set_defaults(func=portfolio)
 
 
@@ -390,7 +396,41 @@ def _register_inday(sub: argparse._SubParsersAction) -> None:
         "--step", type=positive_int_arg, default=3, metavar="K", help="run every K-th stored day (default: 3)"
     )
     t.add_argument("--seed", type=seed_arg, default=1, metavar="N", help="the seed of every in-day run (default: 1)")
+    t.add_argument(
+        "--later",
+        action="store_true",
+        help="decide after slice 0 by a random forest on the branching labels of the other sources' days "
+        "('experiment branch' first) instead of the per-day forest",
+    )
     t.set_defaults(func=inday)
+    b = sub.add_parser(
+        "branch",
+        help="label decisions during the day by branching: play to slice s with the first member, finish with each",
+        description=(
+            "For every --step-th stored day (the days 'experiment inday' runs on) and the decision points "
+            "10, 20 and 30: the first member plans the slices before the point and each other member the rest; "
+            "the day's scores are the labels of 'experiment inday --later'. Runs are stored under the algorithm "
+            "'switch' and resumed; the first member's own run is read from the store."
+        ),
+    )
+    b.add_argument("--store", default=DEFAULT_STORE, metavar="PATH", help=f"results store (default: {DEFAULT_STORE})")
+    b.add_argument(
+        "--arms", metavar="FILE.toml", help="the portfolio's arms (default: the paper's pair, 2mpso and memso)"
+    )
+    b.add_argument("--arm", action="append", default=[], metavar="NAME=ALGORITHM[:KEY=VALUE,...]", help="an arm more")
+    b.add_argument("--budget", type=budget_arg, metavar="N", help="the budget of the runs (default: 10^6)")
+    b.add_argument(
+        "--members",
+        default="",
+        metavar="ARM,...",
+        help="the arms of the choice during the day, the first the one that plans before the decision point "
+        "(default: every arm)",
+    )
+    b.add_argument(
+        "--step", type=positive_int_arg, default=3, metavar="K", help="label every K-th stored day (default: 3)"
+    )
+    b.add_argument("--seed", type=seed_arg, default=1, metavar="N", help="the seed of every branch (default: 1)")
+    b.set_defaults(func=branch)
 
 
 def inday(args: argparse.Namespace) -> int:
@@ -402,9 +442,25 @@ def inday(args: argparse.Namespace) -> int:
     members = _members(args, arms) if args.members else arms
     if not check_store(args.store):
         raise StoreError(f"{printable(args.store)}: no such results store")
-    spec = InDay(members, args.every, args.budget)
+    spec = InDay(members, args.every, args.budget, later=args.later)
     done, skipped = run_in_day(args.store, spec, step=args.step, seed=args.seed, progress=print)
     print(f"{done} in-day runs stored, {skipped} already there ({printable(args.store)})")
+    return 0
+
+
+def branch(args: argparse.Namespace) -> int:
+    """Run the branches the store lacks."""
+    from ..experiments._arms import arms_from
+    from ..experiments._branching import run_branches
+    from ..experiments._inday import InDay
+
+    arms = arms_from(args.arms, args.arm)
+    members = _members(args, arms) if args.members else arms
+    if not check_store(args.store):
+        raise StoreError(f"{printable(args.store)}: no such results store")
+    spec = InDay(members, args.every, args.budget)
+    done, skipped = run_branches(args.store, spec, step=args.step, seed=args.seed, progress=print)
+    print(f"{done} branches stored, {skipped} already there ({printable(args.store)})")
     return 0
 
 
@@ -426,7 +482,11 @@ def portfolio(args: argparse.Namespace) -> int:
         from ..experiments._inday import FIGURE, InDay, compare, figure_values, section
         from ..plotting._choices import plot_choices
 
-        comparison = compare(report, args.store, InDay(_members(args, arms), args.every, args.budget), args.controls)
+        members = _members(args, arms)
+        others = [InDay(members, k, args.budget) for k in args.controls]
+        if args.later:
+            others.append(InDay(members, args.every, args.budget, later=True))
+        comparison = compare(report, args.store, InDay(members, args.every, args.budget), others)
         if comparison is None:
             raise HyperdvrpError(
                 f"{printable(args.store)}: no in-day runs of {args.members} every {args.every} slices at this "

@@ -57,6 +57,10 @@ __all__ = [
 
 #: the algorithm name of an in-day run in the store
 ALGORITHM = "switch"
+#: the name of the decision-point model (a weighted forest on the branching labels of ._branching)
+LATER_NAME = "random forest on branching labels"
+#: its variables: the morning's of the rest of the day, the time left and the committed share
+LATER_CANDIDATES: tuple[str, ...] = (*CANDIDATES, "time_left", "committed")
 
 
 @dataclass(frozen=True)
@@ -67,6 +71,7 @@ class InDay:
     every: int = 10
     budget: int | None = None
     n_refs: int = 50
+    later: bool = False  # decisions after slice 0 by a forest trained on branching labels (._branching)
 
     def __post_init__(self) -> None:
         if len(self.members) < 2:
@@ -87,11 +92,13 @@ class InDay:
         return f"{cfg.slices} slices, advance {cfg.advance:g}, {cfg.dispatch} dispatch"
 
     def _policy_params(self, source: str) -> dict:
+        later = {"later": LATER_NAME} if self.later else {}
         return {
             "selector": ForestSelector(weighted=True).name,
             "arms": self.names,
             "every": self.every,
             "n_refs": self.n_refs,
+            **later,
             "held_out": source,
         }
 
@@ -133,6 +140,14 @@ def run_in_day(
         stored = db.keys()
     done = skipped = 0
     fitted: dict[str, ForestSelector] = {}
+    later: dict[str, ForestSelector | None] = {}
+    rows: list = []
+    if inday.later:
+        from ._branching import branch_rows
+
+        rows = branch_rows(store, days, inday)
+        if len({r.source for r in rows}) < 2:
+            raise ExperimentError(f"{store}: branching labels of fewer than two sources; run 'experiment branch' first")
     for day in days:
         digest = inday.digest(day)
         if any(
@@ -143,7 +158,8 @@ def run_in_day(
             continue
         if day.source not in fitted:
             fitted[day.source] = _fit(t, inday.names, day.source)
-        record = _run(day, inday, fitted[day.source], seed)
+            later[day.source] = _fit_later(rows, inday.names, day.source) if inday.later else None
+        record = _run(day, inday, fitted[day.source], seed, later[day.source])
         with ResultsStore(store) as db:
             db.add(record)
         done += 1
@@ -163,11 +179,29 @@ def _spans(arms: Sequence[str]) -> list[str]:
     return [f"{a} x{n}" for a, n in out]
 
 
-def _run(day: CorpusDay, inday: InDay, selector: ForestSelector, seed: int) -> RunRecord:
+def _fit_later(rows: Sequence, names: list[str], source: str) -> ForestSelector:
+    """The decision-point forest on the branching labels of every source but ``source``."""
+    train = [r for r in rows if r.source != source]
+    X = np.array([[r.features[c] for c in LATER_CANDIDATES] for r in train], dtype=float)
+    Y = np.array([[r.ratios[a] for a in names] for r in train], dtype=float)
+    w = np.array([r.weight for r in train], dtype=float)
+    return ForestSelector(weighted=True, name=LATER_NAME).fit(X, Y, names, list(LATER_CANDIDATES), weights=w)
+
+
+def _run(
+    day: CorpusDay, inday: InDay, selector: ForestSelector, seed: int, later: ForestSelector | None = None
+) -> RunRecord:
     inst = load_day(day.key)
     members = {a.name: make_algorithm(a.algorithm, **dict(a.params)) for a in inday.members}
     policy = SliceChoice(
-        selector, inday.names, CANDIDATES, every=inday.every, n_refs=inday.n_refs, info={"held_out": day.source}
+        selector,
+        inday.names,
+        CANDIDATES,
+        every=inday.every,
+        n_refs=inday.n_refs,
+        info={"held_out": day.source},
+        later=later,
+        later_candidates=LATER_CANDIDATES if later is not None else (),
     )
     algo = Switching(members, policy)
     config = inday.config(day)
@@ -247,7 +281,7 @@ class InDayComparison:
     per_day: dict[str, str]  # the per-day forest among every arm
     per_day_members: dict[str, str]  # the per-day forest among the members only
     arms: tuple[Arm, ...]
-    controls: dict[int, dict[str, InDayScore]]  # other decision intervals, by interval
+    others: dict[str, dict[str, InDayScore]]  # other in-day variants (a label: runs by day), on the same days
 
     def total(self, pick: str | dict[str, str]) -> float:
         """Sum over the days of the score of an arm (``str``), a choice (``{day: arm}``) or ``"(oracle)"``."""
@@ -262,24 +296,34 @@ class InDayComparison:
     def oracle_members(self) -> float:
         return math.fsum(min(d.mean(a) for a in self.inday.names) for d in self.days)
 
-    def in_day(self, every: int | None = None) -> float:
-        runs = self.runs if every is None else self.controls[every]
+    def in_day(self, label: str | None = None) -> float:
+        runs = self.runs if label is None else self.others[label]
         return math.fsum(runs[d.day.key].score for d in self.days)
 
     def single_best(self) -> str:
         return min((a.name for a in self.arms), key=self.total)
 
 
+def variant_label(inday: InDay, slices: int) -> str:
+    """How a variant of the in-day choice reads in the table."""
+    if inday.later:
+        return f"in-day: later decisions (every {inday.every} slices) by the forest on branching labels"
+    if inday.every >= slices:
+        return "per day at the shared settings (the in-day policy deciding once, at slice 0)"
+    return f"in-day: the forest on the rest of the day every {inday.every} slices"
+
+
 def compare(
-    report: PortfolioReport, store: str | Path, inday: InDay, controls: Sequence[int] = (), seed: int = 1
+    report: PortfolioReport, store: str | Path, inday: InDay, others: Sequence[InDay] = (), seed: int = 1
 ) -> InDayComparison | None:
-    """The in-day runs of ``inday`` in ``store`` beside ``report``'s per-day choices; ``None`` without any."""
+    """The in-day runs of ``inday`` (and of ``others``) in ``store`` beside ``report``'s per-day choices.
+
+    Only days with runs of every variant count; ``None`` without any.
+    """
     days = [d.day for d in report.days]
     runs = in_day_scores(store, days, inday, seed)
-    other = {
-        every: in_day_scores(store, days, InDay(inday.members, every, inday.budget, inday.n_refs), seed)
-        for every in controls
-    }
+    slices = inday.members[0].config(budget=inday.budget).slices
+    other = {variant_label(o, slices): in_day_scores(store, days, o, seed) for o in others}
     keep = [d for d in report.days if d.day.key in runs and all(d.day.key in o for o in other.values())]
     if not keep:
         return None
@@ -331,19 +375,12 @@ def _rows(c: InDayComparison) -> list[dict]:
             [d.wall_time[c.per_day_members[d.day.key]] for d in c.days],
         ),
     ]
-    for every in sorted(c.controls):
-        rows.append(
-            row(
-                f"per day at the shared settings (the in-day policy deciding every {every} slices)",
-                members,
-                shared,
-                c.in_day(every),
-                [c.controls[every][d.day.key].wall_time for d in c.days],
-            )
-        )
+    slices = c.inday.members[0].config(budget=c.inday.budget).slices
+    for label, runs in c.others.items():
+        rows.append(row(label, members, shared, c.in_day(label), [runs[d.day.key].wall_time for d in c.days]))
     rows += [
         row(
-            f"in-day: the forest on the rest of the day every {c.inday.every} slices",
+            variant_label(c.inday, slices),
             members,
             shared,
             c.in_day(),

@@ -302,6 +302,17 @@ def _pct(x: float | None) -> str:
     return "n/a" if x is None else f"{100 * x:.0f}%"
 
 
+def hgs_resource(arm: Arm) -> str:
+    """What an hgs arm's days got: a fixed count of iterations per slice, or the count matched to a wall time."""
+    p = arm.full_params()
+    if p.get("per_sqrt"):
+        return (
+            f"round({p['per_sqrt']:g} sqrt(revealed requests)) HGS iterations per slice, at most "
+            f"{p['iterations']}: 2MPSO's wall time per day"
+        )
+    return f"{p['iterations']} HGS iterations per slice"
+
+
 def _arm_rows(r: PortfolioReport) -> list[dict]:
     sums = r.sums()
     best = Counter(r.best(d) for d in r.days)
@@ -310,7 +321,7 @@ def _arm_rows(r: PortfolioReport) -> list[dict]:
         cfg = arm.config(budget=r.budget)
         budget = f"{cfg.budget:,} {arm.resource}" if arm.algorithm != "greedy" else "none (constructive)"
         if arm.algorithm == "hgs":
-            budget = f"{arm.full_params()['iterations']} HGS iterations per slice"
+            budget = hgs_resource(arm)
         rows.append(
             {
                 "arm": arm.name,
@@ -434,8 +445,9 @@ def render(r: PortfolioReport, figures: Sequence[str] = (), extra: Sequence[str]
         f"{families.get('generated', 0)} generated) of {len({d.day.source for d in r.days})} sources; runs per day "
         f"and arm: {', '.join(f'{k} ({v} days)' for k, v in sorted(runs.items()))}.",
         f"- Budget: the PSOs at {r.arms[0].config(budget=r.budget).budget:,} fitness evaluations per day "
-        "(the paper's 10^6 is `experiment run` without --budget); hgs capped in iterations per slice, its mean "
-        "wall time per day beside the PSOs' below (the machine was shared, so wall times are loaded).",
+        "(the paper's 10^6 is `experiment run` without --budget); hgs in iterations per slice (its "
+        "resource below), its mean wall time per day beside the PSOs' (the machine was shared, so wall times "
+        "are loaded, and runs made at different times saw different loads).",
         "- Score of a run: its total distance plus, for each request it rejected, twice that request's distance "
         "from the depot; a day's score under an arm is the mean over its runs.",
         f"- Choice: per arm, backward step-AIC OLS of its score over {r.reference}'s (the paper's model, N arms), "
@@ -556,6 +568,17 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
             f"two runs of {r.reference}, its two runs differ by {spread:.1f}% (median of |a - b| / mean); a "
             "day's best arm on one run per arm is partly the luckiest one.",
         ]
+        held = _oracle_noise(r)
+        if held is not None:
+            n, single, same, cross = held
+            out += [
+                "",
+                f"How much, on the {n} days with two runs of every arm: against the single best arm on them "
+                f"({single}), the oracle that picks and scores each day's arm by the mean of its two runs is "
+                f"{same:.2f}% below; picking by one run and scoring on the other (both ways, averaged) is "
+                f"{cross:.2f}% below. The difference, {same - cross:.2f} points, is noise even a perfect choice "
+                "from one run cannot capture; the second figure is the room a selector has.",
+            ]
     else:
         out += [
             "",
@@ -563,6 +586,26 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
             "noise that no choice can capture; runs of a second seed would measure it.",
         ]
     return out + [""]
+
+
+def _oracle_noise(r: PortfolioReport) -> tuple[int, str, float, float] | None:
+    """On days with two runs of every arm: the days, the single best arm, the oracle's gain over it in percent
+    when each day's arm is picked and scored on the same runs (their mean), and when picked on one run and
+    scored on the other; ``None`` without such days."""
+    days = [d for d in r.days if all(len(d.scores[a]) >= 2 for a in r.names)]
+    if not days:
+        return None
+
+    def mean2(d: DayScores, a: str) -> float:
+        return (d.scores[a][0] + d.scores[a][1]) / 2
+
+    single = min(r.names, key=lambda a: math.fsum(mean2(d, a) for d in days))
+    base = math.fsum(mean2(d, single) for d in days)
+    same = math.fsum(min(mean2(d, a) for a in r.names) for d in days)
+    cross = statistics.fmean(
+        math.fsum(d.scores[min(r.names, key=lambda a: d.scores[a][k])][1 - k] for d in days) for k in (0, 1)
+    )
+    return len(days), single, 100.0 * (base - same) / base, 100.0 * (base - cross) / base
 
 
 def _noise(r: PortfolioReport) -> tuple[float, int] | None:

@@ -24,7 +24,8 @@ selector fitted on per-day labels (the morning's features and every arm's
 score over the whole day) applied to the rest of the day at every
 ``every``-th slice; between decision points the arm is kept.  Trained on
 days, it cannot use ``time_left`` and ``committed`` (a morning has 1 and 0);
-they are there for a model trained on decision points.
+they are there for a model trained on decision points, ``later``, which
+then takes every decision after slice 0.
 """
 
 from __future__ import annotations
@@ -90,12 +91,14 @@ class SliceChoice:
     every: int = 10
     n_refs: int = DEFAULT_N_REFS
     info: dict[str, Any] = field(default_factory=dict)
+    later: Selector | None = None
+    later_candidates: Sequence[str] = ()
     current: str | None = None
 
     def __post_init__(self) -> None:
         if self.every < 1:
             raise ValueError(f"every must be a positive number of slices, got {self.every}")
-        unknown = sorted(set(self.candidates) - set(IN_DAY_FEATURES))
+        unknown = sorted((set(self.candidates) | set(self.later_candidates)) - set(IN_DAY_FEATURES))
         if unknown:
             raise ValueError(f"unknown in-day features: {', '.join(unknown)}")
 
@@ -105,16 +108,21 @@ class SliceChoice:
         decide = self.current is None or snapshot.slice_index % self.every == 0
         if decide and (snapshot.pending.size or self.current is None):
             feats = rest_of_day(snapshot, n_refs=self.n_refs)
-            x = np.array([[feats[c] for c in self.candidates]], dtype=float)
-            self.current = self.arms[int(self.selector.predict(x)[0])]
+            model, names = self.selector, self.candidates
+            if self.later is not None and snapshot.slice_index > 0:
+                model, names = self.later, self.later_candidates
+            x = np.array([[feats[c] for c in names]], dtype=float)
+            self.current = self.arms[int(model.predict(x)[0])]
         assert self.current is not None
         return self.current
 
     def params(self) -> dict[str, Any]:
+        later = {} if self.later is None else {"later": self.later.name}
         return {
             "selector": self.selector.name,
             "arms": list(self.arms),
             "every": self.every,
             "n_refs": self.n_refs,
+            **later,
             **self.info,
         }
