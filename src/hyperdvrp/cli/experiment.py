@@ -458,7 +458,7 @@ def branch(args: argparse.Namespace) -> int:
     members = _members(args, arms) if args.members else arms
     if not check_store(args.store):
         raise StoreError(f"{printable(args.store)}: no such results store")
-    spec = InDay(members, args.every, args.budget)
+    spec = InDay(members, budget=args.budget)
     done, skipped = run_branches(args.store, spec, step=args.step, seed=args.seed, progress=print)
     print(f"{done} branches stored, {skipped} already there ({printable(args.store)})")
     return 0
