@@ -117,3 +117,35 @@ def test_in_day_errors_are_one_line(tmp_path, capsys):
     assert "no in-day runs of 2mpso,memso every 10 slices" in one_line_error(rc, err)
     rc, _, err = run_cli(capsys, ["experiment", "portfolio", *base, "--controls", "x"])
     assert "--controls" in one_line_error(rc, err)
+
+
+def test_branching_labels_decisions_and_trains_the_later_model(tmp_path, capsys):
+    from hyperdvrp.experiments._arms import read_arms
+    from hyperdvrp.experiments._branching import branch_rows
+    from hyperdvrp.experiments._corpus import parse_day
+    from hyperdvrp.experiments._inday import InDay
+
+    store = fill(tmp_path / "s.sqlite", BENCHMARKS, budget=1000)
+    arms = tmp_path / "pair.toml"
+    arms.write_text(PAIR)
+    base = ["--store", str(store), "--arms", str(arms), "--budget", "1000", "--members", "2mpso,memso", "--step", "9"]
+    rc, _, err = run_cli(capsys, ["experiment", "inday", *base, "--later"])
+    assert "run 'experiment branch' first" in one_line_error(rc, err)
+    rc, out, _ = run_cli(capsys, ["experiment", "branch", *base])
+    assert rc == 0 and "9 branches stored, 0 already there" in out  # 3 days, 3 decision points, 1 other member
+    rc, out, _ = run_cli(capsys, ["experiment", "branch", *base])
+    assert "0 branches stored, 9 already there" in out
+    rows = branch_rows(store, [parse_day(k) for k in BENCHMARKS], InDay(read_arms(arms), budget=1000))
+    assert sorted({r.at for r in rows}) == [10, 20, 30] and len(rows) == 9
+    for r in rows:
+        assert r.ratios["2mpso"] == 1.0 and r.ratios["memso"] > 0
+        assert r.features["time_left"] == 1 - r.at / 40 and 0 <= r.features["committed"] < 1
+        assert r.at < 30 or r.features["committed"] > 0  # late dispatch: the vehicles leave late, but by 3/4 of the day
+    for extra in (["--later"], []):
+        rc, out, _ = run_cli(capsys, ["experiment", "inday", *base, *extra])
+        assert rc == 0 and "3 in-day runs stored" in out
+    docs = tmp_path / "docs"
+    rc, _, _ = run_cli(capsys, ["experiment", "portfolio", *base[:-2], "--later", "--out", str(docs)])
+    assert rc == 0
+    md = (docs / "portfolio.md").read_text()
+    assert "| in-day: later decisions (every 10 slices) by the forest on branching labels | 2mpso, memso |" in md
