@@ -41,7 +41,7 @@ def _help(capsys, argv: list[str]) -> str:
 
 SUBCOMMANDS = {
     "hh": ("model", "loo", "solve"),
-    "experiment": ("run", "summary", "table3", "portfolio"),
+    "experiment": ("run", "summary", "table3", "portfolio", "inday", "branch"),
     "instances": ("generate",),
 }
 
