@@ -53,3 +53,20 @@ def test_render_states_the_budget_and_the_verdict():
     assert "met by sel." in text and "met by no selector." in text
     assert "| sel |" in text and "oracle (every day's best arm)" in text
     assert "on the 1 days with two runs of a, its two runs differ by 2.0%" in text  # 200 |100 - 102| / 202
+
+
+def test_the_oracles_noise_is_measured_by_picking_on_one_run_and_scoring_on_the_other():
+    from hyperdvrp.experiments._portfolio_report import _oracle_noise
+
+    days = [
+        DayScores(parse_day("c50"), {"a": (10.0, 12.0), "b": (11.0, 9.0)}, {"a": 1.0, "b": 1.0}),
+        DayScores(parse_day("c75"), {"a": (20.0, 20.0), "b": (21.0, 23.0)}, {"a": 1.0, "b": 1.0}),
+        DayScores(parse_day("f71"), {"a": (5.0,), "b": (1.0, 2.0)}, {"a": 1.0, "b": 1.0}),  # one run of a: left out
+    ]
+    r = PortfolioReport(ARMS, "a", days, {}, {}, 1000, "store")
+    n, arms, single, same, cross = _oracle_noise(r)
+    assert (n, arms, single) == (2, ["a", "b"], "a")  # a: 11 + 20 = 31, b: 10 + 22 = 32
+    assert same == pytest.approx(100 * (31 - 30) / 31)  # the oracle on the mean of two runs: 10 + 20
+    # picked on run 1: a, a -> scored on run 2: 12 + 20; picked on run 2: b, a -> scored on run 1: 11 + 20
+    assert cross == pytest.approx(100 * (31 - 31.5) / 31)
+    assert "is noise even a perfect choice" in render(r)

@@ -424,8 +424,26 @@ def section(c: InDayComparison, figure: bool = True) -> list[str]:
         "Wall times are loaded (a shared machine).",
         "",
     ]
+    if any(o.startswith("in-day: later") for o in c.others) or c.inday.later:
+        lines += [
+            "- Branching labels (`experiment branch`): on the same days, the first member plans the slices before "
+            "10, 20 or 30 and each other member the rest; the day's scores over the first member's own run label "
+            "the decision, the rest of the day's features at that slice (with the time left and the committed "
+            "share) its row. The later model is a random forest (rows weighted by the first member's score) on "
+            "the rows of the other sources; it takes every decision after slice 0.",
+            "",
+        ]
     if figure:
         lines += [f"![in-day choice against the per-day choices, single best and oracle]({FIGURE})", ""]
+    budget = "" if c.inday.budget is None else f" --budget {c.inday.budget}"
+    common = f"--arms benchmarks/portfolio.toml --members {','.join(c.inday.names)}{budget} --store STORE"
+    n_slices = c.inday.members[0].config(budget=c.inday.budget).slices
+    everies = sorted({c.inday.every, *(n_slices for o in c.others if o.startswith("per day"))})
+    lines += ["Reproduce:", "", "```"]
+    lines += [f"hyperdvrp experiment inday {common} --every {k}" for k in everies]
+    if any(o.startswith("in-day: later") for o in c.others):
+        lines += [f"hyperdvrp experiment branch {common}", f"hyperdvrp experiment inday {common} --later"]
+    lines += ["```", ""]
     return lines
 
 

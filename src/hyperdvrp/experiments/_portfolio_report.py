@@ -570,14 +570,14 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
         ]
         held = _oracle_noise(r)
         if held is not None:
-            n, single, same, cross = held
+            n, multi, single, same, cross = held
             out += [
                 "",
-                f"How much, on the {n} days with two runs of every arm: against the single best arm on them "
-                f"({single}), the oracle that picks and scores each day's arm by the mean of its two runs is "
-                f"{same:.2f}% below; picking by one run and scoring on the other (both ways, averaged) is "
-                f"{cross:.2f}% below. The difference, {same - cross:.2f} points, is noise even a perfect choice "
-                "from one run cannot capture; the second figure is the room a selector has.",
+                f"How much, on the {n} days with two runs of each of {', '.join(multi)}: against the single best "
+                f"of them on these days ({single}), the oracle that picks and scores each day's arm by the mean "
+                f"of its two runs is {same:.2f}% below; picking by one run and scoring on the other (both ways, "
+                f"averaged) is {cross:.2f}% below. The difference, {same - cross:.2f} points, is noise even a "
+                "perfect choice from one run cannot capture; the second figure is the room a selector has.",
             ]
     else:
         out += [
@@ -588,24 +588,35 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
     return out + [""]
 
 
-def _oracle_noise(r: PortfolioReport) -> tuple[int, str, float, float] | None:
-    """On days with two runs of every arm: the days, the single best arm, the oracle's gain over it in percent
-    when each day's arm is picked and scored on the same runs (their mean), and when picked on one run and
-    scored on the other; ``None`` without such days."""
-    days = [d for d in r.days if all(len(d.scores[a]) >= 2 for a in r.names)]
-    if not days:
+def _oracle_noise(r: PortfolioReport) -> tuple[int, list[str], str, float, float] | None:
+    """The oracle's gain over the single best arm, picked on the runs it is scored on, and picked on another run.
+
+    Over the arms with two runs on some day (an arm run once everywhere, like the seedless greedy, is left
+    out) and the days on which each of them has two: the days, the arms, the single best of them, the gain in
+    percent when each day's arm is picked and scored by the mean of its two runs, and when it is picked by
+    one run and scored on the other (both ways, averaged); ``None`` without such days.
+    """
+    arms = [a for a in r.names if any(len(d.scores[a]) >= 2 for d in r.days)]
+    days = [d for d in r.days if all(len(d.scores[a]) >= 2 for a in arms)]
+    if len(arms) < 2 or not days:
         return None
 
     def mean2(d: DayScores, a: str) -> float:
         return (d.scores[a][0] + d.scores[a][1]) / 2
 
-    single = min(r.names, key=lambda a: math.fsum(mean2(d, a) for d in days))
+    single = min(arms, key=lambda a: math.fsum(mean2(d, a) for d in days))
     base = math.fsum(mean2(d, single) for d in days)
-    same = math.fsum(min(mean2(d, a) for a in r.names) for d in days)
-    cross = statistics.fmean(
-        math.fsum(d.scores[min(r.names, key=lambda a: d.scores[a][k])][1 - k] for d in days) for k in (0, 1)
-    )
-    return len(days), single, 100.0 * (base - same) / base, 100.0 * (base - cross) / base
+    same = math.fsum(min(mean2(d, a) for a in arms) for d in days)
+    crossed = []
+    for k in (0, 1):
+        picks = [_best_of_run(d, arms, k) for d in days]
+        crossed.append(math.fsum(d.scores[a][1 - k] for d, a in zip(days, picks, strict=True)))
+    cross = statistics.fmean(crossed)
+    return len(days), arms, single, 100.0 * (base - same) / base, 100.0 * (base - cross) / base
+
+
+def _best_of_run(d: DayScores, arms: Sequence[str], k: int) -> str:
+    return min(arms, key=lambda a: d.scores[a][k])
 
 
 def _noise(r: PortfolioReport) -> tuple[float, int] | None:
