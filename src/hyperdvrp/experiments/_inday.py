@@ -282,6 +282,7 @@ class InDayComparison:
     per_day_members: dict[str, str]  # the per-day forest among the members only
     arms: tuple[Arm, ...]
     others: dict[str, dict[str, InDayScore]]  # other in-day variants (a label: runs by day), on the same days
+    all_days: tuple[str, ...] = ()  # the keys of every day of the report
 
     def total(self, pick: str | dict[str, str]) -> float:
         """Sum over the days of the score of an arm (``str``), a choice (``{day: arm}``) or ``"(oracle)"``."""
@@ -333,7 +334,8 @@ def compare(
     members = grouped_choices(
         report.features, means, groups, names, names[0], report.candidates, [ForestSelector(weighted=True)]
     )[PER_DAY]
-    return InDayComparison(inday, keep, runs, report.choices[PER_DAY], members, report.arms, other)
+    every_day = tuple(d.day.key for d in report.days)
+    return InDayComparison(inday, keep, runs, report.choices[PER_DAY], members, report.arms, other, every_day)
 
 
 def _rows(c: InDayComparison) -> list[dict]:
@@ -412,7 +414,9 @@ def section(c: InDayComparison, figure: bool = True) -> list[str]:
         "requests, the cut-off and day tightness over the time left (`hyperdvrp.selection.rest_of_day`); at "
         "slice 0 they are the morning's, so its first choice is the per-day choice. The members share one "
         f"simulation ({c.inday.settings()}, the first member's); a member that did not plan the previous slice "
-        "starts from the plan the simulator executes from.",
+        "starts from the plan the simulator executes from. Resources: the PSOs' budget per day split over the "
+        "shared slices; an hgs member its iterations per slice on the shared slices (with more slices than its "
+        "own 25 it gets more iterations per day than the hgs arm).",
         "",
         render_table(rows, IN_DAY_COLUMNS, "md"),
         "",
@@ -440,11 +444,23 @@ def section(c: InDayComparison, figure: bool = True) -> list[str]:
     n_slices = c.inday.members[0].config(budget=c.inday.budget).slices
     everies = sorted({c.inday.every, *(n_slices for o in c.others if o.startswith("per day"))})
     lines += ["Reproduce:", "", "```"]
+    step = _step(c)
+    common += f" --step {step}" if step else " --step K"
     lines += [f"hyperdvrp experiment inday {common} --every {k}" for k in everies]
     if any(o.startswith("in-day: later") for o in c.others):
         lines += [f"hyperdvrp experiment branch {common}", f"hyperdvrp experiment inday {common} --later"]
     lines += ["```", ""]
     return lines
+
+
+def _step(c: InDayComparison) -> int | None:
+    """The K of ``--step K`` the compared days are (every K-th of the report's days in key order), if they are."""
+    keys = sorted(c.all_days)
+    idx = [keys.index(d.day.key) for d in sorted(c.days, key=lambda d: d.day.key)]
+    if len(idx) < 2 or idx[0] != 0:
+        return None
+    k = idx[1] - idx[0]
+    return k if idx == list(range(0, len(keys), k))[: len(idx)] and len(idx) == len(range(0, len(keys), k)) else None
 
 
 def figure_values(c: InDayComparison) -> list[tuple[str, float]]:

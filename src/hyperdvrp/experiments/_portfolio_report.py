@@ -428,6 +428,19 @@ def _wall_table(r: PortfolioReport) -> str:
     return render_table(rows, cols, "md")
 
 
+def _wall_note(r: PortfolioReport) -> list[str]:
+    """Where an hgs arm matched to 2MPSO's wall time was measured at the same load."""
+    if not any(a.algorithm == "hgs" and a.full_params().get("per_sqrt") for a in r.arms):
+        return []
+    return [
+        "The stored wall times come from runs made at different times on a shared machine (the hgs arm's after "
+        "the others', on a differently loaded machine), so they compare only roughly; HGS's and 2MPSO's wall "
+        "times measured one after the other on the same days are in [hgs_wall_time.md](hgs_wall_time.md) "
+        "(`benchmarks/hgs_wall_time.py`), which calibrated per_sqrt.",
+        "",
+    ]
+
+
 def render(r: PortfolioReport, figures: Sequence[str] = (), extra: Sequence[str] = ()) -> str:
     """``portfolio.md``: the arms, the choices, where each arm wins, and what the numbers mean.
 
@@ -463,6 +476,7 @@ def render(r: PortfolioReport, figures: Sequence[str] = (), extra: Sequence[str]
         "",
         _wall_table(r),
         "",
+        *_wall_note(r),
         "## The choice, on held-out days",
         "",
         render_table(_selector_rows(r), SELECTOR_COLUMNS, "md"),
