@@ -3,8 +3,8 @@
     python benchmarks/hgs_wall_time.py --per-sqrt 4 --days 24 --budget 20000
 
 Runs 2MPSO (published settings) and HGS (``iterations=1000, per_sqrt=K``) on
-``--days`` corpus days spread over the sizes (every k-th of the default
-corpus ordered by size), the two runs of a day one after the other so that
+``--days`` corpus days spread over the sizes (evenly spaced in the default
+corpus ordered by size, the smallest and the largest included), the two runs of a day one after the other so that
 both see the same load, and prints per size class the mean wall time per day
 of each, their ratio, and HGS's mean iterations per day.  The iteration count
 is deterministic; only the wall times depend on the machine and its load.
@@ -30,9 +30,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args()
     corpus = sorted(default_corpus(), key=lambda d: (load_day(d.key).n_requests, d.key))
-    step = max(1, len(corpus) // args.days)
+    picks = sorted({round(i * (len(corpus) - 1) / max(args.days - 1, 1)) for i in range(args.days)})
     rows = []
-    for day in corpus[::step][: args.days]:
+    for day in (corpus[i] for i in picks):
         inst = load_day(day.key)
         kw = {"cutoff": day.cutoff} if day.family == "variant" else {}
         a = solve(inst, "2mpso", args.seed, budget=args.budget, **kw)
