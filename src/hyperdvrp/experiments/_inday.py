@@ -424,6 +424,19 @@ def section(c: InDayComparison, figure: bool = True) -> list[str]:
         f"{len(runs)} days; slices planned by each member: "
         + ", ".join(f"{a} {100 * slices[a] / total:.0f}%" for a in c.inday.names)
         + f". It beat the per-day choice among the members on {better} of {len(c.days)} days.",
+        *(
+            f"- Against {label}: the in-day choice is lower on "
+            f"{sum(c.runs[d.day.key].score < runs[d.day.key].score for d in c.days)} of {len(c.days)} days, its sum "
+            f"{100 * (c.in_day() - c.in_day(label)) / c.in_day(label):+.2f}% from that one's."
+            for label, runs in c.others.items()
+        ),
+        *(
+            f"- The shared settings alone move the per-day choice among the members from {own:+.2f}% to "
+            f"{at_shared:+.2f}% against the single best: that part is the settings and the members' resources "
+            "under them (an hgs member on 40 slices runs more iterations per day than the hgs arm on 25), not the "
+            "switching; what switching adds is the in-day row against this one."
+            for own, at_shared in _settings_effect(c)
+        ),
         "- Captured share: of the gap between the single best arm and the oracle over every arm, on these days. "
         "Wall times are loaded (a shared machine).",
         "",
@@ -451,6 +464,15 @@ def section(c: InDayComparison, figure: bool = True) -> list[str]:
         lines += [f"hyperdvrp experiment branch {common}", f"hyperdvrp experiment inday {common} --later"]
     lines += ["```", ""]
     return lines
+
+
+def _settings_effect(c: InDayComparison) -> list[tuple[float, float]]:
+    """``(per day among the members at their own settings, deciding once at the shared settings)`` vs single best."""
+    label = next((o for o in c.others if o.startswith("per day at the shared")), None)
+    if label is None:
+        return []
+    sbs = c.total(c.single_best())
+    return [(100 * (c.total(c.per_day_members) - sbs) / sbs, 100 * (c.in_day(label) - sbs) / sbs)]
 
 
 def _step(c: InDayComparison) -> int | None:
