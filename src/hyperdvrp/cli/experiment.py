@@ -479,14 +479,14 @@ def portfolio(args: argparse.Namespace) -> int:
     extra: list[str] = []
     figures: dict = {}
     if args.members:
-        from ..experiments._inday import FIGURE, InDay, compare, figure_values, section
+        from ..experiments._inday import FIGURE, InDay, compare_in_day, figure_values, section
         from ..plotting._choices import plot_choices
 
         members = _members(args, arms)
         others = [InDay(members, k, args.budget) for k in args.controls]
         if args.later:
             others.append(InDay(members, args.every, args.budget, later=True))
-        comparison = compare(report, args.store, InDay(members, args.every, args.budget), others)
+        comparison = compare_in_day(report, args.store, InDay(members, args.every, args.budget), others)
         if comparison is None:
             raise HyperdvrpError(
                 f"{printable(args.store)}: no in-day runs of {args.members} every {args.every} slices at this "

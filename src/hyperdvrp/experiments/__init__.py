@@ -1,6 +1,7 @@
 """The experiments: the results store, the runner, the hyper-heuristic at work, reports, Table 3 and dynamism."""
 
 from ._arms import DEFAULT_ARMS, SETTINGS, Arm, ArmsError, arms_from, parse_arm, read_arms
+from ._branching import Branch, BranchRow, branch_rows, run_branches
 from ._corpus import DAY_PREFIX, CorpusDay, CorpusError, default_corpus, load_day, parse_day
 from ._dynamism import (
     CUTOFFS,
@@ -24,6 +25,7 @@ from ._hyperheuristic import (
     published_spec,
     training_data,
 )
+from ._inday import InDay, InDayComparison, compare_in_day, held_out_days, in_day_scores, run_in_day
 from ._portfolio import DayScores, plan_portfolio, portfolio_scores
 from ._portfolio_report import CANDIDATES, PortfolioReport, Training, fit_choice, store_days, training
 from ._portfolio_report import build as build_portfolio
@@ -89,6 +91,16 @@ from ._table3_render import (
 )
 
 __all__ = [
+    "Branch",
+    "BranchRow",
+    "InDay",
+    "InDayComparison",
+    "branch_rows",
+    "compare_in_day",
+    "held_out_days",
+    "in_day_scores",
+    "run_branches",
+    "run_in_day",
     "append_side_file",
     "Arm",
     "arms_from",

@@ -47,7 +47,7 @@ __all__ = [
     "ALGORITHM",
     "InDay",
     "InDayComparison",
-    "compare",
+    "compare_in_day",
     "figure_values",
     "held_out_days",
     "in_day_scores",
@@ -314,7 +314,7 @@ def variant_label(inday: InDay, slices: int) -> str:
     return f"in-day: the forest on the rest of the day every {inday.every} slices"
 
 
-def compare(
+def compare_in_day(
     report: PortfolioReport, store: str | Path, inday: InDay, others: Sequence[InDay] = (), seed: int = 1
 ) -> InDayComparison | None:
     """The in-day runs of ``inday`` (and of ``others``) in ``store`` beside ``report``'s per-day choices.
