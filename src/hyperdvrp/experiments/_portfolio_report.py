@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 import statistics
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -302,6 +302,17 @@ def _pct(x: float | None) -> str:
     return "n/a" if x is None else f"{100 * x:.0f}%"
 
 
+def hgs_resource(arm: Arm) -> str:
+    """What an hgs arm's days got: a fixed count of iterations per slice, or the count matched to a wall time."""
+    p = arm.full_params()
+    if p.get("per_sqrt"):
+        return (
+            f"round({p['per_sqrt']:g} sqrt(revealed requests)) HGS iterations per slice, at most "
+            f"{p['iterations']}: 2MPSO's wall time per day"
+        )
+    return f"{p['iterations']} HGS iterations per slice"
+
+
 def _arm_rows(r: PortfolioReport) -> list[dict]:
     sums = r.sums()
     best = Counter(r.best(d) for d in r.days)
@@ -310,7 +321,7 @@ def _arm_rows(r: PortfolioReport) -> list[dict]:
         cfg = arm.config(budget=r.budget)
         budget = f"{cfg.budget:,} {arm.resource}" if arm.algorithm != "greedy" else "none (constructive)"
         if arm.algorithm == "hgs":
-            budget = f"{arm.full_params()['iterations']} HGS iterations per slice"
+            budget = hgs_resource(arm)
         rows.append(
             {
                 "arm": arm.name,
@@ -417,8 +428,24 @@ def _wall_table(r: PortfolioReport) -> str:
     return render_table(rows, cols, "md")
 
 
-def render(r: PortfolioReport, figures: Sequence[str] = ()) -> str:
-    """``portfolio.md``: the arms, the choices, where each arm wins, and what the numbers mean."""
+def _wall_note(r: PortfolioReport) -> list[str]:
+    """Where an hgs arm matched to 2MPSO's wall time was measured at the same load."""
+    if not any(a.algorithm == "hgs" and a.full_params().get("per_sqrt") for a in r.arms):
+        return []
+    return [
+        "The stored wall times come from runs made at different times on a shared machine (the hgs arm's after "
+        "the others', on a differently loaded machine), so they compare only roughly; HGS's and 2MPSO's wall "
+        "times measured one after the other on the same days are in [hgs_wall_time.md](hgs_wall_time.md) "
+        "(`benchmarks/hgs_wall_time.py`), which calibrated per_sqrt.",
+        "",
+    ]
+
+
+def render(r: PortfolioReport, figures: Sequence[str] = (), extra: Sequence[str] = ()) -> str:
+    """``portfolio.md``: the arms, the choices, where each arm wins, and what the numbers mean.
+
+    ``extra`` are lines put after the per-day choice (the choice during the day's section).
+    """
     room = {kind: -r.vs_single_best(ORACLE, kind) for kind in ("sum", "mean")}
     families = Counter(d.day.family for d in r.days)
     runs = Counter(len(d.scores[r.reference]) for d in r.days)
@@ -431,8 +458,9 @@ def render(r: PortfolioReport, figures: Sequence[str] = ()) -> str:
         f"{families.get('generated', 0)} generated) of {len({d.day.source for d in r.days})} sources; runs per day "
         f"and arm: {', '.join(f'{k} ({v} days)' for k, v in sorted(runs.items()))}.",
         f"- Budget: the PSOs at {r.arms[0].config(budget=r.budget).budget:,} fitness evaluations per day "
-        "(the paper's 10^6 is `experiment run` without --budget); hgs capped in iterations per slice, its mean "
-        "wall time per day beside the PSOs' below (the machine was shared, so wall times are loaded).",
+        "(the paper's 10^6 is `experiment run` without --budget); hgs in iterations per slice (its "
+        "resource below), its mean wall time per day beside the PSOs' (the machine was shared, so wall times "
+        "are loaded, and runs made at different times saw different loads).",
         "- Score of a run: its total distance plus, for each request it rejected, twice that request's distance "
         "from the depot; a day's score under an arm is the mean over its runs.",
         f"- Choice: per arm, backward step-AIC OLS of its score over {r.reference}'s (the paper's model, N arms), "
@@ -448,13 +476,16 @@ def render(r: PortfolioReport, figures: Sequence[str] = ()) -> str:
         "",
         _wall_table(r),
         "",
+        *_wall_note(r),
         "## The choice, on held-out days",
         "",
         render_table(_selector_rows(r), SELECTOR_COLUMNS, "md"),
         "",
         *_verdict(r, room),
+        "",
+        *extra,
     ]
-    lines += ["", "## Where each arm wins", ""]
+    lines += ["## Where each arm wins", ""]
     for by in _GROUPS:
         lines += [
             f"By {by}"
@@ -551,6 +582,17 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
             f"two runs of {r.reference}, its two runs differ by {spread:.1f}% (median of |a - b| / mean); a "
             "day's best arm on one run per arm is partly the luckiest one.",
         ]
+        held = _oracle_noise(r)
+        if held is not None:
+            n, multi, single, same, cross = held
+            out += [
+                "",
+                f"How much, on the {n} days with two runs of each of {', '.join(multi)}: against the single best "
+                f"of them on these days ({single}), the oracle that picks and scores each day's arm by the mean "
+                f"of its two runs is {same:.2f}% below; picking by one run and scoring on the other (both ways, "
+                f"averaged) is {cross:.2f}% below. The difference, {same - cross:.2f} points, is noise even a "
+                "perfect choice from one run cannot capture; the second figure is the room a selector has.",
+            ]
     else:
         out += [
             "",
@@ -558,6 +600,37 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
             "noise that no choice can capture; runs of a second seed would measure it.",
         ]
     return out + [""]
+
+
+def _oracle_noise(r: PortfolioReport) -> tuple[int, list[str], str, float, float] | None:
+    """The oracle's gain over the single best arm, picked on the runs it is scored on, and picked on another run.
+
+    Over the arms with two runs on some day (an arm run once everywhere, like the seedless greedy, is left
+    out) and the days on which each of them has two: the days, the arms, the single best of them, the gain in
+    percent when each day's arm is picked and scored by the mean of its two runs, and when it is picked by
+    one run and scored on the other (both ways, averaged); ``None`` without such days.
+    """
+    arms = [a for a in r.names if any(len(d.scores[a]) >= 2 for d in r.days)]
+    days = [d for d in r.days if all(len(d.scores[a]) >= 2 for a in arms)]
+    if len(arms) < 2 or not days:
+        return None
+
+    def mean2(d: DayScores, a: str) -> float:
+        return (d.scores[a][0] + d.scores[a][1]) / 2
+
+    single = min(arms, key=lambda a: math.fsum(mean2(d, a) for d in days))
+    base = math.fsum(mean2(d, single) for d in days)
+    same = math.fsum(min(mean2(d, a) for a in arms) for d in days)
+    crossed = []
+    for k in (0, 1):
+        picks = [_best_of_run(d, arms, k) for d in days]
+        crossed.append(math.fsum(d.scores[a][1 - k] for d, a in zip(days, picks, strict=True)))
+    cross = statistics.fmean(crossed)
+    return len(days), arms, single, 100.0 * (base - same) / base, 100.0 * (base - cross) / base
+
+
+def _best_of_run(d: DayScores, arms: Sequence[str], k: int) -> str:
+    return min(arms, key=lambda a: d.scores[a][k])
 
 
 def _noise(r: PortfolioReport) -> tuple[float, int] | None:
@@ -568,8 +641,17 @@ def _noise(r: PortfolioReport) -> tuple[float, int] | None:
     return statistics.median(200.0 * abs(a - b) / (a + b) for a, b in pairs), len(pairs)
 
 
-def write(r: PortfolioReport, out: str | Path) -> list[Path]:
-    """Write ``portfolio.md`` and its figures (one per grouping) into ``out``; the paths written."""
+def write(
+    r: PortfolioReport,
+    out: str | Path,
+    extra: Sequence[str] = (),
+    extra_figures: Mapping[str, Callable[[Path], None]] | None = None,
+) -> list[Path]:
+    """Write ``portfolio.md`` and its figures (one per grouping) into ``out``; the paths written.
+
+    ``extra`` goes into the text (:func:`render`); ``extra_figures`` are
+    ``{file name: draw(path)}`` of the figures it shows.
+    """
     out = Path(out)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -577,7 +659,10 @@ def write(r: PortfolioReport, out: str | Path) -> list[Path]:
         for by, name in FIGURES.items():
             plot_wins(r.wins(by), r.names, by, out / name)
             written.append(out / name)
-        (out / "portfolio.md").write_text(render(r, list(FIGURES.values())), encoding="utf-8")
+        for name, draw in (extra_figures or {}).items():
+            draw(out / name)
+            written.append(out / name)
+        (out / "portfolio.md").write_text(render(r, list(FIGURES.values()), extra), encoding="utf-8")
     except OSError as exc:
         raise HyperdvrpError(f"cannot write into {out}: {exc.strerror or exc}") from None
     return [*written, out / "portfolio.md"]
