@@ -314,7 +314,8 @@ class MEMSO(Algorithm):
         f[:k] = evaluate_swarm(*args, granular, *cache, X[:k])
         used = k
         if k == size:
-            near = granular[:, : p.neighbours]
+            # contiguous whatever the width of the lists, so that step has one compiled layout
+            near = np.ascontiguousarray(granular[:, : p.neighbours])
             swarm = multi_swarm(X, f, p.swarms, p.pso(), self.rng, m)
             vmax = p.velocity_clamp * m
             iteration = 0

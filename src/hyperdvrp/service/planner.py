@@ -308,19 +308,27 @@ class ProcessPlanner(Planner):
 
 
 def warm_up() -> None:
-    """Plan a tiny day with every algorithm, so that compiling their kernels (which holds the GIL for
-    seconds) happens before the server listens rather than during a real day's first slices."""
+    """Plan a small day with every algorithm, so that compiling their kernels (which holds the GIL for
+    seconds) happens before the server listens rather than during a real day's first slices.
+
+    The day is c50's morning, with a budget that lets every phase of every algorithm run (2MPSO
+    decodes its best particle only when it beats the greedy continuation, which on a random toy day
+    it may never do): a kernel first called during a real day's slice loads after the optimizer has
+    checked its deadline, and makes that slice late.
+    """
     import numpy as np
 
     from ..algorithms import ALGORITHMS, default_config
+    from ..core import instance_request, known_at_start, load_instance
 
-    rng = np.random.default_rng(0)
+    inst = load_instance("c50")
     for name in ALGORITHMS:
-        cfg = default_config(name, budget=200, slices=4)
-        sim = DaySimulation((50.0, 50.0), 100.0, 400.0, make_algorithm(name), cfg, 0, "warm-up")
-        for i in range(1, 9):
-            x, y = rng.uniform(0, 100, size=2)
-            sim.submit(Request(i, float(x), float(y), 10.0, 1.0))
+        cfg = default_config(name, budget=4000, slices=4)
+        sim = DaySimulation(
+            tuple(inst.coords[0]), inst.capacity, inst.day_length, make_algorithm(name), cfg, 0, "warm-up"
+        )
+        for i in np.flatnonzero(known_at_start(inst, cfg.cutoff)):
+            sim.submit(instance_request(inst, int(i)))
         while not sim.closed:
             sim.plan_slice()
 
