@@ -52,9 +52,25 @@ def test_registry_and_parameters():
     algo = make_algorithm("2mpso", particles=12, clusters=3)
     assert isinstance(algo, TwoMPSO)
     assert algo.params()["particles"] == 12 and algo.params()["clusters"] == 3
-    for bad in ({"particles": 1}, {"clusters": 0}, {"route_share": 1.0}, {"spare_vehicles": -1}):
+    bad_ones = (
+        {"particles": 1},
+        {"clusters": 0},
+        {"route_share": 1.0},
+        {"spare_vehicles": -1},
+        {"local_share": 1.0},
+        {"granular": 0},
+        {"route_share": 0.5, "local_share": 0.5},
+    )
+    for bad in bad_ones:
         with pytest.raises(ValueError):
             TwoMPSOParameters(**bad)
+
+
+def test_local_search_counts_its_moves_within_the_budget():
+    """With most of the budget given to the local search, every slice still spends at most its share."""
+    _, cfg, algo, result = _run("c100", budget=50_000, seed=2, local_share=0.8)
+    assert 0 < algo.local_moves <= 0.8 * 50_000 + cfg.slices
+    assert algo.local_moves < result.evaluations <= 50_000
 
 
 def test_capacitated_clustering_respects_capacity_when_it_can():

@@ -65,9 +65,10 @@ from ...core._interface import Algorithm, KnownDay, Plan, SimulationConfig, Snap
 from ...core.constants import MIN_IMPROVEMENT, SLACK
 from .._param_validation import Interval, check_ranges, param
 from .._pso import PSOParameters, Swarm
-from .._routing import extend_plan, make_feasible, route_cost, routes_needed
+from .._routing import extend_plan, make_feasible, route_cost, route_origin, routes_needed
 from ._clustering import _angle_order, _chunk_means, capacitated_clustering
 from ._kernels import _decode, _evaluate_centres, _evaluate_ranks, _route_cache, _zobrist_keys, route_scratch
+from ._local import MOVES_PER_PAIR, granular_neighbours, improve_plan
 from ._nearest import TILE, make_tiles, tile_scratch
 from ._sort import sort_scratch
 
@@ -100,6 +101,19 @@ class TwoMPSOParameters:
     spare_vehicles: int = param(1, "empty slots added to m-hat beyond the vehicles the greedy plan uses", Interval(0))
     route_particles: int = param(10, "swarm size of each phase 2 (route) swarm", Interval(2))
     route_share: float = param(0.05, "share of each slice's budget spent in phase 2", Interval(0, 1, "left"))
+    local_share: float = param(
+        0.8,
+        "share of each slice's budget for the granular local search of the chosen plan (one evaluation per move "
+        "evaluated); what it leaves goes to phase 2",
+        Interval(0, 1, "left"),
+    )
+    granular: int = param(10, "neighbours of a request the local search tries its moves with", Interval(1))
+    local_sweeps: float = param(
+        2.0,
+        "the local search's share is capped at this many sweeps of its moves over the pending requests, so that on "
+        "small days phase 1 keeps what the search would not use",
+        Interval(0),
+    )
     capacity_aware: bool = param(
         True,
         "assign requests by regret to the nearest centre with room; false is the papers' plain nearest centre "
@@ -121,6 +135,11 @@ class TwoMPSOParameters:
 
     def __post_init__(self) -> None:
         check_ranges(self)
+        if self.route_share + self.local_share >= 1.0:
+            raise ValueError(
+                f"route_share + local_share must be below 1 (phase 1 needs a share), got "
+                f"{self.route_share} + {self.local_share}"
+            )
 
     def pso(self, velocity_clamp: float | None) -> PSOParameters:
         return PSOParameters(self.inertia, self.c1, self.c2, self.neighbourhood, velocity_clamp)
@@ -150,6 +169,9 @@ class TwoMPSO(Algorithm):
         How many slices the greedy continuation beat or tied the swarm's best
         feasible particle (mostly after the cut-off, when no request is new
         and the carried plan is already the best the swarm finds).
+    local_moves
+        How many moves the local search evaluated over the day (each one
+        evaluation of the budget).
     """
 
     name = "2mpso"
@@ -166,8 +188,15 @@ class TwoMPSO(Algorithm):
         self._plan: list[list[int]] = []
         self._vehicles = 0
         self._centres: list[np.ndarray | None] = []
+        # the last plan's successor of each request (0: the depot), (start, first request) of each route,
+        # and the requests the local search left settled (see improve_plan)
+        self._succ: dict[int, int] = {}
+        self._heads: set[tuple[int, int]] = set()
+        self._settled: set[int] = set()
+        self._settled_now: set[int] = set()
         self.repairs = 0
         self.greedy_wins = 0
+        self.local_moves = 0
 
     # -- slices ----------------------------------------------------------------------------
 
@@ -194,6 +223,7 @@ class TwoMPSO(Algorithm):
         """Plan one time slice: phase 1 over the division, phase 2 over each route's order."""
         self._know(snapshot.day)
         self._snapshot = snapshot
+        self._settled_now = set()
         nveh = len(snapshot.vehicles)
         baseline = extend_plan(snapshot, self._plan, self._vehicles)
         if snapshot.pending.size == 0:
@@ -245,7 +275,9 @@ class TwoMPSO(Algorithm):
         groups = [req[labels == j] for j in range(m)]
         cc, _ = self._encode(carry, groups[:nv], [g for g in groups[nv:] if g.size], ordered=False)
 
-        budget1 = snapshot.budget - 1 - int(p.route_share * snapshot.budget)
+        sweep = MOVES_PER_PAIR * min(p.granular, req.size - 1) * req.size
+        local = min(int(p.local_share * snapshot.budget), int(p.local_sweeps * sweep))
+        budget1 = snapshot.budget - 1 - int(p.route_share * snapshot.budget) - local
         best_x, best_f, used = self._phase1(args, [carry, base, cc], budget1)
         base_cost = _plan_length(snapshot, [baseline[i] for i in open_v], open_v, base_fresh)
         used += 1
@@ -258,6 +290,10 @@ class TwoMPSO(Algorithm):
             for g, slot in enumerate(base_slots):
                 slot_routes[slot] = base_fresh[g]
             slot_centres = base
+        slot_routes, spent, _ = self._local_search(
+            slot_routes, start, ready, load0, snapshot.budget - used - int(p.route_share * snapshot.budget)
+        )
+        used += spent
         slot_routes, used = self._phase2(slot_routes, start, ready, snapshot.budget - used, used)
 
         out: list[list[int]] = [[] for _ in range(nveh)]
@@ -307,9 +343,13 @@ class TwoMPSO(Algorithm):
         fixed, repaired = make_feasible(snapshot, routes, self._plan, self._vehicles)
         if repaired:
             self.repairs += 1
+            self._settled_now = set()
             centres = (centres + [None] * len(fixed))[: len(fixed)]
             routes = fixed
         self._plan, self._vehicles, self._centres = routes, len(snapshot.vehicles), centres
+        self._succ = {a: b for r in routes for a, b in zip(r, [*r[1:], 0])}
+        self._heads = {(route_origin(snapshot, i)[0], r[0]) for i, r in enumerate(routes) if r}
+        self._settled = self._settled_now
         del self._D, self._day, self._snapshot  # the slice's distance matrix is not kept (one at a time)
         return Plan(routes=[list(map(int, r)) for r in routes], evaluations=used)
 
@@ -440,6 +480,56 @@ class TwoMPSO(Algorithm):
             *sort_scratch(req.size),
         )
         return [tours[j, 1 : sizes[j] - 1].tolist() for j in range(m)]
+
+    def _local_search(
+        self, routes: list[list[int]], start: np.ndarray, ready: np.ndarray, load0: np.ndarray, budget: int
+    ) -> tuple[list[list[int]], int, float]:
+        """Improve the plan by :func:`improve_plan` on at most ``budget`` evaluations.
+
+        Returns the routes, the evaluations and the length saved.
+        """
+        req = np.array([r for route in routes for r in route], dtype=np.int64)
+        if budget <= 0 or req.size < 2:
+            self._settled_now = set()
+            return routes, 0, 0.0
+        m = len(routes)
+        tours = np.zeros((m, req.size + 2), dtype=np.int64)
+        sizes = np.empty(m, dtype=np.int64)
+        for j, r in enumerate(routes):
+            tours[j, 0] = start[j]
+            tours[j, 1 : len(r) + 1] = r
+            sizes[j] = len(r) + 2
+        neigh = granular_neighbours(self._D, req, self.parameters.granular)
+        heads = self._heads
+        dirty = np.array(
+            [bool(r) and ((int(start[j]), r[0]) not in heads or self._moved(r)) for j, r in enumerate(routes)],
+            dtype=np.bool_,
+        )
+        settled = np.array([r in self._settled for r in req.tolist()], dtype=np.bool_)
+        used, saved = improve_plan(
+            self._D,
+            tours,
+            sizes,
+            ready.astype(np.float64),
+            load0.astype(np.float64),
+            self._demand,
+            self._service,
+            float(self._day.capacity),
+            float(self._day.day_length),
+            req,
+            neigh,
+            dirty,
+            settled,
+            budget,
+        )
+        self._settled_now = set(req[settled].tolist())
+        self.local_moves += int(used)
+        return [tours[j, 1 : sizes[j] - 1].tolist() for j in range(m)], int(used), float(saved)
+
+    def _moved(self, route: list[int]) -> bool:
+        """Whether some request of ``route`` has another successor than in the last plan (0: the depot)."""
+        succ = self._succ
+        return any(succ.get(a) != b for a, b in zip(route, [*route[1:], 0]))
 
     def _phase2(
         self, routes: list[list[int]], start: np.ndarray, ready: np.ndarray, budget: int, used: int
