@@ -13,11 +13,22 @@ Phase 1, division of the requests (one continuous swarm)
     plus penalties for load over the capacity and for returning after the
     end of the day.  The whole swarm is decoded and evaluated by one compiled
     call, :func:`_evaluate_centres`.
+Local search of the chosen plan
+    The better of the swarm's best feasible particle and the greedy
+    continuation is improved by a granular local search
+    (:func:`~hyperdvrp.algorithms.twompso._local.improve_plan`: each request
+    tries relocating next to, swapping with and exchanging route tails with
+    its ``granular`` nearest pending requests, and 2-OPT within its route,
+    best improving move first), on :attr:`TwoMPSOParameters.local_share` of
+    the slice's budget (capped at ``local_sweeps`` sweeps of its moves, the
+    rest going to phase 1); every move evaluated counts as one evaluation.
+    Requests the last slice's search left at a local optimum, in routes that
+    have not changed since, are not examined again.
 Phase 2, order of the requests (one swarm per vehicle)
     A particle is a vector of request ranks (random keys) for one vehicle's
     requests; sorting it gives the route, whose length (plus a lateness
-    penalty) is the fitness.  The route found in phase 1 is one particle, so
-    phase 2 never returns a longer route.
+    penalty) is the fitness.  The route the local search left is one
+    particle, so phase 2 never returns a longer route.
 
 ``m̂``, the number of vehicles (slots) in a particle: the existing vehicles
 that can still take a pending request, plus the new routes the greedy
@@ -42,9 +53,9 @@ the new slots of (1) by the Hungarian method on their centroids, so that a
 slot means the same region in every particle (the label-switching problem of
 clustering swarms).
 
-The returned plan is the better of the best *feasible* particle and the
-greedy continuation; both count against the budget (the greedy continuation
-is one evaluation).  Should it still be infeasible, it goes through
+The plan improved by the local search is the better of the best *feasible*
+particle and the greedy continuation; both count against the budget (the
+greedy continuation is one evaluation).  Should it still be infeasible, it goes through
 :func:`hyperdvrp.algorithms._routing.repair` and :attr:`TwoMPSO.repairs` counts it; with
 the best feasible particle kept apart from the swarm's (possibly penalized)
 best, this never happened on the 21 benchmarks.  With a zero budget a slice
@@ -108,6 +119,12 @@ class TwoMPSOParameters:
         Interval(0, 1, "left"),
     )
     granular: int = param(10, "neighbours of a request the local search tries its moves with", Interval(1))
+    phase1_iterations: int = param(
+        100,
+        "phase 1 keeps the budget of at least this many iterations of its swarm in each slice; the local search "
+        "gets its share of the rest (none when the slice's budget is smaller)",
+        Interval(0),
+    )
     local_sweeps: float = param(
         2.0,
         "the local search's share is capped at this many sweeps of its moves over the pending requests, so that on "
@@ -276,8 +293,13 @@ class TwoMPSO(Algorithm):
         cc, _ = self._encode(carry, groups[:nv], [g for g in groups[nv:] if g.size], ordered=False)
 
         sweep = MOVES_PER_PAIR * min(p.granular, req.size - 1) * req.size
-        local = min(int(p.local_share * snapshot.budget), int(p.local_sweeps * sweep))
-        budget1 = snapshot.budget - 1 - int(p.route_share * snapshot.budget) - local
+        budget1 = snapshot.budget - 1 - int(p.route_share * snapshot.budget)
+        local = min(
+            int(p.local_share * snapshot.budget),
+            int(p.local_sweeps * sweep),
+            max(0, budget1 - p.phase1_iterations * p.particles),
+        )
+        budget1 -= local
         best_x, best_f, used = self._phase1(args, [carry, base, cc], budget1)
         base_cost = _plan_length(snapshot, [baseline[i] for i in open_v], open_v, base_fresh)
         used += 1
