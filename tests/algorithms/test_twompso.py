@@ -68,9 +68,12 @@ def test_registry_and_parameters():
 
 def test_local_search_counts_its_moves_within_the_budget():
     """With most of the budget given to the local search, every slice still spends at most its share."""
-    _, cfg, algo, result = _run("c100", budget=50_000, seed=2, local_share=0.8)
-    assert 0 < algo.local_moves <= 0.8 * 50_000 + cfg.slices
+    _, cfg, algo, result = _run("c100", budget=50_000, seed=2, local_share=0.8, phase1_iterations=10)
+    assert 0 < algo.local_moves <= 0.8 * 50_000
     assert algo.local_moves < result.evaluations <= 50_000
+    # by default phase 1 keeps 100 iterations (3,000 evaluations) a slice: 1,250 leave the search nothing
+    _, _, algo, _ = _run("c100", budget=50_000, seed=2)
+    assert algo.local_moves == 0
 
 
 def test_capacitated_clustering_respects_capacity_when_it_can():

@@ -312,10 +312,13 @@ class TwoMPSO(Algorithm):
             for g, slot in enumerate(base_slots):
                 slot_routes[slot] = base_fresh[g]
             slot_centres = base
-        slot_routes, spent, _ = self._local_search(
-            slot_routes, start, ready, load0, snapshot.budget - used - int(p.route_share * snapshot.budget)
-        )
-        used += spent
+        if local > 0:  # the search takes its share and what phase 1 left over
+            slot_routes, spent, _ = self._local_search(
+                slot_routes, start, ready, load0, snapshot.budget - used - int(p.route_share * snapshot.budget)
+            )
+            used += spent
+        else:
+            self._settled_now = set()
         slot_routes, used = self._phase2(slot_routes, start, ready, snapshot.budget - used, used)
 
         out: list[list[int]] = [[] for _ in range(nveh)]
