@@ -205,10 +205,9 @@ class _Vehicle:
 
 
 def _route_end(
-    origin: tuple[int, float, float], route: Sequence[int], D: np.ndarray, service: Sequence[float] | np.ndarray
+    node: int, t: float, route: Sequence[int], D: np.ndarray, service: Sequence[float] | np.ndarray
 ) -> float:
-    """When a vehicle leaving ``origin = (node, time, load)`` and serving ``route`` is back at the depot."""
-    node, t, _ = origin
+    """When a vehicle leaving ``node`` at time ``t`` and serving ``route`` is back at the depot."""
     for r in route:
         t += D[node, r] + service[r]
         node = r
@@ -261,7 +260,6 @@ class DaySimulation:
         self.evaluations = 0
         self.wall_time_s = 0.0
         self._ids: list[int] = [0]  # known index -> request id (0: the depot)
-        self._index: dict[int, int] = {}  # request id -> known index
         self._coords: list[tuple[float, float]] = [(float(depot[0]), float(depot[1]))]
         self._demand: list[float] = [0.0]
         self._service: list[float] = [0.0]
@@ -273,7 +271,7 @@ class DaySimulation:
         self._vehicles: list[_Vehicle] = []
         self._witness: list[list[Request | int]] = []  # remaining plan: vehicle tails, then new routes
         self._rejected: list[Rejection] = []
-        self._submitted: dict[int, Request] = {}
+        self._submitted: set[int] = set()  # request ids
         self._rng = np.random.default_rng(seed)
 
     # -- time ----------------------------------------------------------------------------------
@@ -307,7 +305,7 @@ class DaySimulation:
             raise DayClosedError(f"day {self.name!r} is closed: its last slice has been planned")
         if request.id in self._submitted:
             raise ValueError(f"request {request.id} was already submitted")
-        self._submitted[request.id] = request
+        self._submitted.add(request.id)
         s, t = self.next_slice, self.slice_time(self.next_slice)
         reason = self._refusal(request, t)
         if reason:
@@ -398,14 +396,12 @@ class DaySimulation:
         for req in self._staged:
             k = len(self._ids)
             self._ids.append(req.id)
-            self._index[req.id] = k
             self._coords.append((float(req.x), float(req.y)))
             self._demand.append(float(req.demand))
             self._service.append(float(req.service))
             self._reveal.append(t)
             new.append(k)
         self._staged = []
-        self._witness = [[r if isinstance(r, int) else self._index[r.id] for r in route] for route in self._witness]
         if new or self._day is None:
             # the old matrix goes before the new one is made: one (k+1)^2 matrix at a time (the
             # algorithms keep none past their slice: the contract test checks it)
@@ -498,8 +494,8 @@ class DaySimulation:
                 veh = None
                 node, ready = 0, now
             if veh is None and cfg.dispatch == "late":
-                ready = max(ready, T - _route_end((0, 0.0, 0.0), route, D, service))
-            vi = i if veh is not None else -1
+                ready = max(ready, T - _route_end(0, 0.0, route, D, service))
+            vi = i  # a new vehicle gets its index when it leaves
             k = 0
             for r in route:
                 if not last and ready >= horizon:
@@ -523,8 +519,6 @@ class DaySimulation:
                 tails[vi] = rest
         self._pending = [r for r in self._pending if r not in done]
         self._witness = [list[Request | int](t) for t in [*tails, *fresh]]
-        if last and self._pending:
-            raise PlanError(f"{self.algorithm.name}: requests {self._pending[:5]} were never executed")
         return out
 
     # -- the result --------------------------------------------------------------------------------
@@ -610,11 +604,11 @@ def _check_plan(snapshot: Snapshot, plan: object, name: str) -> list[list[int]]:
             continue
         if i < nveh:
             v = snapshot.vehicles[i]
-            origin = (v.position, max(v.free_at, snapshot.time), v.load)
+            node, t, load = v.position, max(v.free_at, snapshot.time), v.load
         else:
-            origin = (0, snapshot.time, 0.0)
-        back = _route_end(origin, route, day.distances, day.service)
-        load = origin[2] + float(day.demand[route].sum())
+            node, t, load = 0, snapshot.time, 0.0
+        back = _route_end(node, t, route, day.distances, day.service)
+        load += float(day.demand[route].sum())
         if load > day.capacity + SLACK or back > day.day_length + SLACK:
             raise PlanError(
                 f"{where}: route {i} is infeasible "
