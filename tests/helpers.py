@@ -212,12 +212,13 @@ class Scripted(Algorithm):
         a request still pending at the second slice moves to a vehicle of its own,
         so the schedule shows whether the first slice committed it.
         Protocol breaches: ``"nothing"`` plans no request, ``"twice"`` chains every
-        pending request twice.
+        pending request twice, ``"unknown"`` chains them and six indices past the
+        known day, ``"float"`` chains them as floats.
     spend
         Evaluations reported per slice: ``snapshot.budget + spend`` (0: exactly the budget).
 
     ``budgets`` and ``news`` record, per slice, the budget offered and how many
-    requests were revealed.
+    requests were revealed; ``snapshots`` the snapshots themselves.
     """
 
     name = "scripted"
@@ -227,10 +228,12 @@ class Scripted(Algorithm):
         self.rule, self.spend = rule, spend
         self.budgets: list[int] = []
         self.news: list[int] = []
+        self.snapshots: list[Snapshot] = []
 
     def optimize(self, snapshot: Snapshot) -> Plan:
         self.budgets.append(snapshot.budget)
         self.news.append(len(snapshot.new))
+        self.snapshots.append(snapshot)
         pending = [int(r) for r in snapshot.pending]
         routes: list[list[int]] = [[] for _ in snapshot.vehicles]
         rule = self.rule
@@ -245,6 +248,11 @@ class Scripted(Algorithm):
             routes += [[r] for r in pending]
         elif rule == "twice" and pending:
             routes.append(pending + pending)
+        elif rule == "unknown":
+            n = snapshot.day.n_requests
+            routes.append(pending + list(range(n + 1, n + 7)))
+        elif rule == "float":
+            routes.append([float(r) for r in pending])
         return Plan(routes=routes, evaluations=snapshot.budget + self.spend)
 
 

@@ -190,3 +190,91 @@ def test_a_day_where_every_service_takes_the_whole_day_is_a_file_error(tmp_path,
     rc, _, err = run_cli(capsys, ["solve", str(p), "--no-progress"])
     line = one_line_error(rc, err)
     assert "every service time is at least the length of the day" in line
+
+
+# --------------------------------------------------------------------------- admission into the plan, by hand
+#
+# DaySimulation driven directly, Scripted planning, T = 100, capacity 10, 4 slices (t_s = 25 s),
+# advance 0, early dispatch.  A request submitted before slice 1 is judged at t_1 = 25; one at
+# distance 40 or more is never served by a new vehicle (25 + 80 > 100), only by insertion into the
+# route of a vehicle on the road.
+
+ROAD = SimulationConfig(slices=4, cutoff=0.5, advance=0.0, budget=0, dispatch="early")
+
+
+def _on_the_road(rule: str = "chain", requests=(((10, 0), 4, 20), ((20, 0), 3, 0))):
+    """The day after slice 0, its ``requests`` ``((x, y), demand, service)`` submitted before it."""
+    from helpers import Scripted
+
+    from hyperdvrp.core import DaySimulation, Request
+
+    sim = DaySimulation((0.0, 0.0), 10.0, 100.0, Scripted(rule), ROAD, seed=1, name="road")
+    for i, ((x, y), demand, service) in enumerate(requests, start=1):
+        assert sim.submit(Request(i, float(x), float(y), float(demand), float(service))).accepted
+    sim.plan_slice()
+    return sim
+
+
+def _submit(sim, x, y, demand, service=0.0):
+    from hyperdvrp.core import Request
+
+    return sim.submit(Request(3, float(x), float(y), float(demand), float(service)))
+
+
+def test_a_request_is_inserted_into_the_route_of_a_vehicle_on_the_road():
+    """Slice 0 chains [1 at x=10 (demand 4, service 20), 2 at x=20 (demand 3)]: the vehicle arrives
+    at 1 at 10 and leaves it at 30 >= t_1, so only 1 is committed; its tail is [2], load 4.
+
+    Request 3 at x=40 before slice 1: from 1 at max(30, 25) = 30 by 2 and back, 30 + 10 + 20 = 60,
+    and inserting 3 adds 30 + 20 - 10 = 40 before 2 or 20 + 40 - 20 = 40 after it: back at 100 = T
+    either way, and the first cheapest place (before 2) wins.  Demand 3 makes 4 + 3 + 3 = 10, the
+    capacity: accepted, and so is 3 + SLACK (the slack is inclusive); demand 4 makes 11: rejected,
+    since no vehicle can serve it (none from the depot, 25 + 80 = 105).
+    """
+    from hyperdvrp.core.constants import SLACK
+
+    assert _on_the_road().tentative() == [[2]]
+    for demand in (3.0, 3.0 + SLACK):
+        sim = _on_the_road()
+        assert _submit(sim, 40, 0, demand).accepted
+        assert sim.tentative() == [[3, 2]]
+    sim = _on_the_road()
+    admission = _submit(sim, 40, 0, 4)
+    assert not admission.accepted and admission.time == 25.0 and "end of the day (100)" in admission.reason
+    assert sim.tentative() == [[2]]
+
+
+def test_the_insertion_that_ends_exactly_at_the_edge_of_the_slack_is_accepted():
+    """As above with demand 1 and service SLACK: back at 100 + SLACK = T + SLACK, accepted."""
+    from hyperdvrp.core.constants import SLACK
+
+    sim = _on_the_road()
+    assert _submit(sim, 40, 0, 1, SLACK).accepted and sim.tentative() == [[3, 2]]
+
+
+def test_the_cheapest_insertion_wins_even_when_it_is_not_the_first():
+    """As above, request 3 at (30, 10) with service 12 and demand 1.
+
+    From the depot at 25: 25 + 2 sqrt(1000) + 12 = 100.25 > 100.  Before 2: sqrt(500) + sqrt(200) -
+    10 = 22.36 + 14.14 - 10 = 26.50, back at 60 + 26.50 + 12 = 98.50; after 2: sqrt(200) + sqrt(1000)
+    - 20 = 14.14 + 31.62 - 20 = 25.76, back at 97.76.  Both fit; the second is cheaper: [2, 3].
+    """
+    sim = _on_the_road()
+    assert _submit(sim, 30, 10, 1, 12).accepted and sim.tentative() == [[2, 3]]
+
+
+def test_a_full_vehicle_is_passed_over_for_the_next_one():
+    """Slice 0 sends 1 (demand 9) and 2 (demand 1), both at x=10, alone: two vehicles waiting at x=10
+    from 10, loads 9 and 1, nothing left to plan.  Request 3 at x=40, demand 2: the first vehicle
+    would carry 11 > 10, the second 3, back at 25 + 30 + 40 = 95: it takes it."""
+    sim = _on_the_road("alone", (((10, 0), 9, 0), ((10, 0), 1, 0)))
+    assert sim.tentative() == [[], []]
+    assert _submit(sim, 40, 0, 2).accepted and sim.tentative() == [[], [3]]
+
+
+def test_stops_committed_together_leave_the_plan_together():
+    """Slice 0 chains 1, 2, 3 at x = 5, 10, 15, service 15 at 2: arrivals 5 and 10, leaving 2 at
+    25 = t_1, so 1 and 2 are committed and the tentative rest is [3]."""
+    sim = _on_the_road(requests=(((5, 0), 1, 0), ((10, 0), 1, 15), ((15, 0), 1, 0)))
+    assert [(c.request, c.arrival) for c in sim.schedule().routes[0].stops] == [(1, 5.0), (2, 10.0)]
+    assert sim.tentative() == [[3]]

@@ -124,6 +124,28 @@ def test_route_back_exactly_at_the_end_of_the_day_and_one_later():
     assert [(r.request, r.time) for r in result.rejected] == [(1, 0.0)] and not result.schedule.routes
 
 
+def test_the_tolerance_is_inclusive():
+    """The simulator's slack is SLACK = 1e-9 on the capacity and on T, inclusive.
+
+    Capacity 10: a request of demand exactly 10, and one of 10 + SLACK, are accepted and served alone,
+    each route's load that demand.  T = 100: a request at the depot with service 100 + SLACK is
+    accepted (a vehicle leaving at 0 is back at 0 + 0 + 100 + SLACK + 0, the edge itself) and served
+    by a vehicle back at 100 + SLACK.  (The sums are exact: 10 + SLACK and 100 + SLACK are floats the
+    simulator adds nothing to.)
+    """
+    from hyperdvrp.core.constants import SLACK
+
+    for demand in (10.0, 10.0 + SLACK):
+        inst = day([(1, 0)], demand=[demand], capacity=10)
+        result, _ = run(inst, "chain", **{**RULES, "cutoff": 0.0})
+        assert not result.rejected and [r.load for r in result.schedule.routes] == [demand]
+        _valid(inst, result, cutoff=0.0)
+    inst = day([(0, 0)], service=[100.0 + SLACK])
+    result, _ = run(inst, "chain", **{**RULES, "cutoff": 0.0})
+    assert not result.rejected and [r.return_time for r in result.schedule.routes] == [100.0 + SLACK]
+    _valid(inst, result, cutoff=0.0)
+
+
 def test_every_route_of_a_plan_is_checked():
     """The late-day route is the second of the plan, after the empty route of the vehicle
     already out: request 1 (x=10) is committed at t_0; request 2 (x=20, service 40, revealed
@@ -142,12 +164,17 @@ def test_time_adds_up_over_the_stops():
 @pytest.mark.parametrize(
     "rule,match",
     [
-        ("nothing", r"slice 0: plan must hold each pending request once \(missing \[1, 2, 3, 4, 5\], not pending \[\], duplicates 0\)"),
+        ("nothing", r"^scripted at slice 0: plan must hold each pending request once \(missing \[1, 2, 3, 4, 5\], "
+                    r"not pending \[\], duplicates 0\)$"),
         ("twice", r"\(missing \[\], not pending \[\], duplicates 6\)"),
+        ("unknown", r"\(missing \[\], not pending \[7, 8, 9, 10, 11\], duplicates 0\)"),
+        ("float", r"^scripted at slice 0: plan routes must be lists of known indices \(1\.0 is not an integer\)$"),
     ],
 )
 def test_a_plan_must_hold_each_pending_request_once(rule, match):
-    """Six requests known at 0: a plan of none lists the first five missing; one of each twice, six duplicates."""
+    """Six requests known at 0 (known indices 1-6): a plan of none lists the first five missing; one of each
+    twice, six duplicates; all six and the six indices 7-12 past the known day, the first five of those; the
+    six as floats, the first one that is not an integer."""
     with pytest.raises(PlanError, match=match):
         run(day([(k, 0) for k in range(1, 7)]), rule, **{**RULES, "cutoff": 0.0})
 
@@ -206,6 +233,18 @@ def test_late_dispatch_recomputes_the_wait_when_a_request_joins():
     (route,) = result.schedule.routes
     assert (route.depart, [s.arrival for s in route.stops], route.return_time) == (50.0, [60.0, 80.0], 100.0)
     _valid(inst, result, dispatch="late")
+
+
+def test_a_request_revealed_at_the_last_slice_is_sent_even_at_the_end_of_the_day():
+    """Cut-off 0.75: a = 75 is revealed at t_3 = 75 (ceil(75 * 4 / 100) = 3), the last slice.  At the depot
+    with no service its route takes 0, so late dispatch waits until 100, which is the last horizon
+    (100 + 0): only the last-slice rule sends it, at 100, back at 100."""
+    inst = day([(0, 0)], available=[75.0])
+    result, algo = run(inst, "chain", **{**RULES, "cutoff": 0.75, "dispatch": "late"})
+    assert algo.news == [0, 0, 0, 1]
+    (route,) = result.schedule.routes
+    assert (route.depart, route.stops[0].arrival, route.return_time) == (100.0, 100.0, 100.0)
+    _valid(inst, result, cutoff=0.75, dispatch="late")
 
 
 def test_the_last_slice_sends_even_a_vehicle_that_leaves_at_the_end_of_the_day():

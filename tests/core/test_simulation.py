@@ -7,13 +7,16 @@ from hyperdvrp.algorithms import Greedy
 from hyperdvrp.core import (
     BENCHMARKS,
     ConfigError,
+    DaySimulation,
     Plan,
     PlanError,
     SimulationConfig,
     known_at_start,
     load_instance,
     reveal_slices,
+    instance_request,
     simulate,
+    submission_order,
     validate,
 )
 
@@ -187,3 +190,153 @@ def test_config_round_trip():
     cfg = SimulationConfig(slices=40, advance=0.04)
     assert SimulationConfig(**cfg.to_dict()) == cfg
     assert replace(cfg, budget=5).budget == 5
+
+
+# --------------------------------------------------------------------------- DaySimulation and Result, on hand-built days
+
+HAND = SimulationConfig(slices=4, cutoff=0.0, advance=0.0, budget=8, dispatch="early")
+
+
+def _hand_day(algorithm=None, **kwargs):
+    from helpers import Scripted
+
+    return DaySimulation((0.0, 0.0), 100.0, 100.0, algorithm or Scripted(), HAND, **kwargs)
+
+
+def test_result_json_by_hand():
+    """Request 1 at (3, 4), demand 1; request 2 of demand 101 over the capacity 100.
+
+    Request 2 is rejected at 0 for its demand; request 1 rides alone from 0: arrives at 5, back at 10,
+    distance 10.  The budget 8 is 2 per slice, all spent.
+    """
+    from helpers import day, run
+
+    result, _ = run(day([(3, 4), (1, 0)], demand=[1, 101]), "chain", **HAND.to_dict())
+    assert result.to_dict() == {
+        "instance": "hand",
+        "algorithm": "scripted",
+        "seed": 0,
+        "config": {"slices": 4, "cutoff": 0.0, "advance": 0.0, "budget": 8, "dispatch": "early"},
+        "params": {},
+        "total_distance": 10.0,
+        "vehicles": 1,
+        "evaluations": 8,
+        "wall_time_s": result.wall_time_s,
+        "routes": [{"depart": 0.0, "return": 10.0, "load": 1.0, "distance": 10.0,
+                    "stops": [{"request": 1, "arrival": 5.0, "start": 5.0}]}],
+        "rejected": [{"request": 2, "time": 0.0, "reason": "its demand 101 exceeds the vehicle capacity 100"}],
+    }
+
+
+def test_wall_time_is_the_sum_of_the_slices(monkeypatch):
+    """With a clock that ticks 1 at every reading, each of the 4 slices reads it twice (start, end):
+    1 per slice, 4 for the day."""
+    import itertools
+    import types
+
+    from helpers import day, run
+
+    from hyperdvrp.core import _simulation
+
+    ticks = itertools.count()
+    monkeypatch.setattr(_simulation, "_time", types.SimpleNamespace(perf_counter=lambda: float(next(ticks))))
+    result, _ = run(day([(3, 4)]), "chain", **HAND.to_dict())
+    assert result.wall_time_s == 4.0
+
+
+def test_a_day_s_defaults_and_its_depot():
+    """Without seed and name: seed 0 (the generator is default_rng(0)) and the name ''; known index 0 is
+    the depot, request id 0, demand and service 0 in the known day."""
+    from hyperdvrp.core import Request
+
+    sim = _hand_day()
+    sim.submit(Request(7, 3.0, 4.0, 2.0, 1.0))
+    while not sim.closed:
+        sim.plan_slice()
+    result = sim.result()
+    assert (result.instance, result.seed, sim.request_id(0), sim.request_id(1)) == ("", 0, 0, 7)
+    assert sim.algorithm.rng.random() == np.random.default_rng(0).random()
+    known = sim.algorithm.snapshots[0].day
+    assert known.demand.tolist() == [0.0, 2.0] and known.service.tolist() == [0.0, 1.0]
+
+
+def test_what_the_algorithm_is_handed():
+    """start() gets the day's configuration; every snapshot the slice count, the configuration and the
+    deadline of plan_slice; its index arrays are int64 even when empty (numpy indexes with no other)."""
+    from helpers import Scripted
+
+    from hyperdvrp.core import Request
+
+    class Starting(Scripted):
+        def start(self, day, config, rng):
+            super().start(day, config, rng)
+            self.started_with = config
+
+    sim = _hand_day(Starting())
+    sim.submit(Request(1, 3.0, 4.0, 1.0, 0.0))
+    sim.plan_slice(deadline=123.5)
+    sim.plan_slice()
+    algo = sim.algorithm
+    assert algo.started_with is HAND
+    first, second = algo.snapshots
+    assert (first.n_slices, first.config, first.deadline, second.deadline) == (4, HAND, 123.5, None)
+    assert second.new.size == 0 and second.pending.size == 0
+    assert second.new.dtype == np.int64 and second.pending.dtype == np.int64
+
+
+def test_the_result_keeps_the_algorithm_s_parameters():
+    """The result's params are what the algorithm's params() says (greedy-like Scripted with one)."""
+    from helpers import Scripted
+
+    class WithParams(Scripted):
+        def params(self):
+            return {"width": 3}
+
+    sim = _hand_day(WithParams())
+    while not sim.closed:
+        sim.plan_slice()
+    assert sim.result().params == {"width": 3}
+
+
+def test_misuse_of_a_day_is_told_in_one_sentence():
+    from hyperdvrp.core import DayClosedError, HyperdvrpError, Request
+
+    with pytest.raises(TypeError, match="^algorithm must be an Algorithm, got object$"):
+        DaySimulation((0.0, 0.0), 100.0, 100.0, object(), HAND)  # type: ignore[arg-type]
+    sim = _hand_day(name="monday")
+    sim.submit(Request(1, 3.0, 4.0, 1.0, 0.0))
+    with pytest.raises(ValueError, match="^request 1 was already submitted$"):
+        sim.submit(Request(1, 5.0, 5.0, 1.0, 0.0))
+    sim.plan_slice()
+    with pytest.raises(HyperdvrpError, match="^day 'monday' is not over: slice 1 of 4 is next$"):
+        sim.result()
+    while not sim.closed:
+        sim.plan_slice()
+    closed = "^day 'monday' is closed: its last slice has been planned$"
+    with pytest.raises(DayClosedError, match=closed):
+        sim.plan_slice()
+    with pytest.raises(DayClosedError, match=closed):
+        sim.submit(Request(2, 3.0, 4.0, 1.0, 0.0))
+
+
+def test_an_instance_s_request_as_submitted():
+    from helpers import day
+
+    from hyperdvrp.core import Request
+
+    inst = day([(1, 0), (3, 4)], available=[0.0, 12.5], demand=[2, 5], service=[1, 7])
+    assert instance_request(inst, 2) == Request(id=2, x=3.0, y=4.0, demand=5.0, service=7.0, available=12.5)
+
+
+def test_reveal_slices_and_submission_order_by_hand():
+    """T = 100, 4 slices, cut-off 0.5 (T_co*T = 50); a_1..a_7 = 30, 20, 0, 60, 55, 0, 26.
+
+    Reveal slices (ceil(4 a / 100), or 0 when a = 0 or a > 50; the depot 0): 0 | 2, 1, 0, 0, 0, 0, 2.
+    Submission: the known ones in id order (3, 4, 5, 6, not by a), then by a within a slice: 7 (26)
+    before 1 (30).
+    """
+    from helpers import day
+
+    inst = day([(1, 0)] * 7, available=[30.0, 20.0, 0.0, 60.0, 55.0, 0.0, 26.0])
+    assert reveal_slices(inst, 4, 0.5).tolist() == [0, 2, 1, 0, 0, 0, 0, 2]
+    assert submission_order(inst, SimulationConfig(slices=4, cutoff=0.5)) == [[3, 4, 5, 6], [2], [7, 1], []]
