@@ -505,8 +505,8 @@ def test_listing1_summary_as_a_whole(paper_tables):
 
 def test_summary_of_an_intercept_only_fit_on_three_instances():
     """y = 1, 2, 4 on the intercept alone, by hand: mean 7/3, residuals -4/3, -1/3, 5/3 (printed by
-    instance when n <= 5, as R does), s = sqrt(42/9 / 2) = sqrt(7/3) = 1.5275, se = s / sqrt(3) =
-    0.8819, t = sqrt(7) = 2.646 and, with 2 df, p = 1 - sqrt(7)/3 = 0.118; no R-squared lines."""
+    instance with at most 5 residual df, as R does), s = sqrt(42/9 / 2) = sqrt(7/3) = 1.5275,
+    se = s / sqrt(3) = 0.8819, t = sqrt(7) = 2.646 and, with 2 df, p = 1 - sqrt(7)/3 = 0.118; no R-squared lines."""
     import statsmodels.api as sm
 
     from hyperdvrp.selection._model import FittedModel
@@ -762,3 +762,65 @@ def test_summary_with_one_residual_degree_of_freedom():
     assert lines[5:7] == ["i1 i2", "-1  1"]
     assert "(Intercept)        2          1       2    0.295    " in lines
     assert "Residual standard error: 1.414 on 1 degrees of freedom" in lines
+
+
+def _intercept_only(y, names):
+    import statsmodels.api as sm
+
+    from hyperdvrp.selection._model import FittedModel
+
+    res = sm.OLS(np.array(y, dtype=np.float64), np.ones((len(y), 1))).fit()
+    return FittedModel(selected=[], features=["a"], instances=names, params={"(Intercept)": float(np.mean(y))},
+                       result=res, aic=0.0).summary().splitlines()
+
+
+def test_residuals_print_by_instance_up_to_5_residual_df_then_as_quantiles():
+    """R's print.summary.lm prints the residuals themselves when rdf <= 5 and their quantiles, zapped
+    to digits + 1 = 5 significant digits of the largest, when rdf > 5.  On the intercept alone rdf =
+    n - 1: y = 1..6 (rdf 5) prints the residuals -2.5 .. 2.5 by instance; y = 1..7 (rdf 6) the
+    quantiles of -3 .. 3: -3, -1.5, 0, 1.5, 3, printed by R as -3.0 -1.5 0.0 1.5 3.0 under names
+    as wide as the widest ("Median")."""
+    lines = _intercept_only([1, 2, 3, 4, 5, 6], list("abcdef"))
+    assert lines[4:6] == ["Residuals:", "   a    b    c    d    e    f"]
+    assert [float(v) for v in lines[6].split()] == pytest.approx([-2.5, -1.5, -0.5, 0.5, 1.5, 2.5], abs=1e-12)
+    lines = _intercept_only([1, 2, 3, 4, 5, 6, 7], list("abcdefg"))
+    assert lines[4:7] == ["Residuals:", "   Min     1Q Median     3Q    Max", "  -3.0   -1.5    0.0    1.5    3.0"]
+
+
+def test_summary_of_a_fit_that_is_zero_everywhere():
+    """y = 0, 0 on the intercept: estimate and standard error exactly 0, so printCoefmat has no
+    nonzero magnitude to take its decimals from (R falls back to digits); both print as 0."""
+    lines = _intercept_only([0, 0], ["i1", "i2"])
+    assert lines[10].startswith("(Intercept)        0          0 ")
+
+
+def test_a_bad_direction_is_refused_through_fit_model_and_leave_one_out():
+    """fit_model and leave_one_out pass their direction on to step_aic, which names the two it knows."""
+    F, R = _line_tables()
+    for call in (lambda: fit_model(F, R, ["a"], direction="sideways"),
+                 lambda: leave_one_out(F, R, ["a"], direction="sideways")):
+        with pytest.raises(ValueError, match="^direction must be 'backward' or 'both', not 'sideways'$"):
+            call()
+
+
+def test_an_exact_aic_tie_keeps_the_current_model():
+    """x = 0, 1, 1, 0 says nothing of y = 1, 1, 3, 3: RSS 4 with or without it (exactly, in floating
+    point too).  With k = 0 the penalty is gone, so dropping x ties the AIC: R's "<none>" row comes first
+    and wins the tie, x stays and no move is made."""
+    sel, trace = step_aic(np.array([[0.0], [1.0], [1.0], [0.0]]), np.array([1.0, 1.0, 3.0, 3.0]), ["x"], k=0.0)
+    assert sel == ["x"] and trace == []
+
+
+def test_features_csv_with_numeric_instance_names(tmp_path):
+    """Instances named 101 and 102: the name is the key, never a feature of its own, though it reads as a
+    number; a repeated name is refused with the file and both lines."""
+    from hyperdvrp.selection import read_features_csv
+
+    p = tmp_path / "f.csv"
+    p.write_text("instance,a,m_v\n101,1,5\n102,2,6\n")
+    table, lines = read_features_csv(p, features=("a",))
+    assert table == {"101": {"a": 1.0, "m_v": 5.0}, "102": {"a": 2.0, "m_v": 6.0}} and lines == {"101": 2, "102": 3}
+    p.write_text("instance,a\n101,1\n101,2\n")
+    with pytest.raises(TableFormatError) as err:
+        read_features_csv(p, features=("a",))
+    assert str(err.value) == f"{p}:3: the instance on this line is repeated (first on line 2)"

@@ -44,7 +44,7 @@ import numpy as np
 
 from ..core._errors import HyperdvrpError
 from ._stepwise import StepRecord, _aic, _design, step_aic
-from ._summary import _format_g, _format_pvalues, _r_format, _stars
+from ._summary import _format_g, _format_pvalues, _r_format, _stars, _zapsmall
 from ._tables import MEMSO, PAPER_MODEL_FEATURES, TWOMPSO, results_from_mapping
 
 __all__ = [
@@ -119,8 +119,8 @@ class FittedModel:
         n = resid.size
         rdf = int(round(r.df_resid))
         lines.append("Residuals:")
-        if n > 5:
-            q = np.quantile(resid, [0, 0.25, 0.5, 0.75, 1])
+        if rdf > 5:  # R's print.summary.lm: quantiles from 6 residual degrees of freedom, zapped
+            q = _zapsmall(list(np.quantile(resid, [0, 0.25, 0.5, 0.75, 1])), digits + 1)
             labels = ["Min", "1Q", "Median", "3Q", "Max"]
         else:
             q = resid

@@ -86,6 +86,13 @@ def _format_pvalues(pv: Sequence[float], digits: int) -> list[str]:
     return out
 
 
+def _zapsmall(values: Sequence[float], digits: int) -> list[float]:
+    """R's ``zapsmall``: round to ``digits`` significant digits of the largest magnitude (``-0`` as ``0``)."""
+    mx = max(abs(v) for v in values)
+    d = max(0, digits - math.ceil(math.log10(mx))) if mx > 0 else digits
+    return [round(v, d) + 0.0 for v in values]
+
+
 def _stars(p: float) -> str:
     """R's significance codes: ``symnum`` cuts at 0.001, 0.01, 0.05, 0.1 with right-closed intervals."""
     if p <= 0.001:
