@@ -561,6 +561,10 @@ def test_loo_table_by_hand():
         ([math.nan, 0.5], 3, ["NA", "0.5"]),
         ([0.5, 0.25], 3, ["0.50", "0.25"]),  # one group, formatted together
         ([2e-5, 0.5], 3, ["2e-05", "0.5"]),  # exponent -5: a group of its own
+        ([0.005, 0.5], 3, ["0.005", "0.500"]),  # exponent -3 is in the fixed group: formatted together
+        ([0.0005, 0.5], 1, ["5e-04", "0.5"]),  # exponent -4 with digits 1: a group of its own
+        # exponent -4 with digits 2: one group; fixed 0.0005 0.5000 is 6 wide, 5e-04 5e-01 5: scientific
+        ([0.0005, 0.5], 2, ["5e-04", "5e-01"]),
     ],
 )
 def test_p_values_print_as_r_format_pval(pv, digits, expected):
@@ -576,6 +580,10 @@ def test_p_values_print_as_r_format_pval(pv, digits, expected):
         # 0.123456789 needs 9 of the 10 digits, width 11; 8 digits wanted, 11 - 7 = 4: 2.220 -> 2.22
         ([0.123456789, 1e-20], 10, ["0.123456789", "< 2.22e-16"]),
         ([2.220446049250313e-16], 3, ["2.22e-16"]),  # eps itself is a p-value, not "< eps"
+        ([0.001234, 1e-20], 4, ["0.001234", "< 2.2e-16"]),  # nc = 8 = 2 + 6, not above: eps keeps 2 digits
+        ([0.0012345, 1e-20], 6, ["0.0012345", "< 2.2e-16"]),  # 4 digits, 4 + 6 > nc = 9: 9 - 7 = 2
+        ([0.001234, 1e-20], 3, ["0.00123", "< 2e-16"]),  # 1 digit but nc = 7 > 6: a space
+        ([0.0123, 1e-20], 3, ["0.0123", "<2e-16"]),  # 1 digit and nc = 6: no space
     ],
 )
 def test_p_values_below_eps_print_as_r(pv, digits, expected):
@@ -824,3 +832,12 @@ def test_features_csv_with_numeric_instance_names(tmp_path):
     with pytest.raises(TableFormatError) as err:
         read_features_csv(p, features=("a",))
     assert str(err.value) == f"{p}:3: the instance on this line is repeated (first on line 2)"
+
+
+def test_the_coefficient_headings_are_right_justified_over_wider_cells():
+    """y = -1234.5678 -+ 0.001 on the intercept: estimate -1234.5678, std. error 0.001, rounded together
+    to the 3 decimals the error's 4 digits need, so the estimate prints as -1234.568, 9 wide, and t =
+    -1234568, 8 wide: R's printCoefmat right-justifies "Estimate" and "t value" over them."""
+    lines = _intercept_only([-1234.5678 - 0.001, -1234.5678 + 0.001], ["i1", "i2"])
+    assert lines[9] == "             Estimate Std. Error  t value Pr(>|t|)    "
+    assert lines[10].startswith("(Intercept) -1234.568      0.001 -1234568 ")
