@@ -841,3 +841,14 @@ def test_the_coefficient_headings_are_right_justified_over_wider_cells():
     lines = _intercept_only([-1234.5678 - 0.001, -1234.5678 + 0.001], ["i1", "i2"])
     assert lines[9] == "             Estimate Std. Error  t value Pr(>|t|)    "
     assert lines[10].startswith("(Intercept) -1234.568      0.001 -1234568 ")
+
+
+def test_an_aliased_addition_is_passed_over_not_the_end_of_the_additions():
+    """The table of the test above with c, a copy of x0, put between x2 and x3: c is aliased, so it is
+    dropped first (zero df) and, whenever it is a candidate addition, passed over; the path is then
+    the same as above, ending with x4's addition, which comes after c in the column order."""
+    X = np.column_stack([_BOTH[:, :3], _BOTH[:, 0], _BOTH[:, 3:5]])
+    names = ["x0", "x1", "x2", "c", "x3", "x4"]
+    both, trace = step_aic(X, _BOTH[:, 5], names, direction="both")
+    assert both == ["x0", "x2", "x4"]
+    assert [(r.action, r.term) for r in trace] == [("-", "c"), ("-", "x4"), ("-", "x3"), ("-", "x1"), ("+", "x4")]
