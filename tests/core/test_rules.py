@@ -105,6 +105,14 @@ def test_route_exactly_at_capacity_and_one_over():
         run(day([(1, 0), (2, 0)], demand=[4, 6.5], capacity=10), "chain", **{**RULES, "cutoff": 0.0})
 
 
+def test_a_vehicle_on_the_road_carries_its_load_into_the_next_plan():
+    """Request 1 (x=10, demand 6) is served at slice 0; request 2 (x=20, demand 5, a = 25) is accepted
+    at t_1 (a new vehicle could take it) but chained after vehicle 0: 6 + 5 = 11 > 10, a plan refused."""
+    inst = day([(10, 0), (20, 0)], available=[0.0, 25.0], demand=[6, 5], capacity=10)
+    with pytest.raises(PlanError, match=r"slice 1: route 0 is infeasible \(load 11 of 10,"):
+        run(inst, "chain", **RULES)
+
+
 def test_route_back_exactly_at_the_end_of_the_day_and_one_later():
     """x = 10, service 80: 10 + 80 + 10 = 100 = T fits.
 
