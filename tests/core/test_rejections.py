@@ -205,7 +205,6 @@ ROAD = SimulationConfig(slices=4, cutoff=0.5, advance=0.0, budget=0, dispatch="e
 def _on_the_road(rule: str = "chain", requests=(((10, 0), 4, 20), ((20, 0), 3, 0))):
     """The day after slice 0, its ``requests`` ``((x, y), demand, service)`` submitted before it."""
     from helpers import Scripted
-
     from hyperdvrp.core import DaySimulation, Request
 
     sim = DaySimulation((0.0, 0.0), 10.0, 100.0, Scripted(rule), ROAD, seed=1, name="road")

@@ -11,10 +11,10 @@ from hyperdvrp.core import (
     Plan,
     PlanError,
     SimulationConfig,
+    instance_request,
     known_at_start,
     load_instance,
     reveal_slices,
-    instance_request,
     simulate,
     submission_order,
     validate,
@@ -192,7 +192,7 @@ def test_config_round_trip():
     assert replace(cfg, budget=5).budget == 5
 
 
-# --------------------------------------------------------------------------- DaySimulation and Result, on hand-built days
+# ---------------------------------------------------------------- DaySimulation and Result, on hand-built days
 
 HAND = SimulationConfig(slices=4, cutoff=0.0, advance=0.0, budget=8, dispatch="early")
 
@@ -235,7 +235,6 @@ def test_wall_time_is_the_sum_of_the_slices(monkeypatch):
     import types
 
     from helpers import day, run
-
     from hyperdvrp.core import _simulation
 
     ticks = itertools.count()
@@ -264,7 +263,6 @@ def test_what_the_algorithm_is_handed():
     """start() gets the day's configuration; every snapshot the slice count, the configuration and the
     deadline of plan_slice; its index arrays are int64 even when empty (numpy indexes with no other)."""
     from helpers import Scripted
-
     from hyperdvrp.core import Request
 
     class Starting(Scripted):
@@ -321,7 +319,6 @@ def test_misuse_of_a_day_is_told_in_one_sentence():
 
 def test_an_instance_s_request_as_submitted():
     from helpers import day
-
     from hyperdvrp.core import Request
 
     inst = day([(1, 0), (3, 4)], available=[0.0, 12.5], demand=[2, 5], service=[1, 7])
