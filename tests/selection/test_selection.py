@@ -795,6 +795,16 @@ def test_residuals_print_by_instance_up_to_5_residual_df_then_as_quantiles():
     assert lines[4:7] == ["Residuals:", "   Min     1Q Median     3Q    Max", "  -3.0   -1.5    0.0    1.5    3.0"]
 
 
+def test_residual_quantiles_are_zapped_to_zero_not_minus_zero():
+    """y = 1.1 k + 0.1 for k = 1..7: residuals -3.3 .. 3.3 in steps of 1.1, quantiles -3.3, -1.65, 0,
+    1.65, 3.3; the fit's median residual comes out as -8.9e-16, which zapsmall rounds to 0 (R prints
+    0.00, never -0.00).  y = 0 seven times: every quantile is exactly 0, no magnitude to scale by."""
+    lines = _intercept_only([1.1 * k + 0.1 for k in range(1, 8)], list("abcdefg"))
+    assert lines[5:7] == ["   Min     1Q Median     3Q    Max", " -3.30  -1.65   0.00   1.65   3.30"]
+    lines = _intercept_only([0.0] * 7, list("abcdefg"))
+    assert lines[5:7] == ["   Min     1Q Median     3Q    Max", "     0      0      0      0      0"]
+
+
 def test_summary_of_a_fit_that_is_zero_everywhere():
     """y = 0, 0 on the intercept: estimate and standard error exactly 0, so printCoefmat has no
     nonzero magnitude to take its decimals from (R falls back to digits); both print as 0."""
@@ -852,3 +862,20 @@ def test_an_aliased_addition_is_passed_over_not_the_end_of_the_additions():
     both, trace = step_aic(X, _BOTH[:, 5], names, direction="both")
     assert both == ["x0", "x2", "x4"]
     assert [(r.action, r.term) for r in trace] == [("-", "c"), ("-", "x4"), ("-", "x3"), ("-", "x1"), ("+", "x4")]
+
+
+def test_coefficients_round_to_the_decimals_of_the_smallest_before_formatting():
+    """y = 123.449 -+ 200 on the intercept: estimate 123.449, std. error 200.  printCoefmat rounds both
+    to max(1, 4 - digmin) decimals, digmin = 1 + floor(log10(200)) = 3: one decimal, 123.4 and 200.0
+    (rounding to two first would give 123.45, then 123.5 at 4 digits)."""
+    lines = _intercept_only([123.449 - 200.0, 123.449 + 200.0], ["i1", "i2"])
+    assert lines[10].startswith("(Intercept)    123.4      200.0 ")
+
+
+def test_large_residual_quantiles_are_zapped_to_whole_numbers():
+    """Residuals -123457.46, -1, -0.5, 0, 0.5, 1, 123457.46 (mean 0): quantiles -123457.46, -0.75, 0,
+    0.75, 123457.46; zapsmall to 5 digits of the largest (6 before the point) rounds to 0 decimals:
+    -123457, -1, 0, 1, 123457, all 7 wide or less."""
+    r = [-123457.46, -1.0, -0.5, 0.0, 0.5, 1.0, 123457.46]
+    lines = _intercept_only(r, list("abcdefg"))
+    assert lines[5:7] == ["    Min      1Q  Median      3Q     Max", "-123457      -1       0       1  123457"]
