@@ -44,3 +44,24 @@ def test_rejections_are_checked_when_the_schedule_has_them():
     assert finite_violations(WithRejections()) == [
         "rejection 0: its time is NaN", "rejection 1: the request id is not an integer",
     ]
+
+
+def test_whatever_is_missing_is_reported_not_raised():
+    """finite_violations is duck-typed: a schedule without routes or rejections has nothing to check; a
+    missing number is not a number (NoneType), a missing id not an integer, missing stops none."""
+    from types import SimpleNamespace as Obj
+
+    assert finite_violations(Obj()) == []
+    bare = Obj(routes=[Obj(), Obj(depart=0.0, return_time=1.0, load=0.0, distance=0.0, stops=[Obj()])],
+               rejected=[Obj()])
+    assert finite_violations(bare) == [
+        "route 0: its departure is not a number (NoneType)",
+        "route 0: its return time is not a number (NoneType)",
+        "route 0: its load is not a number (NoneType)",
+        "route 0: its distance is not a number (NoneType)",
+        "route 1, stop 0: the request id is not an integer",
+        "route 1, stop 0: its arrival is not a number (NoneType)",
+        "route 1, stop 0: its service start is not a number (NoneType)",
+        "rejection 0: the request id is not an integer",
+        "rejection 0: its time is not a number (NoneType)",
+    ]

@@ -267,3 +267,81 @@ def test_the_error_names_the_first_violation_and_counts_the_others():
     with pytest.raises(InfeasibleScheduleError) as two:
         check_schedule(HAND, Schedule((replace(A, load=9.75), B)), HAND_CFG)
     assert str(two.value) == "infeasible schedule: route 0 reports load 9.75, but its requests total 10 (and 1 more)"
+
+
+# --------------------------------------------------------------------------- the tolerance's own edge
+
+TOL = 1e-6  # VALIDATION_TOLERANCE
+
+
+def test_a_schedule_exactly_one_tolerance_off_on_every_rule_passes():
+    """The validator's slack of 1e-6 is inclusive, rule by rule (T = 100, capacity 10, 4 slices):
+
+    - request 1 at the depot's location (legs of 0), demand 10 + 1e-6: the vehicle leaves at 10 and
+      arrives at 10 - 1e-6 (leaving 1e-6 before it is ready), starts 1e-6 before arriving and is back
+      1e-6 before it could be; its load is the capacity plus 1e-6;
+    - request 2 at the depot's location, a = 25 (revealed at t_1 = 25): it leaves toward it at 25 - 1e-6;
+    - request 3 at (10, 0) with service 80: back at 100 + 1e-6;
+    - an empty route reporting a load and a distance of 1e-6 (both 0).
+    Each value is written as the validator computes its bound, so each is exactly on it.
+    """
+    inst = day([(0, 0), (0, 0), (10, 0)], available=[0.0, 25.0, 0.0], demand=[10 + TOL, 0, 0],
+               service=[0, 0, 80], capacity=10)
+    arrival = 10.0 - TOL
+    start = arrival - TOL
+    one = Route(10.0, start + 0.0 + 0.0 - TOL, 10 + TOL, 0.0, (Stop(1, arrival, start),))
+    two = Route(25.0 - TOL, 25.0 - TOL, 0.0, 0.0, (Stop(2, 25.0 - TOL, 25.0 - TOL),))
+    three = Route(0.0, 100.0 + TOL, 0.0, 20.0, (Stop(3, 10.0, 10.0),))
+    empty = Route(0.0, 0.0, TOL, TOL, ())
+    assert validate(inst, Schedule((one, two, three, empty)), SimulationConfig(slices=4, cutoff=0.5)) == []
+
+
+def _rejected(*rejections, inst=HAND):
+    """HAND's routes A and B, request 5 (C's) left out, and these rejections."""
+    return validate(inst, Schedule((A, B), tuple(rejections)), HAND_CFG)
+
+
+def test_each_rejection_rule_on_the_hand_day():
+    """Request 5 of HAND is at (0, -10), known at 0, service 5: a vehicle from the depot at 0 is back at
+    0 + 20 + 5 = 25, so rejecting it is wrong; an unknown or repeated rejection is named, and an unknown
+    one does not stop the others from being checked."""
+    from hyperdvrp.core import Rejection
+
+    wrong = ("request 5 is rejected, but a vehicle leaving the depot at its reveal time 0 could serve it and "
+             "be back at 25, before the day ends at 100")
+    assert _rejected(Rejection(99, 0.0, "?"), Rejection(5, 0.0, "?")) == ["rejection of unknown request 99", wrong]
+    assert _rejected(Rejection(5, 0.0, "?"), Rejection(5, 0.0, "?")) == [wrong, "request 5 is rejected twice", wrong]
+    # at its reveal time plus the tolerance: on time
+    assert _rejected(Rejection(5, 0.0 + TOL, "?")) == [wrong]
+
+
+def test_a_rejection_for_demand_needs_more_than_the_capacity_and_its_tolerance():
+    """Request 5 with demand 10 (the capacity) or 10 + 1e-6 fits: rejecting it is wrong; 10.5 does not."""
+    from hyperdvrp.core import Rejection
+
+    for demand, wrong in ((10.0, True), (10 + TOL, True), (10.5, False)):
+        demands = HAND.demand.copy()
+        demands[5] = demand
+        problems = _rejected(Rejection(5, 0.0, "?"), inst=replace(HAND, demand=demands))
+        assert any("request 5 is rejected, but" in v for v in problems) == wrong, demand
+
+
+def test_a_rejection_for_time_is_checked_against_a_round_trip_from_the_depot():
+    """Request 5 moved to (0, -40): back at 0 + 80 + 5 = 85 <= 100, so rejecting it is wrong (three
+    legs would have been 125).  Every location shifted by (50, 50): the same distances, the same verdict.
+    With service 80 - 1e-6 at (0, -10) it is back at 100 - 1e-6, the edge: still wrong; with service 80,
+    back exactly at 100, the validator lets the rejection stand (within its tolerance)."""
+    from hyperdvrp.core import Rejection
+
+    def rejection_is_wrong(inst):
+        return any("request 5 is rejected, but" in v for v in _rejected(Rejection(5, 0.0, "?"), inst=inst))
+
+    coords = HAND.coords.copy()
+    coords[5] = (0.0, -40.0)
+    assert rejection_is_wrong(replace(HAND, coords=coords))
+    assert rejection_is_wrong(replace(HAND, coords=HAND.coords + 50.0))
+    assert 0.0 + 2 * 10.0 + (80.0 - TOL) == 100.0 - TOL  # exactly on the edge in floating point
+    for service, wrong in ((80.0 - TOL, True), (80.0, False)):
+        services = HAND.service.copy()
+        services[5] = service
+        assert rejection_is_wrong(replace(HAND, service=services)) == wrong, service
