@@ -304,3 +304,43 @@ def test_gap_statistic_errors_say_what_is_wrong(points, kwargs, match):
     with pytest.raises(ValueError, match=match):
         gap_statistic(points, **kwargs)
     assert gap_statistic(np.arange(10.0).reshape(5, 2), k_max=1, n_refs=1) == 1  # the smallest valid values
+
+
+def test_every_parameter_reaches_the_morning_convention_and_day_features():
+    """The twelve points of the test above framed by the declared area [0, 1]^2 scale to themselves in
+    the morning convention too: the seed, the reference sets and k_max reach the gap statistic, and
+    day_features' default seed is 0 (k_gap 1 with two reference sets, 2 with seed 1)."""
+    from hyperdvrp.selection import day_features
+
+    inst = _instance(coords=[[0, 0], *UNIFORM12.tolist()], demand=[0] + [1] * 12, available=[0] * 13)
+
+    def k_gap(**kw):
+        return compute_features(inst, convention="morning", area=(0, 0, 1, 1), **kw)["k_gap"]
+
+    assert k_gap(random_state=1, n_refs=2) == 2
+    assert (k_gap(n_refs=2), k_gap(random_state=1), k_gap(random_state=1, n_refs=2, k_max=1)) == (1, 1, 1)
+    day = ((0.0, 0.0), 10.0, UNIFORM12, np.ones(12))
+    assert day_features(*day, area=(0, 0, 1, 1), n_refs=2)["k_gap"] == 1
+    assert day_features(*day, area=(0, 0, 1, 1), n_refs=2, random_state=1)["k_gap"] == 2
+    assert day_features(*day, area=(0, 0, 1, 1), n_refs=2, random_state=1, k_max=1)["k_gap"] == 1
+
+
+def test_the_morning_frame_is_the_bounding_box_axis_by_axis():
+    """Depot at (0, 100), known requests at (10, 120) and (5, 110): the frame is [0, 10] x [100, 120],
+    so x scales to 1 and 1/2, y to 1 and 1/2: mu_x = mu_y = 3/4.  feature_table's default convention
+    is the morning one."""
+    inst = _instance(coords=[[0, 100], [10, 120], [5, 110]], demand=[0, 1, 1], available=[0, 0, 0])
+    f = compute_features(inst, k_max=1)
+    assert (f["mu_x"], f["mu_y"]) == (0.75, 0.75)
+    assert feature_table([inst], k_max=1) == {"toy": f}
+
+
+def test_convention_and_area_errors_say_what_is_wrong():
+    inst = _instance(coords=[[0, 0], [1, 1], [2, 2]], demand=[0, 1, 1], available=[0, 0, 0])
+    with pytest.raises(HyperdvrpError, match="^convention must be one of morning, paper, got 'noon'$"):
+        compute_features(inst, convention="noon")
+    with pytest.raises(HyperdvrpError, match="^a service area applies to the morning convention only$"):
+        compute_features(inst, convention="paper", area=(0, 0, 8, 8))
+    for area in ((0, 5, 10, 5), (3, 0, 3, 10)):  # no extent in y, then in x
+        with pytest.raises(HyperdvrpError, match=r"^area must be XMIN,YMIN,XMAX,YMAX with XMIN < XMAX and YMIN < YMAX"):
+            compute_features(inst, area=area, k_max=1)
