@@ -160,6 +160,10 @@ def test_protocol_breaches_are_caught(how, match):
         ({"budget": -1}, "budget must be a non-negative integer, got -1"),
         ({"budget": 2.0}, "budget must be a non-negative integer, got 2.0"),
         ({"dispatch": "noon"}, "dispatch must be 'early' or 'late', got 'noon'"),
+        ({"slices": 10_001}, r"^slices 10001 is more than the 10000 supported; use fewer slices$"),
+        ({"cutoff": float("nan")}, "^cutoff must be a finite number, got nan$"),
+        ({"cutoff": "0.5"}, "^cutoff must be a finite number, got '0.5'$"),
+        ({"advance": True}, "^advance must be a finite number, got True$"),  # a bool is an int, not a number here
         ({"slices": 1}, "cutoff 0.5 with 1 slices reveals requests at the last slice boundary or later"),
         # ceil(0.76 * 4) = 4: a request at 0.76 T would be revealed at t_4 = T
         ({"slices": 4, "cutoff": 0.76}, "leaving no time to serve them; use more slices or an earlier cut-off"),
@@ -174,6 +178,7 @@ def test_bad_config(kwargs, match):
     "kwargs",
     [
         {"slices": 1, "cutoff": 0.0},  # one slice, a static day
+        {"slices": 10_000},  # MAX_SLICES
         {"slices": 4, "cutoff": 0.75},  # ceil(0.75 * 4) = 3: revealed at the last slice, t_3
         {"budget": 0},
         {"advance": 0.0},
