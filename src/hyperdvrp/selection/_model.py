@@ -123,9 +123,9 @@ class FittedModel:
             q = _zapsmall(list(np.quantile(resid, [0, 0.25, 0.5, 0.75, 1])), digits + 1)
             labels = ["Min", "1Q", "Median", "3Q", "Max"]
         else:
-            q = resid
+            q = [float(v) for v in resid]
             labels = list(self.instances)
-        cells = _r_format(list(q), digits)
+        cells = _r_format(q, digits)
         w = max(max(len(s) for s in cells), max(len(s) for s in labels))
         lines.append(" ".join(lab.rjust(w) for lab in labels))
         lines.append(" ".join(c.rjust(w) for c in cells))
