@@ -327,11 +327,13 @@ def test_every_parameter_reaches_the_morning_convention_and_day_features():
 
 def test_the_morning_frame_is_the_bounding_box_axis_by_axis():
     """Depot at (0, 100), known requests at (10, 120) and (5, 110): the frame is [0, 10] x [100, 120],
-    so x scales to 1 and 1/2, y to 1 and 1/2: mu_x = mu_y = 3/4.  feature_table's default convention
-    is the morning one."""
+    so x scales to 1 and 1/2, y to 1 and 1/2: mu_x = mu_y = 3/4 (the paper's frame, every location of
+    the day, is the same box here).  feature_table's default convention is the morning one."""
     inst = _instance(coords=[[0, 100], [10, 120], [5, 110]], demand=[0, 1, 1], available=[0, 0, 0])
     f = compute_features(inst, k_max=1)
     assert (f["mu_x"], f["mu_y"]) == (0.75, 0.75)
+    paper = compute_features(inst, convention="paper", k_max=1)
+    assert (paper["mu_x"], paper["mu_y"]) == (0.75, 0.75)
     assert feature_table([inst], k_max=1) == {"toy": f}
 
 
