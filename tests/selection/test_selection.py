@@ -505,8 +505,8 @@ def test_listing1_summary_as_a_whole(paper_tables):
 
 def test_summary_of_an_intercept_only_fit_on_three_instances():
     """y = 1, 2, 4 on the intercept alone, by hand: mean 7/3, residuals -4/3, -1/3, 5/3 (printed by
-    instance when n <= 5, as R does), s = sqrt(42/9 / 2) = sqrt(7/3) = 1.5275, se = s / sqrt(3) =
-    0.8819, t = sqrt(7) = 2.646 and, with 2 df, p = 1 - sqrt(7)/3 = 0.118; no R-squared lines."""
+    instance with at most 5 residual df, as R does), s = sqrt(42/9 / 2) = sqrt(7/3) = 1.5275,
+    se = s / sqrt(3) = 0.8819, t = sqrt(7) = 2.646 and, with 2 df, p = 1 - sqrt(7)/3 = 0.118; no R-squared lines."""
     import statsmodels.api as sm
 
     from hyperdvrp.selection._model import FittedModel
@@ -561,6 +561,10 @@ def test_loo_table_by_hand():
         ([math.nan, 0.5], 3, ["NA", "0.5"]),
         ([0.5, 0.25], 3, ["0.50", "0.25"]),  # one group, formatted together
         ([2e-5, 0.5], 3, ["2e-05", "0.5"]),  # exponent -5: a group of its own
+        ([0.005, 0.5], 3, ["0.005", "0.500"]),  # exponent -3 is in the fixed group: formatted together
+        ([0.0005, 0.5], 1, ["5e-04", "0.5"]),  # exponent -4 with digits 1: a group of its own
+        # exponent -4 with digits 2: one group; fixed 0.0005 0.5000 is 6 wide, 5e-04 5e-01 5: scientific
+        ([0.0005, 0.5], 2, ["5e-04", "5e-01"]),
     ],
 )
 def test_p_values_print_as_r_format_pval(pv, digits, expected):
@@ -576,6 +580,10 @@ def test_p_values_print_as_r_format_pval(pv, digits, expected):
         # 0.123456789 needs 9 of the 10 digits, width 11; 8 digits wanted, 11 - 7 = 4: 2.220 -> 2.22
         ([0.123456789, 1e-20], 10, ["0.123456789", "< 2.22e-16"]),
         ([2.220446049250313e-16], 3, ["2.22e-16"]),  # eps itself is a p-value, not "< eps"
+        ([0.001234, 1e-20], 4, ["0.001234", "< 2.2e-16"]),  # nc = 8 = 2 + 6, not above: eps keeps 2 digits
+        ([0.0012345, 1e-20], 6, ["0.0012345", "< 2.2e-16"]),  # 4 digits, 4 + 6 > nc = 9: 9 - 7 = 2
+        ([0.001234, 1e-20], 3, ["0.00123", "< 2e-16"]),  # 1 digit but nc = 7 > 6: a space
+        ([0.0123, 1e-20], 3, ["0.0123", "<2e-16"]),  # 1 digit and nc = 6: no space
     ],
 )
 def test_p_values_below_eps_print_as_r(pv, digits, expected):
@@ -762,3 +770,112 @@ def test_summary_with_one_residual_degree_of_freedom():
     assert lines[5:7] == ["i1 i2", "-1  1"]
     assert "(Intercept)        2          1       2    0.295    " in lines
     assert "Residual standard error: 1.414 on 1 degrees of freedom" in lines
+
+
+def _intercept_only(y, names):
+    import statsmodels.api as sm
+
+    from hyperdvrp.selection._model import FittedModel
+
+    res = sm.OLS(np.array(y, dtype=np.float64), np.ones((len(y), 1))).fit()
+    return FittedModel(selected=[], features=["a"], instances=names, params={"(Intercept)": float(np.mean(y))},
+                       result=res, aic=0.0).summary().splitlines()
+
+
+def test_residuals_print_by_instance_up_to_5_residual_df_then_as_quantiles():
+    """R's print.summary.lm prints the residuals themselves when rdf <= 5 and their quantiles, zapped
+    to digits + 1 = 5 significant digits of the largest, when rdf > 5.  On the intercept alone rdf =
+    n - 1: y = 1..6 (rdf 5) prints the residuals -2.5 .. 2.5 by instance; y = 1..7 (rdf 6) the
+    quantiles of -3 .. 3: -3, -1.5, 0, 1.5, 3, printed by R as -3.0 -1.5 0.0 1.5 3.0 under names
+    as wide as the widest ("Median")."""
+    lines = _intercept_only([1, 2, 3, 4, 5, 6], list("abcdef"))
+    assert lines[4:6] == ["Residuals:", "   a    b    c    d    e    f"]
+    assert [float(v) for v in lines[6].split()] == pytest.approx([-2.5, -1.5, -0.5, 0.5, 1.5, 2.5], abs=1e-12)
+    lines = _intercept_only([1, 2, 3, 4, 5, 6, 7], list("abcdefg"))
+    assert lines[4:7] == ["Residuals:", "   Min     1Q Median     3Q    Max", "  -3.0   -1.5    0.0    1.5    3.0"]
+
+
+def test_residual_quantiles_are_zapped_to_zero_not_minus_zero():
+    """y = 1.1 k + 0.1 for k = 1..7: residuals -3.3 .. 3.3 in steps of 1.1, quantiles -3.3, -1.65, 0,
+    1.65, 3.3; the fit's median residual comes out as -8.9e-16, which zapsmall rounds to 0 (R prints
+    0.00, never -0.00).  y = 0 seven times: every quantile is exactly 0, no magnitude to scale by."""
+    lines = _intercept_only([1.1 * k + 0.1 for k in range(1, 8)], list("abcdefg"))
+    assert lines[5:7] == ["   Min     1Q Median     3Q    Max", " -3.30  -1.65   0.00   1.65   3.30"]
+    lines = _intercept_only([0.0] * 7, list("abcdefg"))
+    assert lines[5:7] == ["   Min     1Q Median     3Q    Max", "     0      0      0      0      0"]
+
+
+def test_summary_of_a_fit_that_is_zero_everywhere():
+    """y = 0, 0 on the intercept: estimate and standard error exactly 0, so printCoefmat has no
+    nonzero magnitude to take its decimals from (R falls back to digits); both print as 0."""
+    lines = _intercept_only([0, 0], ["i1", "i2"])
+    assert lines[10].startswith("(Intercept)        0          0 ")
+
+
+def test_a_bad_direction_is_refused_through_fit_model_and_leave_one_out():
+    """fit_model and leave_one_out pass their direction on to step_aic, which names the two it knows."""
+    F, R = _line_tables()
+    for call in (lambda: fit_model(F, R, ["a"], direction="sideways"),
+                 lambda: leave_one_out(F, R, ["a"], direction="sideways")):
+        with pytest.raises(ValueError, match="^direction must be 'backward' or 'both', not 'sideways'$"):
+            call()
+
+
+def test_an_exact_aic_tie_keeps_the_current_model():
+    """x = 0, 1, 1, 0 says nothing of y = 1, 1, 3, 3: RSS 4 with or without it (exactly, in floating
+    point too).  With k = 0 the penalty is gone, so dropping x ties the AIC: R's "<none>" row comes first
+    and wins the tie, x stays and no move is made."""
+    sel, trace = step_aic(np.array([[0.0], [1.0], [1.0], [0.0]]), np.array([1.0, 1.0, 3.0, 3.0]), ["x"], k=0.0)
+    assert sel == ["x"] and trace == []
+
+
+def test_features_csv_with_numeric_instance_names(tmp_path):
+    """Instances named 101 and 102: the name is the key, never a feature of its own, though it reads as a
+    number; a repeated name is refused with the file and both lines."""
+    from hyperdvrp.selection import read_features_csv
+
+    p = tmp_path / "f.csv"
+    p.write_text("instance,a,m_v\n101,1,5\n102,2,6\n")
+    table, lines = read_features_csv(p, features=("a",))
+    assert table == {"101": {"a": 1.0, "m_v": 5.0}, "102": {"a": 2.0, "m_v": 6.0}} and lines == {"101": 2, "102": 3}
+    p.write_text("instance,a\n101,1\n101,2\n")
+    with pytest.raises(TableFormatError) as err:
+        read_features_csv(p, features=("a",))
+    assert str(err.value) == f"{p}:3: the instance on this line is repeated (first on line 2)"
+
+
+def test_the_coefficient_headings_are_right_justified_over_wider_cells():
+    """y = -1234.5678 -+ 0.001 on the intercept: estimate -1234.5678, std. error 0.001, rounded together
+    to the 3 decimals the error's 4 digits need, so the estimate prints as -1234.568, 9 wide, and t =
+    -1234568, 8 wide: R's printCoefmat right-justifies "Estimate" and "t value" over them."""
+    lines = _intercept_only([-1234.5678 - 0.001, -1234.5678 + 0.001], ["i1", "i2"])
+    assert lines[9] == "             Estimate Std. Error  t value Pr(>|t|)    "
+    assert lines[10].startswith("(Intercept) -1234.568      0.001 -1234568 ")
+
+
+def test_an_aliased_addition_is_passed_over_not_the_end_of_the_additions():
+    """The table of the test above with c, a copy of x0, put between x2 and x3: c is aliased, so it is
+    dropped first (zero df) and, whenever it is a candidate addition, passed over; the path is then
+    the same as above, ending with x4's addition, which comes after c in the column order."""
+    X = np.column_stack([_BOTH[:, :3], _BOTH[:, 0], _BOTH[:, 3:5]])
+    names = ["x0", "x1", "x2", "c", "x3", "x4"]
+    both, trace = step_aic(X, _BOTH[:, 5], names, direction="both")
+    assert both == ["x0", "x2", "x4"]
+    assert [(r.action, r.term) for r in trace] == [("-", "c"), ("-", "x4"), ("-", "x3"), ("-", "x1"), ("+", "x4")]
+
+
+def test_coefficients_round_to_the_decimals_of_the_smallest_before_formatting():
+    """y = 123.449 -+ 200 on the intercept: estimate 123.449, std. error 200.  printCoefmat rounds both
+    to max(1, 4 - digmin) decimals, digmin = 1 + floor(log10(200)) = 3: one decimal, 123.4 and 200.0
+    (rounding to two first would give 123.45, then 123.5 at 4 digits)."""
+    lines = _intercept_only([123.449 - 200.0, 123.449 + 200.0], ["i1", "i2"])
+    assert lines[10].startswith("(Intercept)    123.4      200.0 ")
+
+
+def test_large_residual_quantiles_are_zapped_to_whole_numbers():
+    """Residuals -123457.46, -1, -0.5, 0, 0.5, 1, 123457.46 (mean 0): quantiles -123457.46, -0.75, 0,
+    0.75, 123457.46; zapsmall to 5 digits of the largest (6 before the point) rounds to 0 decimals:
+    -123457, -1, 0, 1, 123457, all 7 wide or less."""
+    r = [-123457.46, -1.0, -0.5, 0.0, 0.5, 1.0, 123457.46]
+    lines = _intercept_only(r, list("abcdefg"))
+    assert lines[5:7] == ["    Min      1Q  Median      3Q     Max", "-123457      -1       0       1  123457"]
