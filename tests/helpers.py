@@ -19,8 +19,17 @@ import numpy as np
 from hyperdvrp import __version__
 from hyperdvrp.algorithms import column, default_config, make_algorithm
 from hyperdvrp.cli import main
-from hyperdvrp.core import (Algorithm, Instance, KnownDay, Plan, SimulationConfig, Snapshot, load_instance, paper_table3,
-                            simulate)
+from hyperdvrp.core import (
+    Algorithm,
+    Instance,
+    KnownDay,
+    Plan,
+    SimulationConfig,
+    Snapshot,
+    load_instance,
+    paper_table3,
+    simulate,
+)
 from hyperdvrp.experiments import ResultsStore, RunRecord, config_hash, published_spec
 
 

@@ -10,7 +10,7 @@ from hyperdvrp.algorithms import default_config, make_algorithm, solve
 from hyperdvrp.algorithms._kernels import path_length
 from hyperdvrp.algorithms._memso import MEMSO, MEMSOParameters, decode, evaluate_swarm, migrate, multi_swarm
 from hyperdvrp.algorithms._memso_kernels import empty_cache
-from hyperdvrp.core import BENCHMARKS, KnownDay, SimulationConfig, Snapshot, load_instance, simulate, validate
+from hyperdvrp.core import BENCHMARKS, SimulationConfig, Snapshot, load_instance, simulate, validate
 
 
 def _run(name: str, budget: int, seed: int = 1, **params):

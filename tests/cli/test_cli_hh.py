@@ -88,7 +88,8 @@ def test_round_features(capsys, tmp_path):
     rc, out, _ = run_cli(capsys, ["hh", "loo", "--results", "paper", "--features", str(feat), "--json"])
     assert rc == 0
     assert sum(a != b for a, b in zip((r["chosen"] for r in json.loads(out)["rows"]), paper_chosen)) == 4
-    rc, out, _ = run_cli(capsys, ["hh", "loo", "--results", "paper", "--features", str(feat), "--round-features", "2", "--json"])
+    argv = ["hh", "loo", "--results", "paper", "--features", str(feat), "--round-features", "2", "--json"]
+    rc, out, _ = run_cli(capsys, argv)
     assert rc == 0
     assert [r["chosen"] for r in json.loads(out)["rows"]] == paper_chosen
 
@@ -136,7 +137,8 @@ def test_non_numeric_cell(capsys, tmp_path):
     res = _write_results(tmp_path / "res.csv", rows)
     rc, _, err = run_cli(capsys, ["hh", "model", "--results", res])
     line = one_line_error(rc, err)
-    assert f"{res}:3:" in line and "memso_avg is not a number" in line and "lots" not in line  # never the file's content
+    # never the file's content
+    assert f"{res}:3:" in line and "memso_avg is not a number" in line and "lots" not in line
 
 
 def test_wrong_cell_count(capsys, tmp_path):

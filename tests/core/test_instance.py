@@ -80,7 +80,8 @@ def _cases(text: str):
     lines = text.splitlines()
     k = _line_of(text, "DURATION_SECTION")
     j = _line_of(text, "DEPOT_TIME_WINDOW_SECTION")
-    out.append(("missing section", "\n".join(lines[: k - 1] + lines[j - 1 :]) + "\n", None, "missing section DURATION_SECTION"))
+    missing = "\n".join(lines[: k - 1] + lines[j - 1 :]) + "\n"
+    out.append(("missing section", missing, None, "missing section DURATION_SECTION"))
     # repeated section
     k = _line_of(text, "DEPOT_TIME_WINDOW_SECTION")
     dup = lines[: k + 1] + ["DEPOT_TIME_WINDOW_SECTION", lines[k]] + lines[k + 1 :]
@@ -193,7 +194,11 @@ def _toy(**changes):
 @pytest.mark.parametrize(
     "changes,error,match",
     [
-        ({"coords": np.array([[0.0, 0.0], [np.nan, 1.0], [2.0, 2.0]])}, InstanceDataError, "coords of node 1 is not a finite"),
+        (
+            {"coords": np.array([[0.0, 0.0], [np.nan, 1.0], [2.0, 2.0]])},
+            InstanceDataError,
+            "coords of node 1 is not a finite",
+        ),
         ({"coords": np.array([[0.0, 0.0], [np.inf, 1.0], [2.0, 2.0]])}, InstanceDataError, "not a finite"),
         ({"demand": np.array([0.0, -1.0, 2.0])}, InstanceDataError, "demand of node 1 is negative"),
         ({"service": np.array([0.0, 0.0, -3.0])}, InstanceDataError, "service of node 2 is negative"),

@@ -8,10 +8,9 @@ derives the expected schedule by hand.
 """
 
 import pytest
-from helpers import Scripted, day, departures, routes_of, run
 
-from hyperdvrp.core import PlanError, SimulationConfig, simulate
-from hyperdvrp.core import validate
+from helpers import Scripted, day, departures, routes_of, run
+from hyperdvrp.core import PlanError, SimulationConfig, simulate, validate
 
 RULES = {"slices": 4, "cutoff": 0.5, "advance": 0.0, "dispatch": "early"}
 

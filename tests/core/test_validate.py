@@ -1,8 +1,8 @@
 from dataclasses import replace
 
 import pytest
-from helpers import day
 
+from helpers import day
 from hyperdvrp.algorithms import Greedy
 from hyperdvrp.core import (
     InfeasibleScheduleError,
@@ -247,7 +247,9 @@ def test_a_stop_after_an_unknown_request_is_still_checked():
 def test_every_request_missing_is_listed_up_to_ten():
     assert _only(validate(HAND, Schedule((B, C)), HAND_CFG), "2 requests are neither served nor rejected: 1, 2")
     ten, eleven = (day([(k, 0) for k in range(1, n + 1)]) for n in (10, 11))
-    assert validate(ten, Schedule(()), HAND_CFG) == ["10 requests are neither served nor rejected: 1, 2, 3, 4, 5, 6, 7, 8, 9, 10"]
+    assert validate(ten, Schedule(()), HAND_CFG) == [
+        "10 requests are neither served nor rejected: 1, 2, 3, 4, 5, 6, 7, 8, 9, 10"
+    ]
     assert validate(eleven, Schedule(()), HAND_CFG) == [
         "11 requests are neither served nor rejected: 1, 2, 3, 4, 5, 6, 7, 8, 9, 10 ..."
     ]
@@ -256,7 +258,8 @@ def test_every_request_missing_is_listed_up_to_ten():
 def test_distance_tolerance_is_relative_to_the_length():
     """1e-6 of the route's length, but at least 1e-6: 2e-5 off on 40 passes, 1.5e-6 off on 0 does not."""
     assert _violations(a=replace(A, distance=40.0 + 2e-5)) == []
-    assert _only(_violations(A, B, C, Route(0.0, 0.0, 0.0, 1.5e-6, ())), "route 3 reports distance 1.5e-06, recomputed 0")
+    off = _violations(A, B, C, Route(0.0, 0.0, 0.0, 1.5e-6, ()))
+    assert _only(off, "route 3 reports distance 1.5e-06, recomputed 0")
 
 
 def test_the_error_names_the_first_violation_and_counts_the_others():

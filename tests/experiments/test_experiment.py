@@ -22,10 +22,10 @@ from hyperdvrp.core._instance import BENCHMARKS, UnknownInstanceError, shipped_p
 from hyperdvrp.experiments import (
     Column,
     ExperimentError,
-    execute_run,
     ResultsStore,
     RunKey,
     StoreNotFoundError,
+    execute_run,
     plan_grid,
     render_table,
     run_experiment,

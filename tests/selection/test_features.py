@@ -59,7 +59,7 @@ def test_nc_matches_most_of_paper_table2(table):
         f"(seed 0); differing: {sorted(set(BENCHMARKS) - set(match))}"
     )
     print(msg)
-    warnings.warn(msg, UserWarning)  # shows the count in pytest's summary
+    warnings.warn(msg, UserWarning, stacklevel=1)  # shows the count in pytest's summary
     # the gap statistic is random; seed 0 gives 14 of 21 (seeds 0-3 gave 12-16)
     assert len(match) >= 12, msg
 
@@ -180,7 +180,7 @@ def test_a_declared_area_is_the_frame():
         compute_features(inst, convention="paper", area=(0, 0, 8, 8))
 
 
-# --------------------------------------------------------------------------- by hand, and every parameter reaches its use
+# ------------------------------------------------------------------- by hand, and every parameter reaches its use
 
 
 def test_moments_by_hand():
@@ -202,13 +202,16 @@ def test_moments_by_hand():
     assert f["skew_s"] == pytest.approx(math.sqrt(450 / 7) / 21)
     assert (f["m_v"], f["k_gap"], f["nc"]) == (1, 1, 0.0)
     # the cut-off is a parameter: at 0.05 the request arriving at 10 is known too, the default is 0.5
-    assert compute_features(inst, convention="paper", cutoff=0.05, k_max=1)["mu_x"] == pytest.approx((0.5 + 0 + 0.5 + 1) / 4)
-    assert compute_features(inst, convention="paper", k_max=1) == compute_features(inst, convention="paper", cutoff=0.5, k_max=1)
+    early = compute_features(inst, convention="paper", cutoff=0.05, k_max=1)
+    assert early["mu_x"] == pytest.approx((0.5 + 0 + 0.5 + 1) / 4)
+    default = compute_features(inst, convention="paper", k_max=1)
+    assert default == compute_features(inst, convention="paper", cutoff=0.5, k_max=1)
 
 
 def test_a_benchmark_by_name_or_as_an_instance():
-    assert compute_features("c50", convention="paper", k_max=1) == compute_features(load_instance("c50"), convention="paper", k_max=1)
-    assert feature_table(["c50"], convention="paper", k_max=1) == {"c50": compute_features("c50", convention="paper", k_max=1)}
+    by_name = compute_features("c50", convention="paper", k_max=1)
+    assert by_name == compute_features(load_instance("c50"), convention="paper", k_max=1)
+    assert feature_table(["c50"], convention="paper", k_max=1) == {"c50": by_name}
 
 
 def test_one_known_request_leaves_the_spread_undefined():
@@ -234,7 +237,8 @@ def test_nc_of_two_clusters_and_one_vehicle():
     inst = _instance(coords=coords, demand=[0, 1, 1, 1, 1, 1, 1], available=[0] * 7)
     f = compute_features(inst, convention="paper", k_max=4, n_refs=20)
     assert (f["m_v"], f["k_gap"], f["nc"]) == (1, 2, 0.5)
-    assert compute_features(inst, convention="paper", k_max=2, n_refs=20)["k_gap"] == 2  # k_max = 2 is searched, not taken as 1
+    # k_max = 2 is searched, not taken as 1
+    assert compute_features(inst, convention="paper", k_max=2, n_refs=20)["k_gap"] == 2
     assert compute_features(inst, convention="paper", k_max=1)["k_gap"] == 1  # k_max reaches the gap statistic
 
 
@@ -261,7 +265,8 @@ def test_every_parameter_reaches_compute_features_and_feature_table():
     assert compute_features(inst, convention="paper", random_state=1, n_refs=2, k_max=1)["k_gap"] == 1
     for kwargs in ({"random_state": 1, "n_refs": 2}, {"n_refs": 2}, {"random_state": 1, "n_refs": 2, "k_max": 1},
                    {"cutoff": 0.05}, {}):
-        assert feature_table([inst], convention="paper", **kwargs) == {"toy": compute_features(inst, convention="paper", **kwargs)}
+        expected = {"toy": compute_features(inst, convention="paper", **kwargs)}
+        assert feature_table([inst], convention="paper", **kwargs) == expected
     assert feature_table([inst], convention="paper", random_state=1, n_refs=2)["toy"]["k_gap"] == 2
 
 

@@ -14,6 +14,10 @@ from hyperdvrp.selection import (
     PAPER_MODEL_FEATURES,
     PAPER_NOT_SIGNIFICANT,
     TableFormatError,
+    _loo,
+    _model,
+    _stepwise,
+    _summary,
     fit_model,
     gain_percent,
     leave_one_out,
@@ -306,8 +310,6 @@ def test_too_few_instances_is_a_user_error(paper_tables):
 
 # ----------------------------------------------------------------- boundaries and messages (from the mutation run)
 
-from hyperdvrp.selection import _loo, _model, _stepwise, _summary
-
 
 def test_listing1_aic_is_rs_extract_aic(paper_tables):
     """extractAIC.lm: n log(RSS/n) + 2 edf, with 8 coefficients and n = 20 instances.
@@ -355,10 +357,16 @@ def test_significance_by_welch_with_two_runs_each_else_the_flag():
 @pytest.mark.parametrize(
     "entry,message",
     [
-        ({"memso_runs": [1.0, "x"], "twompso_avg": 1.0}, "results:7: the instance on this line: a memso run is not a number"),
+        (
+            {"memso_runs": [1.0, "x"], "twompso_avg": 1.0},
+            "results:7: the instance on this line: a memso run is not a number",
+        ),
         ({"memso_runs": [], "twompso_avg": 1.0}, "results:7: the instance on this line: memso_runs is empty"),
         ({"twompso_avg": 1.0}, "results:7: the instance on this line: no memso_avg"),
-        ({"memso_avg": float("inf"), "twompso_avg": 1.0}, "results:7: the instance on this line: memso_avg is not finite"),
+        (
+            {"memso_avg": float("inf"), "twompso_avg": 1.0},
+            "results:7: the instance on this line: memso_avg is not finite",
+        ),
         ({"memso_avg": 1.0, "twompso_avg": 0.0}, "results:7: the instance on this line: twompso_avg must be positive"),
     ],
 )

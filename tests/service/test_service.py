@@ -8,15 +8,12 @@ import math
 import pytest
 from fastapi.testclient import TestClient
 
+from helpers import live_server
+from hyperdvrp.algorithms import solve
 from hyperdvrp.cli import main
-from hyperdvrp.core import load_instance
+from hyperdvrp.core import Schedule, SimulationConfig, check_schedule, load_instance
 from hyperdvrp.service.app import create_app
 from hyperdvrp.service.client import Replay, replay
-from hyperdvrp.algorithms import solve
-from hyperdvrp.core import check_schedule
-from hyperdvrp.core import Schedule
-from hyperdvrp.core import SimulationConfig
-from helpers import live_server
 
 
 def same_result(a: dict, b: dict) -> None:
@@ -280,7 +277,8 @@ def test_token_and_body_limit(tmp_path):
         big = day_body(requests=[req(i) for i in range(1, 200)])
         r = c.post("/days", json=big, headers={"Authorization": "Bearer s3cret-token"})
         assert r.status_code == 413 and "limit" in r.json()["detail"]
-        chunks = (b'{"name": "x", ' + b'"requests": [' + b'{"id": 1, "x": 0, "y": 0, "demand": 1},' * k for k in (50, 50, 50))
+        head = b'{"name": "x", ' + b'"requests": ['
+        chunks = (head + b'{"id": 1, "x": 0, "y": 0, "demand": 1},' * k for k in (50, 50, 50))
         r = c.post("/days", content=chunks, headers={"Authorization": "Bearer s3cret-token",
                                                      "content-type": "application/json"})
         assert r.status_code == 413  # no Content-Length: counted as it comes

@@ -18,11 +18,11 @@ import time
 from pathlib import Path
 
 import httpx
+from test_service import same_result
 
+from hyperdvrp.algorithms import solve
 from hyperdvrp.core import load_instance
 from hyperdvrp.service.client import Replay
-from hyperdvrp.algorithms import solve
-from test_service import same_result
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 

@@ -4,19 +4,15 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import pytest
 from fastapi.testclient import TestClient
 
+from helpers import fill, live_server
 from hyperdvrp.cli import main
-from hyperdvrp.experiments import execute_run
-from hyperdvrp.experiments import HyperHeuristic, published_spec
 from hyperdvrp.core import BENCHMARKS, load_instance
+from hyperdvrp.experiments import HyperHeuristic, ResultsStore, execute_run, published_spec
 from hyperdvrp.service.app import create_app
 from hyperdvrp.service.client import Replay
 from hyperdvrp.service.night import day_file, train
-from hyperdvrp.experiments import ResultsStore
-from helpers import live_server
-from helpers import fill
 
 BUDGET = 2000
 
@@ -42,8 +38,8 @@ def test_train_runs_the_other_algorithm_on_the_day_as_it_happened(tmp_path, caps
 
 
 def _auto_day(client, inst, seed=1) -> dict:
-    from hyperdvrp.service.client import _request_json
     from hyperdvrp.core import known_at_start
+    from hyperdvrp.service.client import _request_json
 
     morning = known_at_start(inst, 0.5)
     body = {"name": inst.name, "depot": {"x": float(inst.coords[0, 0]), "y": float(inst.coords[0, 1])},

@@ -7,13 +7,11 @@ from dataclasses import replace
 import pytest
 from fastapi.testclient import TestClient
 
-from hyperdvrp.algorithms import make_algorithm
-from hyperdvrp.core import load_instance
+from hyperdvrp.algorithms import default_config, make_algorithm
+from hyperdvrp.core import DaySimulation, Request, instance_request, load_instance, submission_order
 from hyperdvrp.service.app import create_app
 from hyperdvrp.service.planner import build_simulation, replay_day, resumed_algorithm
 from hyperdvrp.service.storage import ServiceStorage
-from hyperdvrp.core import DaySimulation, Request, instance_request, submission_order
-from hyperdvrp.algorithms import default_config
 
 
 def _day(name: str, algorithm: str = "greedy", **overrides):
@@ -67,8 +65,8 @@ def test_stored_plans_restore_a_day_exactly_and_it_goes_on(tmp_path):
     store = tmp_path / "s.sqlite"
     inst = load_instance("c50")
     with TestClient(create_app(store)) as c:
-        from hyperdvrp.service.client import _request_json
         from hyperdvrp.core import known_at_start
+        from hyperdvrp.service.client import _request_json
 
         morning = known_at_start(inst, 0.5)
         body = {"name": "c50", "depot": {"x": float(inst.coords[0, 0]), "y": float(inst.coords[0, 1])},

@@ -16,8 +16,7 @@ import time
 
 import pytest
 
-from hyperdvrp.core import load_instance
-from hyperdvrp.core import instance_request, known_at_start
+from hyperdvrp.core import instance_request, known_at_start, load_instance
 
 httpx = pytest.importorskip("httpx", reason="the live page tests need httpx")
 if importlib.util.find_spec("hyperdvrp.service") is None:
@@ -100,7 +99,8 @@ class Day:
 
 
 def shown_states(page) -> dict[str, str]:
-    return dict(page.eval_on_selector_all("[data-request]", "els => els.map(e => [e.dataset.request, e.dataset.state])"))
+    script = "els => els.map(e => [e.dataset.request, e.dataset.state])"
+    return dict(page.eval_on_selector_all("[data-request]", script))
 
 
 def wait_for_states(page, expected: dict[str, str]) -> None:
@@ -180,4 +180,6 @@ def test_an_auto_day_shows_the_hyper_heuristics_prediction(page, server):
     page.goto(f"{server}/days/{day.id}/view")
     page.locator("[data-request]").first.wait_for()
     assert page.locator("#algorithm").inner_text() == (
-        f"{choice['algorithm']} (auto: MEMSO/2MPSO predicted {choice['prediction']:.3f}, {choice['model_source']} model)")
+        f"{choice['algorithm']} (auto: MEMSO/2MPSO predicted {choice['prediction']:.3f}, "
+        f"{choice['model_source']} model)"
+    )

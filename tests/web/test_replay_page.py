@@ -6,9 +6,9 @@ import re
 
 import pytest
 
+from hyperdvrp.algorithms import solve
 from hyperdvrp.cli import main
 from hyperdvrp.core import load_instance
-from hyperdvrp.algorithms import solve
 from hyperdvrp.web.export import write_day_html
 
 

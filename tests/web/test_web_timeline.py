@@ -4,10 +4,8 @@ import dataclasses
 
 import pytest
 
-from hyperdvrp.algorithms import make_algorithm
-from hyperdvrp.core import load_instance
-from hyperdvrp.core import DaySimulation, instance_request, submission_order
-from hyperdvrp.algorithms import default_config, solve
+from hyperdvrp.algorithms import default_config, make_algorithm, solve
+from hyperdvrp.core import DaySimulation, instance_request, load_instance, submission_order
 from hyperdvrp.web.timeline import ResultMismatchError, commit_slices, day_timeline
 
 
