@@ -19,13 +19,11 @@ kept in the record's parameters (an outcome, outside the hash).
 from __future__ import annotations
 
 import math
-import socket
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .. import __version__
 from ..algorithms._registry import make_algorithm
 from ..algorithms._switching import Switching
 from ..core._interface import Snapshot
@@ -36,7 +34,7 @@ from ._corpus import CorpusDay, load_day
 from ._inday import ALGORITHM, InDay, held_out_days
 from ._portfolio import _cell, _penalty
 from ._portfolio_report import training
-from ._runner import _now
+from ._runner import _now, run_record
 from ._store import ResultsStore, RunRecord, config_hash
 
 __all__ = ["POINTS", "Branch", "BranchRow", "branch_rows", "run_branches"]
@@ -111,23 +109,14 @@ def _run(day: CorpusDay, inday: InDay, then: str, at: int, seed: int) -> RunReco
     result = simulate(inst, Switching(members, policy), config, seed=seed)
     check_schedule(inst, result.schedule, config)
     params = _params(inday, then, at)
-    return RunRecord(
-        instance=day.key,
-        algorithm=ALGORITHM,
-        config_hash=config_hash(config.to_dict(), params),
-        seed=seed,
-        simulation=config.to_dict(),
-        params={**params, "features_at": {k: (v if math.isfinite(v) else None) for k, v in policy.features.items()}},
-        total_distance=result.total_distance,
-        vehicles=result.vehicles,
-        evaluations=result.evaluations,
-        wall_time_s=result.wall_time_s,
-        routes=result.schedule.to_list(),
-        rejected=[r.to_dict() for r in result.schedule.rejected],
-        version=__version__,
-        started_at=started,
-        finished_at=_now(),
-        host=socket.gethostname(),
+    return run_record(
+        day.key,
+        ALGORITHM,
+        config_hash(config.to_dict(), params),
+        seed,
+        result,
+        {**params, "features_at": {k: (v if math.isfinite(v) else None) for k, v in policy.features.items()}},
+        started,
     )
 
 

@@ -19,7 +19,6 @@ slice (an outcome, outside the hash).
 from __future__ import annotations
 
 import math
-import socket
 import statistics
 from collections import Counter
 from collections.abc import Callable, Sequence
@@ -28,7 +27,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import __version__
 from ..algorithms._registry import make_algorithm
 from ..algorithms._switching import Switching
 from ..core._simulation import SimulationConfig, simulate
@@ -40,7 +38,7 @@ from ._corpus import CorpusDay, load_day
 from ._portfolio import DayScores, _penalty
 from ._portfolio_report import CANDIDATES, PortfolioReport, Training, training
 from ._report import Column, render_table
-from ._runner import ExperimentError, _now
+from ._runner import ExperimentError, _now, run_record
 from ._store import ResultsStore, RunRecord, config_hash
 
 __all__ = [
@@ -212,24 +210,7 @@ def _run(
     digest = config_hash(config.to_dict(), params)
     if algo.params() != params:
         raise RuntimeError(f"{day.key}: the switching run reports other parameters than planned")
-    return RunRecord(
-        instance=day.key,
-        algorithm=ALGORITHM,
-        config_hash=digest,
-        seed=seed,
-        simulation=config.to_dict(),
-        params={**params, "slice_arms": list(algo.choices)},
-        total_distance=result.total_distance,
-        vehicles=result.vehicles,
-        evaluations=result.evaluations,
-        wall_time_s=result.wall_time_s,
-        routes=result.schedule.to_list(),
-        rejected=[r.to_dict() for r in result.schedule.rejected],
-        version=__version__,
-        started_at=started,
-        finished_at=_now(),
-        host=socket.gethostname(),
-    )
+    return run_record(day.key, ALGORITHM, digest, seed, result, {**params, "slice_arms": list(algo.choices)}, started)
 
 
 @dataclass(frozen=True)

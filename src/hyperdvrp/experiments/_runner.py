@@ -51,7 +51,7 @@ from ..algorithms._solve import default_config, solve
 from ..core._errors import HyperdvrpError, path_is_dir, printable, shorten
 from ..core._instance import BENCHMARKS, Instance, instance_key, load_key
 from ..core._limits import MAX_CONNECT_TIMEOUT, MAX_GRID_RUNS, MAX_RUNS_PER_CELL, check_budget, check_seed, check_slices
-from ..core._simulation import SimulationConfig
+from ..core._simulation import Result, SimulationConfig
 from ._corpus import DAY_PREFIX, load_day
 from ._store import (
     ResultsStore,
@@ -305,6 +305,37 @@ def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="milliseconds")
 
 
+def run_record(
+    instance: str,
+    algorithm: str,
+    digest: str,
+    seed: int,
+    result: Result,
+    params: dict[str, Any],
+    started: str,
+    finished: str | None = None,
+) -> RunRecord:
+    """The store's record of a finished run (``finished`` now unless given)."""
+    return RunRecord(
+        instance=instance,
+        algorithm=algorithm,
+        config_hash=digest,
+        seed=seed,
+        simulation=result.config.to_dict(),
+        params=params,
+        total_distance=result.total_distance,
+        vehicles=result.vehicles,
+        evaluations=result.evaluations,
+        wall_time_s=result.wall_time_s,
+        routes=result.schedule.to_list(),
+        rejected=[r.to_dict() for r in result.schedule.rejected],
+        version=__version__,
+        started_at=started,
+        finished_at=finished or _now(),
+        host=socket.gethostname(),
+    )
+
+
 def execute_run(spec: RunSpec) -> RunRecord:
     """Run ``spec`` and return its record: the function workers execute.
 
@@ -322,24 +353,7 @@ def execute_run(spec: RunSpec) -> RunRecord:
     digest = config_hash(simulation, result.params)
     if digest != spec.config_hash:
         raise RuntimeError(f"{spec}: the run reports configuration {digest}, planned {spec.config_hash}")
-    return RunRecord(
-        instance=spec.instance,
-        algorithm=spec.algorithm,
-        config_hash=digest,
-        seed=spec.seed,
-        simulation=simulation,
-        params=result.params,
-        total_distance=result.total_distance,
-        vehicles=result.vehicles,
-        evaluations=result.evaluations,
-        wall_time_s=result.wall_time_s,
-        routes=result.schedule.to_list(),
-        rejected=[r.to_dict() for r in result.schedule.rejected],
-        version=__version__,
-        started_at=started,
-        finished_at=finished,
-        host=socket.gethostname(),
-    )
+    return run_record(spec.instance, spec.algorithm, digest, spec.seed, result, result.params, started, finished)
 
 
 def default_workers() -> int:
