@@ -887,3 +887,26 @@ def test_large_residual_quantiles_are_zapped_to_whole_numbers():
     r = [-123457.46, -1.0, -0.5, 0.0, 0.5, 1.0, 123457.46]
     lines = _intercept_only(r, list("abcdefg"))
     assert lines[5:7] == ["    Min      1Q  Median      3Q     Max", "-123457      -1       0       1  123457"]
+
+
+def test_a_csv_is_read_as_utf8_whatever_the_locale(tmp_path):
+    """A results table naming "Łódź" read by a Python whose locale is plain ASCII (C locale, UTF-8
+    mode and locale coercion off): the name comes back whole, since the reader says its encoding
+    rather than take the locale's (which would fail on the first non-ASCII byte)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    p = tmp_path / "r.csv"
+    p.write_bytes("instance,memso_avg,twompso_avg\nŁódź,1,2\n".encode())
+    env = {**os.environ, "LC_ALL": "C", "LANG": "C", "PYTHONUTF8": "0", "PYTHONCOERCECLOCALE": "0"}
+    code = (
+        "import json, locale, sys; from hyperdvrp.selection import read_results_csv; "
+        f"t, _ = read_results_csv({str(p)!r}); "
+        "print(json.dumps([locale.getpreferredencoding(False), list(t)]))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    encoding, names = json.loads(out.stdout)
+    assert encoding.lower() in {"ansi_x3.4-1968", "ascii", "us-ascii"}  # the locale really is ASCII
+    assert names == ["Łódź"]
