@@ -24,7 +24,7 @@ from hyperdvrp.algorithms import solve
 from hyperdvrp.core import load_instance
 from hyperdvrp.service.client import Replay
 
-SRC = str(Path(__file__).resolve().parents[1] / "src")
+SRC = str(Path(__file__).resolve().parents[2] / "src")
 
 
 def free_port() -> int:
