@@ -300,13 +300,10 @@ def nearest_with_room(x, k, m, px, py, tile, tiles, work, room, need):
     for s in range(cand_first[tile], cand_first[tile + 1]):
         v = cand[s]
         if room[v] >= need:
-            for c in range(v * k, v * k + k):
-                dx = x[2 * c] - px
-                dy = x[2 * c + 1] - py
-                d = dx * dx + dy * dy
-                if d < best:
-                    best = d
-                    bv = v
+            d = _to_vehicle(x, k, v, px, py)
+            if d < best:
+                best = d
+                bv = v
     if bv >= 0:
         qx = middle[tile, 0]
         qy = middle[tile, 1]
@@ -325,11 +322,21 @@ def _nearest_with_room_all(x, k, m, px, py, room, need):
     bv = -1
     for v in range(m):
         if room[v] >= need:
-            for c in range(v * k, v * k + k):
-                dx = x[2 * c] - px
-                dy = x[2 * c + 1] - py
-                d = dx * dx + dy * dy
-                if d < best:
-                    best = d
-                    bv = v
+            d = _to_vehicle(x, k, v, px, py)
+            if d < best:
+                best = d
+                bv = v
     return bv
+
+
+@njit(cache=True)
+def _to_vehicle(x, k, v, px, py):
+    """Squared distance from ``(px, py)`` to the nearest of vehicle ``v``'s ``k`` centres."""
+    best = np.inf
+    for c in range(v * k, v * k + k):
+        dx = x[2 * c] - px
+        dy = x[2 * c + 1] - py
+        d = dx * dx + dy * dy
+        if d < best:
+            best = d
+    return best
