@@ -104,6 +104,13 @@ def test_nobody_listening():
         probe_scheduler(f"tcp://127.0.0.1:{_free_port()}", TIMEOUT)
 
 
+def run_on_scheduler(capsys, tmp_path, address: str) -> str:
+    """The one-line error of greedy on c50 sent to the scheduler at ``address``, with TIMEOUT to connect."""
+    argv = ["experiment", "run", "--instances", "c50", "--algorithms", "greedy", "--scheduler", address,
+            "--connect-timeout", str(TIMEOUT), "--store", str(tmp_path / "s.sqlite")]
+    return one_line_error(*run_cli(capsys, argv)[::2])
+
+
 @pytest.mark.parametrize(
     "address,needle",
     [
@@ -116,25 +123,7 @@ def test_nobody_listening():
 )
 def test_unsupported_schemes_and_bad_addresses_are_one_line(capsys, tmp_path, address, needle):
     started = time.monotonic()
-    line = one_line_error(
-        *run_cli(
-            capsys,
-            [
-                "experiment",
-                "run",
-                "--instances",
-                "c50",
-                "--algorithms",
-                "greedy",
-                "--scheduler",
-                address,
-                "--connect-timeout",
-                str(TIMEOUT),
-                "--store",
-                str(tmp_path / "s.sqlite"),
-            ],
-        )[::2]
-    )
+    line = run_on_scheduler(capsys, tmp_path, address)
     assert needle in line
     assert time.monotonic() - started < TIMEOUT + SLACK
     assert not (tmp_path / "s.sqlite").exists()
@@ -163,25 +152,7 @@ def test_bad_timeouts_are_one_line(capsys, tmp_path, value):
 def test_the_cli_answers_for_an_http_server_within_the_timeout(capsys, tmp_path):
     with listener(http) as address:
         started = time.monotonic()
-        line = one_line_error(
-            *run_cli(
-                capsys,
-                [
-                    "experiment",
-                    "run",
-                    "--instances",
-                    "c50",
-                    "--algorithms",
-                    "greedy",
-                    "--scheduler",
-                    address,
-                    "--connect-timeout",
-                    str(TIMEOUT),
-                    "--store",
-                    str(tmp_path / "s.sqlite"),
-                ],
-            )[::2]
-        )
+        line = run_on_scheduler(capsys, tmp_path, address)
         assert time.monotonic() - started < TIMEOUT + SLACK
     assert "is not a Dask scheduler" in line and address in line
     assert not (tmp_path / "s.sqlite").exists()
