@@ -31,7 +31,7 @@ from ..core._simulation import simulate
 from ..core._validate import check_schedule
 from ..selection._inday import rest_of_day
 from ._corpus import CorpusDay, load_day
-from ._inday import ALGORITHM, InDay, held_out_days
+from ._inday import ALGORITHM, InDay, held_out_days, stored_runs
 from ._portfolio import _cell, _penalty
 from ._portfolio_report import training
 from ._runner import _now, run_record
@@ -79,8 +79,7 @@ def run_branches(
     """Every branch of every ``step``-th day (the in-day choice's held-out days); ``(run, already stored)``."""
     t = training(store, inday.members, budget=inday.budget, n_refs=inday.n_refs)
     days = held_out_days(t, step)
-    with ResultsStore(store, create=False) as db:
-        stored = {(k.instance, k.config_hash) for k in db.keys() if k.algorithm == ALGORITHM and k.seed == seed}
+    stored = stored_runs(store, seed)
     done = skipped = 0
     for day in days:
         for at in points:

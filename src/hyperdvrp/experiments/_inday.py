@@ -123,6 +123,12 @@ def _fit(t: Training, names: list[str], source: str) -> ForestSelector:
     return ForestSelector(weighted=True).fit(X, Y, names, list(CANDIDATES), weights=w)
 
 
+def stored_runs(store: str | Path, seed: int) -> set[tuple[str, str]]:
+    """``(day key, configuration hash)`` of the switching runs of ``seed`` the store holds."""
+    with ResultsStore(store, create=False) as db:
+        return {(k.instance, k.config_hash) for k in db.keys() if k.algorithm == ALGORITHM and k.seed == seed}
+
+
 def run_in_day(
     store: str | Path,
     inday: InDay,
@@ -134,8 +140,7 @@ def run_in_day(
     """Run the choice during the day on every ``step``-th day with runs of every member; ``(run, already stored)``."""
     t = training(store, inday.members, budget=inday.budget, n_refs=inday.n_refs)
     days = held_out_days(t, step)
-    with ResultsStore(store, create=False) as db:
-        stored = db.keys()
+    stored = stored_runs(store, seed)
     done = skipped = 0
     fitted: dict[str, ForestSelector] = {}
     later: dict[str, ForestSelector | None] = {}
@@ -147,11 +152,7 @@ def run_in_day(
         if len({r.source for r in rows}) < 2:
             raise ExperimentError(f"{store}: branching labels of fewer than two sources; run 'experiment branch' first")
     for day in days:
-        digest = inday.digest(day)
-        if any(
-            k.instance == day.key and k.algorithm == ALGORITHM and k.config_hash == digest and k.seed == seed
-            for k in stored
-        ):
+        if (day.key, inday.digest(day)) in stored:
             skipped += 1
             continue
         if day.source not in fitted:
