@@ -299,13 +299,7 @@ def _register_portfolio(sub: argparse._SubParsersAction) -> None:
             "each). Nothing is run."
         ),
     )
-    t.add_argument("--store", default=DEFAULT_STORE, metavar="PATH", help=f"results store (default: {DEFAULT_STORE})")
-    t.add_argument(
-        "--arms",
-        metavar="FILE.toml",
-        help="the portfolio's arms (default: the paper's pair, 2mpso and memso at published settings)",
-    )
-    t.add_argument("--arm", action="append", default=[], metavar="NAME=ALGORITHM[:KEY=VALUE,...]", help="an arm more")
+    _add_portfolio_source(t)
     t.add_argument(
         "--budget",
         type=budget_arg,
@@ -330,6 +324,17 @@ def _register_portfolio(sub: argparse._SubParsersAction) -> None:
         "('experiment inday --later')",
     )
     t.set_defaults(func=portfolio)
+
+
+def _add_portfolio_source(p: argparse.ArgumentParser) -> None:
+    """--store, --arms and --arm: the store of a portfolio's runs and its arms."""
+    p.add_argument("--store", default=DEFAULT_STORE, metavar="PATH", help=f"results store (default: {DEFAULT_STORE})")
+    p.add_argument(
+        "--arms",
+        metavar="FILE.toml",
+        help="the portfolio's arms (default: the paper's pair, 2mpso and memso at published settings)",
+    )
+    p.add_argument("--arm", action="append", default=[], metavar="NAME=ALGORITHM[:KEY=VALUE,...]", help="an arm more")
 
 
 def _add_inday_options(p: argparse.ArgumentParser) -> None:
@@ -380,11 +385,7 @@ def _register_inday(sub: argparse._SubParsersAction) -> None:
             "process (the runs are sequential). 'experiment portfolio --members' reports them."
         ),
     )
-    t.add_argument("--store", default=DEFAULT_STORE, metavar="PATH", help=f"results store (default: {DEFAULT_STORE})")
-    t.add_argument(
-        "--arms", metavar="FILE.toml", help="the portfolio's arms (default: the paper's pair, 2mpso and memso)"
-    )
-    t.add_argument("--arm", action="append", default=[], metavar="NAME=ALGORITHM[:KEY=VALUE,...]", help="an arm more")
+    _add_portfolio_source(t)
     t.add_argument(
         "--budget",
         type=budget_arg,
@@ -413,11 +414,7 @@ def _register_inday(sub: argparse._SubParsersAction) -> None:
             "'switch' and resumed; the first member's own run is read from the store."
         ),
     )
-    b.add_argument("--store", default=DEFAULT_STORE, metavar="PATH", help=f"results store (default: {DEFAULT_STORE})")
-    b.add_argument(
-        "--arms", metavar="FILE.toml", help="the portfolio's arms (default: the paper's pair, 2mpso and memso)"
-    )
-    b.add_argument("--arm", action="append", default=[], metavar="NAME=ALGORITHM[:KEY=VALUE,...]", help="an arm more")
+    _add_portfolio_source(b)
     b.add_argument("--budget", type=budget_arg, metavar="N", help="the budget of the runs (default: 10^6)")
     b.add_argument(
         "--members",
