@@ -174,25 +174,15 @@ def _candidates(x, k, qx, qy, h, vehicles, lo, hi, near, out, pos):
     d2 = np.inf
     for s in range(lo, hi):
         v = vehicles[s]
-        dv = np.inf
-        for c in range(v * k, v * k + k):
-            dx = x[2 * c] - qx
-            dy = x[2 * c + 1] - qy
-            dv = min(dv, dx * dx + dy * dy)
+        dv = _to_vehicle(x, k, v, qx, qy)
         near[s - lo] = dv
-        if dv < d2:
-            if dv < d1:
-                d2 = d1
-                d1 = dv
-            else:
-                d2 = dv
+        d1, d2 = _two_smallest(d1, d2, dv)
     far = np.sqrt(d2) + 2.0 * h
     bound = far * (1.0 + _REL) + _REL * (abs(qx) + abs(qy) + far)
     bound *= bound
-    for s in range(lo, hi):
-        if near[s - lo] <= bound:
-            out[pos] = vehicles[s]
-            pos += 1
+    for s in range(lo, hi):  # out has room for every vehicle: write each, keep it only if it is near
+        out[pos] = vehicles[s]
+        pos += near[s - lo] <= bound
     return pos, far
 
 
@@ -209,18 +199,9 @@ def _scan(x, k, xy, req, items, lo, hi, cand, c0, c1, assign, regret):
         w1 = 0
         for s in range(c0, c1):
             v = cand[s]
-            dv = np.inf
-            for c in range(v * k, v * k + k):
-                dx = x[2 * c] - px
-                dy = x[2 * c + 1] - py
-                dv = min(dv, dx * dx + dy * dy)
-            if dv < b2:
-                if dv < b1:
-                    b2 = b1
-                    b1 = dv
-                    w1 = v
-                else:
-                    b2 = dv
+            dv = _to_vehicle(x, k, v, px, py)
+            w1 = v if dv < b1 else w1
+            b1, b2 = _two_smallest(b1, b2, dv)
         assign[a] = w1
         regret[a] = np.sqrt(b2) - np.sqrt(b1)
 
@@ -299,11 +280,7 @@ def nearest_with_room(x, k, m, px, py, tile, tiles, work, room, need):
     bv = -1
     for s in range(cand_first[tile], cand_first[tile + 1]):
         v = cand[s]
-        if room[v] >= need:
-            d = _to_vehicle(x, k, v, px, py)
-            if d < best:
-                best = d
-                bv = v
+        best, bv = _nearer_with_room(x, k, v, px, py, room, need, best, bv)
     if bv >= 0:
         qx = middle[tile, 0]
         qy = middle[tile, 1]
@@ -321,15 +298,19 @@ def _nearest_with_room_all(x, k, m, px, py, room, need):
     best = np.inf
     bv = -1
     for v in range(m):
-        if room[v] >= need:
-            d = _to_vehicle(x, k, v, px, py)
-            if d < best:
-                best = d
-                bv = v
+        best, bv = _nearer_with_room(x, k, v, px, py, room, need, best, bv)
     return bv
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _nearer_with_room(x, k, v, px, py, room, need, best, bv):
+    """``(best, bv)`` updated with vehicle ``v`` if it has room and is strictly nearer, as selects."""
+    d = _to_vehicle(x, k, v, px, py)
+    take = (room[v] >= need) & (d < best)
+    return (d if take else best), (v if take else bv)
+
+
+@njit(cache=True, inline="always")
 def _to_vehicle(x, k, v, px, py):
     """Squared distance from ``(px, py)`` to the nearest of vehicle ``v``'s ``k`` centres."""
     best = np.inf
@@ -337,6 +318,16 @@ def _to_vehicle(x, k, v, px, py):
         dx = x[2 * c] - px
         dy = x[2 * c + 1] - py
         d = dx * dx + dy * dy
-        if d < best:
-            best = d
+        best = d if d < best else best
     return best
+
+
+@njit(cache=True, inline="always")
+def _two_smallest(b1, b2, d):
+    """The two smallest of ``b1 <= b2`` and ``d``, in order.
+
+    Written as selects, not branches: the comparisons go either way at
+    random, and mispredicted branches were most of the scans' time.
+    """
+    hi = b1 if b1 > d else d
+    return (d if d < b1 else b1), (hi if hi < b2 else b2)
