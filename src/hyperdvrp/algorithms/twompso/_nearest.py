@@ -159,7 +159,7 @@ def tile_scratch(tiles, m):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _candidates(x, k, qx, qy, h, vehicles, lo, hi, near, out, pos):
     """The vehicles of ``vehicles[lo:hi]`` (ascending) that can matter to a point within ``h`` of ``(qx, qy)``.
 
@@ -186,7 +186,7 @@ def _candidates(x, k, qx, qy, h, vehicles, lo, hi, near, out, pos):
     return pos, far
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _scan(x, k, xy, req, items, lo, hi, cand, c0, c1, assign, regret):
     """Nearest and second nearest vehicles of the requests ``items[lo:hi]`` among ``cand[c0:c1]`` (ascending)."""
     for i in range(lo, hi):
@@ -262,7 +262,7 @@ def nearest_centres(x, k, m, xy, req, tiles, work, assign, regret):
     cand_first[nt] = pos
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def nearest_with_room(x, k, m, px, py, tile, tiles, work, room, need):
     """The vehicle of the nearest centre to ``(px, py)`` (in tile ``tile``) whose vehicle has ``room >= need``.
 
