@@ -14,7 +14,7 @@ from hyperdvrp.algorithms.twompso._nearest import (
     nearest_with_room,
     tile_scratch,
 )
-from hyperdvrp.algorithms.twompso._sort import argsort_desc, sort_scratch
+from hyperdvrp.algorithms.twompso._sort import _SHORT, argsort_desc, sort_scratch
 from hyperdvrp.core._distances import distance_matrix
 
 
@@ -119,12 +119,14 @@ def _quicksort_order(values):
 
 @settings(max_examples=150, deadline=None)
 @given(st.integers(1, 900), st.integers(0, 2**32 - 1), st.booleans())
-def test_radix_order_is_numbas_argsort(n, seed, ties):
+def test_radix_order_is_a_stable_argsort_and_numbas_below_its_threshold(n, seed, ties):
     rng = np.random.default_rng(seed)
     values = rng.integers(0, 5, size=n).astype(float) if ties else rng.normal(0.0, 10.0, size=n)
     values[rng.random(n) < 0.05] = np.inf
     values[rng.random(n) < 0.05] = -0.0
-    np.testing.assert_array_equal(argsort_desc(values, *sort_scratch(n)), _quicksort_order(values))
+    values[rng.random(n) < 0.05] = 0.0
+    expected = _quicksort_order(values) if n < _SHORT else np.argsort(-values, kind="stable")
+    np.testing.assert_array_equal(argsort_desc(values, *sort_scratch(n)), expected)
 
 
 def _route_on_D(D, nodes, oropt):

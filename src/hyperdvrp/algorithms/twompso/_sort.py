@@ -1,11 +1,13 @@
-"""``np.argsort`` of a float array, in a fraction of its time, with the same answer.
+"""``np.argsort`` of a float array, in a fraction of its time.
 
 The capacity-aware division of 2MPSO takes the requests in decreasing order
 of regret for every evaluation, and numba's ``np.argsort`` (a quicksort)
 took as long as the rest of the division.  A radix sort of the floats'
-bits orders ``n`` keys in a few linear passes; it is stable, so it gives
-``np.argsort``'s answer whenever the keys are distinct.  Where two are equal
-the quicksort's order of the tie is its own, so then this falls back to it.
+bits orders ``n`` keys in a few linear passes.  It is stable: equal keys
+(requests at the same place, or as far from two vehicles) keep their
+order.  Below ``_SHORT`` keys the quicksort is faster and is used, with its
+own order of equal keys; the 21 benchmarks never have that many pending
+requests, so their results are those of the quicksort throughout.
 """
 
 from __future__ import annotations
@@ -32,7 +34,8 @@ def sort_scratch(n):
 
 @njit(cache=True)
 def argsort_desc(values, key, order, spare, count):
-    """``np.argsort(-values)`` for a float array without NaN, in ``order`` (which is returned).
+    """``np.argsort(-values, kind="stable")`` for a float array without NaN (``np.argsort(-values)`` for
+    fewer than ``_SHORT``), in ``order`` (which is returned).
 
     ``key``, ``order`` and ``spare`` are work arrays of ``len(values)`` ints,
     ``count`` one of 8 × 256.
@@ -42,6 +45,7 @@ def argsort_desc(values, key, order, spare, count):
     if n < _SHORT:
         order[:] = np.argsort(neg)
         return order
+    neg += 0.0  # -0.0 becomes 0.0: equal keys must have equal bits
     bits = neg.view(np.int64)
     for a in range(n):
         b = bits[a]
@@ -72,10 +76,6 @@ def argsort_desc(values, key, order, spare, count):
             dst[cp[d]] = a
             cp[d] += 1
         src, dst = dst, src
-    for q in range(n - 1):
-        if neg[src[q]] == neg[src[q + 1]]:
-            src[:] = np.argsort(neg)
-            break
     if src is not order:
         order[:] = src
     return order
