@@ -5,6 +5,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hyperdvrp.algorithms.twompso._local import (
+    MOVES_PER_PAIR,
     apply_move,
     best_move,
     granular_neighbours,
@@ -187,7 +188,11 @@ def test_improve_plan_ends_in_a_local_optimum_within_its_budget(case):
     before = _cost(D, starts, _routes(tours, sizes))
     dirty = np.random.default_rng(seed).random(m) < 0.5
     settled = np.zeros(n, dtype=np.bool_)  # nothing settled: every request is examined
-    used, saved = improve_plan(D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, dirty, settled, 10**9)
+    first = seed % n
+    used, saved, stop = improve_plan(
+        D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, dirty, settled, 10**9, first
+    )
+    assert stop == -1  # converged
     after = _routes(tours, sizes)
     assert abs(before - saved - _cost(D, starts, after)) < 1e-6
     arrays = plan_arrays(D, tours, sizes, demand, service, load0, D.shape[0])
@@ -196,13 +201,35 @@ def test_improve_plan_ends_in_a_local_optimum_within_its_budget(case):
     assert settled.all()
     # settled requests next to clean routes are left alone: nothing to evaluate
     clean = np.zeros(m, dtype=np.bool_)
-    assert improve_plan(D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, clean, settled, 10**9)[0] == 0
+    assert (
+        improve_plan(D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, clean, settled, 10**9, 0)[0] == 0
+    )
     # a small budget is never overrun
     D, tours, sizes, ready, load0, demand, service, Q, T, req = _plan(n, m, seed, tight)
     budget = int(used) // 2
     none = np.zeros(n, dtype=np.bool_)
-    spent, _ = improve_plan(D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, dirty, none, budget)
+    spent, _, _ = improve_plan(D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, dirty, none, budget, 0)
     assert spent <= budget
+
+
+@settings(max_examples=30, deadline=None)
+@given(cases)
+def test_a_search_its_budget_stops_starts_at_first_and_says_where_it_stopped(case):
+    n, m, seed, tight, G = case
+    D, tours, sizes, ready, load0, demand, service, Q, T, req = _plan(n, m, seed, tight)
+    neigh = granular_neighbours(D, req, G)
+    first = seed % n
+    arrays = plan_arrays(D, tours, sizes, demand, service, load0, D.shape[0])
+    examined = best_move(D, tours, sizes, ready, demand, service, Q, T, req[first], neigh[first], arrays)[3]
+    per = MOVES_PER_PAIR * neigh.shape[1]
+    dirty = np.ones(m, dtype=np.bool_)
+    none = np.zeros(n, dtype=np.bool_)
+    # the budget of one request's moves: the search examines req[first] alone and stops at the next one
+    used, _, stop = improve_plan(
+        D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, dirty, none, per, first
+    )
+    assert used == examined > 0
+    assert stop == (first + 1) % n
 
 
 def test_granular_neighbours_are_the_nearest_others():

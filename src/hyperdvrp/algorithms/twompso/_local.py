@@ -332,14 +332,16 @@ def apply_move(D, tours, sizes, demand, service, load0, u, kind, v, arrays, buf)
 
 
 @njit(cache=True)
-def _descend(D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, budget, arrays, stamp, seen, buf):
+def _descend(D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, budget, arrays, stamp, seen, buf, first):
     """Apply the best move of each request in turn until none improves (or the budget would be overrun).
 
-    A request ``a`` is examined only when its route or a neighbour's route
-    changed (``stamp``) after it was last examined (``seen[a]``; ``-1``:
-    never): its moves would be evaluated to the same answer otherwise.
-    Returns ``(evaluations, saved, converged)``; ``seen`` and ``stamp`` are
-    left as they end.
+    The passes go round the requests from position ``first``.  A request
+    ``a`` is examined only when its route or a neighbour's route changed
+    (``stamp``) after it was last examined (``seen[a]``; ``-1``: never): its
+    moves would be evaluated to the same answer otherwise.  Returns
+    ``(evaluations, saved, stop)``: ``stop`` is the position of the request
+    the budget stopped at, ``-1`` if the search converged; ``seen`` and
+    ``stamp`` are left as they end.
     """
     route_of = arrays[3]
     n = req.shape[0]
@@ -352,7 +354,8 @@ def _descend(D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, b
     improved = True
     while improved:
         improved = False
-        for a in range(n):
+        for t in range(n):
+            a = (first + t) % n
             u = req[a]
             if seen[a] >= 0:
                 fresh = stamp[route_of[u]] > seen[a]
@@ -363,7 +366,7 @@ def _descend(D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, b
                 if not fresh:
                     continue
             if used + per > budget:
-                return used, saved, False
+                return used, saved, a
             ra = route_of[u]
             delta, kind, v, evaluated = best_move(D, tours, sizes, ready, demand, service, Q, T, u, neigh[a], arrays)
             used += evaluated
@@ -376,19 +379,22 @@ def _descend(D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, b
                 stamp[rb] = clock
                 saved -= delta
                 improved = True
-    return used, saved, True
+    return used, saved, -1
 
 
 @njit(cache=True)
-def improve_plan(D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, dirty, settled, budget):
+def improve_plan(D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, dirty, settled, budget, first):
     """Improve the plan in place by granular moves until none improves or the budget is spent.
+
+    The search goes round the requests ``req`` from position ``first``.
 
     ``settled[a]`` says that request ``a``'s moves were all evaluated, and
     none improved, since its route and its neighbours' routes last changed,
     and ``dirty[j]`` that route ``j`` changed since: a settled request is
     examined only if a route it depends on is dirty or changes.  Never
-    evaluates more than ``budget`` moves.  Returns ``(evaluations, saved)``
-    and leaves in ``settled`` which requests are settled at the end.
+    evaluates more than ``budget`` moves.  Returns ``(evaluations, saved,
+    stop)``, ``stop`` as :func:`_descend`'s, and leaves in ``settled`` which
+    requests are settled at the end.
     """
     arrays = plan_arrays(D, tours, sizes, demand, service, load0, D.shape[0])
     route_of = arrays[3]
@@ -402,12 +408,12 @@ def improve_plan(D, tours, sizes, ready, load0, demand, service, Q, T, req, neig
     seen = np.empty(n, dtype=np.int64)
     for a in range(n):
         seen[a] = 0 if settled[a] else -1
-    used, saved, _ = _descend(
-        D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, budget, arrays, stamp, seen, buf
+    used, saved, stop = _descend(
+        D, tours, sizes, ready, load0, demand, service, Q, T, req, neigh, budget, arrays, stamp, seen, buf, first
     )
     for a in range(n):
         ok = seen[a] >= 0 and stamp[route_of[req[a]]] <= seen[a]
         for q in range(neigh.shape[1]):
             ok = ok and stamp[route_of[neigh[a, q]]] <= seen[a]
         settled[a] = ok
-    return used, saved
+    return used, saved, stop

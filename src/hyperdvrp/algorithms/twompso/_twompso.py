@@ -23,7 +23,10 @@ Local search of the chosen plan
     the slice's budget (capped at ``local_sweeps`` sweeps of its moves, the
     rest going to phase 1); every move evaluated counts as one evaluation.
     Requests the last slice's search left at a local optimum, in routes that
-    have not changed since, are not examined again.
+    have not changed since, are not examined again.  The search goes round
+    the requests in route order; one that its budget stops resumes in the
+    next slice at the position where it stopped, so that a budget smaller
+    than a sweep does not leave the same routes unexamined in every slice.
 Phase 2, order of the requests (one swarm per vehicle)
     A particle is a vector of request ranks (random keys) for one vehicle's
     requests; sorting it gives the route, whose length (plus a lateness
@@ -212,6 +215,7 @@ class TwoMPSO(Algorithm):
         self._heads: set[tuple[int, int]] = set()
         self._settled: set[int] = set()
         self._settled_now: set[int] = set()
+        self._cursor = 0
         self.repairs = 0
         self.greedy_wins = 0
         self.handovers = 0
@@ -533,13 +537,14 @@ class TwoMPSO(Algorithm):
             tours[j, 1 : len(r) + 1] = r
             sizes[j] = len(r) + 2
         neigh = granular_neighbours(self._D, req, self.parameters.granular)
+        first = self._cursor % req.size
         heads = self._heads
         dirty = np.array(
             [bool(r) and ((int(start[j]), r[0]) not in heads or self._moved(r)) for j, r in enumerate(routes)],
             dtype=np.bool_,
         )
         settled = np.array([r in self._settled for r in req.tolist()], dtype=np.bool_)
-        used, saved = improve_plan(
+        used, saved, stop = improve_plan(
             self._D,
             tours,
             sizes,
@@ -554,7 +559,9 @@ class TwoMPSO(Algorithm):
             dirty,
             settled,
             budget,
+            first,
         )
+        self._cursor = first if stop < 0 else stop
         self._settled_now = set(req[settled].tolist())
         self.local_moves += int(used)
         return [tours[j, 1 : sizes[j] - 1].tolist() for j in range(m)], int(used), float(saved)
