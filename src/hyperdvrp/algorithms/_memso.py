@@ -58,6 +58,7 @@ with what it gained, are in ``docs/algorithms/memso.md``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -447,7 +448,8 @@ class MEMSO(Algorithm):
         m, n = args[7].shape[0], args[6].shape[0]
         tours = np.empty((m + n, n + 2), dtype=np.int32)
         sizes = np.empty(m + n, dtype=np.int64)
-        decode(*(*args, x, tours, sizes, granular))
+        call: tuple[Any, ...] = (*args, x, tours, sizes, granular)
+        decode(*call)
         routes = [tours[j, 1 : sizes[j] - 1].tolist() for j in range(m + n)]
         while len(routes) > m and not routes[-1]:
             routes.pop()

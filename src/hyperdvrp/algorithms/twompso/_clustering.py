@@ -80,7 +80,7 @@ def capacitated_clustering(
     seeds: list[int] = []
     taken = [0, *anchors.tolist()]
     for _ in range(min(n_new, req.size)):
-        gap = D[np.ix_(taken, req)].min(axis=0)
+        gap = D[np.ix_(np.asarray(taken, dtype=np.int64), req)].min(axis=0)
         pick = int(req[np.argmax(gap)])
         seeds.append(pick)
         taken.append(pick)
