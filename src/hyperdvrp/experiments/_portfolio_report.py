@@ -504,11 +504,13 @@ def render(r: PortfolioReport, figures: Sequence[str] = (), extra: Sequence[str]
 
 def _reproduce(r: PortfolioReport) -> list[str]:
     budget = "" if r.budget is None else f" --budget {r.budget}"
+    most = max((len(d.scores[r.reference]) for d in r.days), default=1)
+    runs = "" if most == 1 else f" --runs {most}"
     return [
         "## Reproduce",
         "",
         "```",
-        f"hyperdvrp experiment run --arms benchmarks/portfolio.toml --corpus default{budget} --store STORE",
+        f"hyperdvrp experiment run --arms benchmarks/portfolio.toml --corpus default{budget}{runs} --store STORE",
         f"hyperdvrp experiment portfolio --arms benchmarks/portfolio.toml{budget} --store STORE --out docs",
         f"hyperdvrp hh loo --arms benchmarks/portfolio.toml{budget or ' --budget 1000000'} --store STORE",
         f"hyperdvrp hh solve DAY --arms benchmarks/portfolio.toml{budget or ' --budget 1000000'} --store STORE",
@@ -584,14 +586,16 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
         ]
         held = _oracle_noise(r)
         if held is not None:
-            n, multi, single, same, cross = held
+            n, multi, single, same, cross, k = held
+            runs = "one run" if k == 1 else f"the mean of {k} runs"
             out += [
                 "",
-                f"How much, on the {n} days with two runs of each of {', '.join(multi)}: against the single best "
+                f"How much, on the {n} days with {2 * k} runs of each of {', '.join(multi)}: against the single best "
                 f"of them on these days ({single}), the oracle that picks and scores each day's arm by the mean "
-                f"of its two runs is {same:.2f}% below; picking by one run and scoring on the other (both ways, "
-                f"averaged) is {cross:.2f}% below. The difference, {same - cross:.2f} points, is noise even a "
-                "perfect choice from one run cannot capture; the second figure is the room a selector has.",
+                f"of its {2 * k} runs is {same:.2f}% below; picking by {runs} and scoring on the other "
+                f"{'one' if k == 1 else k} (both ways, averaged) is {cross:.2f}% below. The difference, "
+                f"{same - cross:.2f} points, is noise even a perfect choice from {runs} cannot capture; the room a "
+                "selector has (each day's best arm in expectation) lies between the two figures.",
             ]
     else:
         out += [
@@ -602,35 +606,34 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
     return out + [""]
 
 
-def _oracle_noise(r: PortfolioReport) -> tuple[int, list[str], str, float, float] | None:
-    """The oracle's gain over the single best arm, picked on the runs it is scored on, and picked on another run.
+def _oracle_noise(r: PortfolioReport) -> tuple[int, list[str], str, float, float, int] | None:
+    """The oracle's gain over the single best arm, picked on the runs it is scored on, and picked on other runs.
 
-    Over the arms with two runs on some day (an arm run once everywhere, like the seedless greedy, is left
-    out) and the days on which each of them has two: the days, the arms, the single best of them, the gain in
-    percent when each day's arm is picked and scored by the mean of its two runs, and when it is picked by
-    one run and scored on the other (both ways, averaged); ``None`` without such days.
+    Over the arms with two runs on some day (an arm run once everywhere is left out) and the days on which
+    each of them has at least ``2k`` runs, ``k`` as large as every such day allows: the days, the arms, the
+    single best of them, the gain in percent when each day's arm is picked and scored by the mean of its
+    first ``2k`` runs, and when it is picked by the mean of one half of them and scored on the other (both
+    ways, averaged), and ``k``; ``None`` without such days.
     """
     arms = [a for a in r.names if any(len(d.scores[a]) >= 2 for d in r.days)]
     days = [d for d in r.days if all(len(d.scores[a]) >= 2 for a in arms)]
     if len(arms) < 2 or not days:
         return None
+    k = min(len(d.scores[a]) for d in days for a in arms) // 2
 
-    def mean2(d: DayScores, a: str) -> float:
-        return (d.scores[a][0] + d.scores[a][1]) / 2
+    def mean(d: DayScores, a: str, half: int | None = None) -> float:
+        runs = d.scores[a][: 2 * k] if half is None else d.scores[a][half * k : (half + 1) * k]
+        return statistics.fmean(runs)
 
-    single = min(arms, key=lambda a: math.fsum(mean2(d, a) for d in days))
-    base = math.fsum(mean2(d, single) for d in days)
-    same = math.fsum(min(mean2(d, a) for a in arms) for d in days)
+    single = min(arms, key=lambda a: math.fsum(mean(d, a) for d in days))
+    base = math.fsum(mean(d, single) for d in days)
+    same = math.fsum(min(mean(d, a) for a in arms) for d in days)
     crossed = []
-    for k in (0, 1):
-        picks = [_best_of_run(d, arms, k) for d in days]
-        crossed.append(math.fsum(d.scores[a][1 - k] for d, a in zip(days, picks, strict=True)))
+    for half in (0, 1):
+        picks = [min(arms, key=lambda a, d=d: mean(d, a, half)) for d in days]  # type: ignore[misc]
+        crossed.append(math.fsum(mean(d, a, 1 - half) for d, a in zip(days, picks, strict=True)))
     cross = statistics.fmean(crossed)
-    return len(days), arms, single, 100.0 * (base - same) / base, 100.0 * (base - cross) / base
-
-
-def _best_of_run(d: DayScores, arms: Sequence[str], k: int) -> str:
-    return min(arms, key=lambda a: d.scores[a][k])
+    return len(days), arms, single, 100.0 * (base - same) / base, 100.0 * (base - cross) / base, k
 
 
 def _noise(r: PortfolioReport) -> tuple[float, int] | None:
