@@ -4,9 +4,11 @@
 
 Runs 2MPSO (published settings) and HGS (``iterations=1000, per_sqrt=K``) on
 ``--days`` corpus days spread over the sizes (evenly spaced in the default
-corpus ordered by size, the smallest and the largest included), the two runs of a day one after the other so that
-both see the same load, and prints per size class the mean wall time per day
-of each, their ratio, and HGS's mean iterations per day.  The iteration count
+corpus ordered by size, the smallest and the largest included), the two runs
+of a day one after the other so that both see the same load (after one
+untimed run of each, which compiles the kernels), and prints per size class
+the mean wall time per day of each, their ratio, and HGS's mean iterations
+per day.  The iteration count
 is deterministic; only the wall times depend on the machine and its load.
 """
 
@@ -32,6 +34,9 @@ def main() -> None:
     corpus = sorted(default_corpus(), key=lambda d: (load_day(d.key).n_requests, d.key))
     picks = sorted({round(i * (len(corpus) - 1) / max(args.days - 1, 1)) for i in range(args.days)})
     rows = []
+    warm = load_day(corpus[0].key)  # compile the kernels first: the first day's times are not a JIT's
+    solve(warm, "2mpso", args.seed, budget=1_000)
+    solve(warm, "hgs", args.seed, params={"iterations": 10})
     for day in (corpus[i] for i in picks):
         inst = load_day(day.key)
         kw = {"cutoff": day.cutoff} if day.family == "variant" else {}
