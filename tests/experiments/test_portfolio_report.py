@@ -55,6 +55,20 @@ def test_render_states_the_budget_and_the_verdict():
     assert "on the 1 days with two runs of a, its two runs differ by 2.0%" in text  # 200 |100 - 102| / 202
 
 
+def test_significance_of_deterministic_or_nearly_equal_runs_is_decided_without_a_warning():
+    import warnings
+
+    days = [
+        DayScores(parse_day("c50"), {"a": (100.0, 100.0), "b": (90.0, 90.0)}, {"a": 1.0, "b": 1.0}),
+        DayScores(parse_day("c75"), {"a": (90.0, 90.0), "b": (90.0, 90.0)}, {"a": 1.0, "b": 1.0}),
+        DayScores(parse_day("f71"), {"a": (1e6, 1e6 + 1e-9), "b": (1e6, 1e6 + 2e-9)}, {"a": 1.0, "b": 1.0}),
+    ]
+    r = PortfolioReport(ARMS, "a", days, {}, {}, 1000, "store")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert [r.significant(d) for d in days] == [True, False, False]
+
+
 def test_the_oracles_noise_is_measured_by_picking_on_one_run_and_scoring_on_the_other():
     from hyperdvrp.experiments._portfolio_report import _oracle_noise
 

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 import statistics
+import warnings
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -142,9 +143,13 @@ class PortfolioReport:
         a, b = d.scores[ranked[0]], d.scores[ranked[1]]
         if len(a) < 2 or len(b) < 2:
             return None
+        if statistics.pvariance(a) == 0.0 and statistics.pvariance(b) == 0.0:
+            return statistics.fmean(a) != statistics.fmean(b)  # deterministic runs: any difference is real
         from scipy.stats import ttest_ind
 
-        p = float(ttest_ind(a, b, equal_var=False).pvalue)
+        with warnings.catch_warnings():  # scipy's precision warning on nearly equal runs is not the user's
+            warnings.simplefilter("ignore", RuntimeWarning)
+            p = float(ttest_ind(a, b, equal_var=False).pvalue)
         return bool(math.isfinite(p) and p < ALPHA)
 
     def accuracy(self, selector: str, only_significant: bool = False) -> tuple[int, int]:
