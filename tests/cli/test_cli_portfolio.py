@@ -89,6 +89,9 @@ def test_the_choice_during_the_day_runs_resumes_and_is_reported(tmp_path, capsys
     md = (docs / "portfolio.md").read_text()
     assert "## The choice during the day" in md and "On the 3 held-out days with an in-day run" in md
     assert "| in-day: the forest on the rest of the day every 10 slices | 2mpso, memso |" in md
+    # the page says how it was written, the in-day options included
+    assert "experiment portfolio --arms benchmarks/portfolio.toml --members 2mpso,memso --budget 1000 --store STORE " \
+        "--out docs --every 10\n" in md
     assert (docs / "portfolio_in_day.png").read_bytes()[:4] == b"\x89PNG"
     # the stored run is an ordinary run: its schedule valid, its slices' arms kept
     from hyperdvrp.experiments._store import ResultsStore
@@ -149,3 +152,4 @@ def test_branching_labels_decisions_and_trains_the_later_model(tmp_path, capsys)
     assert rc == 0
     md = (docs / "portfolio.md").read_text()
     assert "| in-day: later decisions (every 10 slices) by the forest on branching labels | 2mpso, memso |" in md
+    assert "--out docs --every 10 --later\n" in md

@@ -52,7 +52,7 @@ def test_render_states_the_budget_and_the_verdict():
     assert "1,000 fitness evaluations per day" in text
     assert "met by sel." in text and "met by no selector." in text
     assert "| sel |" in text and "oracle (every day's best arm)" in text
-    assert "on the 1 days with two runs of a, its two runs differ by 2.0%" in text  # 200 |100 - 102| / 202
+    assert "on the 1 days with two runs of a, its first two runs differ by 2.0%" in text  # 200 |100 - 102| / 202
 
 
 def test_significance_of_deterministic_or_nearly_equal_runs_is_decided_without_a_warning():

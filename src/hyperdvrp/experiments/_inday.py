@@ -442,9 +442,18 @@ def section(c: InDayComparison, figure: bool = True) -> list[str]:
     step = _step(c)
     common += f" --step {step}" if step else " --step K"
     lines += [f"hyperdvrp experiment inday {common} --every {k}" for k in everies]
-    if any(o.startswith("in-day: later") for o in c.others):
+    later = any(o.startswith("in-day: later") for o in c.others)
+    if later:
         lines += [f"hyperdvrp experiment branch {common}", f"hyperdvrp experiment inday {common} --later"]
-    lines += ["```", ""]
+    controls = [k for k in everies if k != c.inday.every]
+    lines += [
+        f"hyperdvrp experiment portfolio --arms benchmarks/portfolio.toml --members {','.join(c.inday.names)}"
+        f"{budget} --store STORE --out docs --every {c.inday.every}"
+        + (f" --controls {','.join(map(str, controls))}" if controls else "")
+        + (" --later" if later else ""),
+        "```",
+        "",
+    ]
     return lines
 
 

@@ -586,8 +586,8 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
         out += [
             "",
             f"Part of the oracle's margin is run-to-run noise, which no choice can capture: on the {n} days with "
-            f"two runs of {r.reference}, its two runs differ by {spread:.1f}% (median of |a - b| / mean); a "
-            "day's best arm on one run per arm is partly the luckiest one.",
+            f"two runs of {r.reference}, its first two runs differ by {spread:.1f}% (median of |a - b| / mean); a "
+            "day's best arm on the runs made is partly the luckiest one.",
         ]
         held = _oracle_noise(r)
         if held is not None:
