@@ -56,7 +56,18 @@ def test_hh_solve_runs_the_chosen_arm(tmp_path, capsys):
     assert data["portfolio"]["arm"] in ("2mpso", "memso") and data["algorithm"] == data["portfolio"]["arm"]
     assert data["config"]["budget"] == 1000
     assert data["portfolio"]["ratios"]["2mpso"] == 1.0
-    assert "fitted on 21 stored days" in err
+    assert data["portfolio"]["selector"] == "random forest, days weighted by score"
+    assert "random forest, days weighted by score fitted on 21 stored days" in err
+    ratios = data["portfolio"]["ratios"]
+    assert data["portfolio"]["arm"] == min(ratios, key=ratios.__getitem__)
+    rc, text, err = run_cli(capsys, ["hh", "solve", "c50", "--arms", str(arms), "--store", str(store), "--budget",
+                                     "1000", "--selector", "ols", "--json"])
+    assert rc == 0
+    ols = json.loads(text)["portfolio"]
+    assert ols["selector"] == "step-AIC OLS" and set(ols["selected"]) == {"2mpso", "memso"}
+    assert ols["ratios"]["memso"] != ratios["memso"]  # another model, another prediction
+    rc, _, err = run_cli(capsys, ["hh", "solve", "c50", "--store", str(store), "--selector", "ols"])
+    assert "--selector chooses among the arms of --arms" in one_line_error(rc, err)
 
 
 def test_portfolio_errors_are_one_line(tmp_path, capsys):

@@ -379,6 +379,13 @@ def _register_solve(hsub: argparse._SubParsersAction) -> None:
         help="print that JSON on standard output instead of the summary (notes stay on stderr)",
     )
     _arms_options(so)
+    so.add_argument(
+        "--selector",
+        choices=("forest", "ols"),
+        help="with --arms: the model that chooses the arm, fitted on every stored day: 'forest' (default; "
+        "scikit-learn's random forest of every arm's ratio, days weighted by the reference arm's score, the "
+        "better on held-out days in docs/portfolio.md) or 'ols' (per arm, step-AIC OLS: the paper's model)",
+    )
     so.set_defaults(func=run_solve)
 
 
@@ -387,9 +394,10 @@ def _arms_options(p: argparse.ArgumentParser) -> None:
         "--arms",
         metavar="FILE.toml",
         help="choose among the arms of this portfolio file ([arms.NAME] tables; docs/portfolio.md) instead of "
-        "MEMSO/2MPSO: per arm, step-AIC OLS of its score over the reference arm's on the store's days that "
-        "have runs of every arm at --budget; the smallest prediction wins. 'hh loo' then holds out every "
-        "day of one source (a benchmark and its variants) at a time and compares a random forest too",
+        "MEMSO/2MPSO, from the store's days that have runs of every arm at --budget: every arm's score over "
+        "the reference arm's is predicted, the smallest prediction wins. 'hh solve' fits the model of "
+        "--selector on every such day; 'hh loo' holds out every day of one source (a benchmark and its "
+        "variants) at a time and compares step-AIC OLS per arm and random forests",
     )
     p.add_argument("--reference", metavar="ARM", help="with --arms: the arm ratios are taken to (default: the first)")
 
@@ -422,6 +430,8 @@ def run_solve(args: argparse.Namespace) -> int:
     """Fit (saying on stderr where the model comes from), choose, run, print; 3 for an infeasible plan."""
     if args.arms:
         return _portfolio_solve(args)
+    if args.selector is not None:
+        raise HyperdvrpError("--selector chooses among the arms of --arms; without it the paper's model chooses")
     _, source = resolve_instance(args.instance)  # bad input fails here, before the fit's notes
     outputs = Outputs([source, args.store])
     output = outputs.result("--output", args.output)
@@ -606,6 +616,7 @@ def _portfolio_solve(args: argparse.Namespace) -> int:
     from ..core._instance import load_instance
     from ..experiments._arms import read_arms
     from ..experiments._portfolio_report import CANDIDATES, fit_choice
+    from ..selection._choice import RatioSelector
     from ..selection._morning import morning_features
 
     if args.train or args.area is not None or args.convention != "morning":
@@ -618,20 +629,23 @@ def _portfolio_solve(args: argparse.Namespace) -> int:
     _, source = resolve_instance(args.instance)
     output = Outputs([source, args.store]).result("--output", args.output)
     instance = load_instance(args.instance)
-    selector, training = fit_choice(args.store, arms, budget=args.budget, reference=args.reference)
+    selector, training = fit_choice(
+        args.store, arms, budget=args.budget, reference=args.reference, selector=args.selector or "forest"
+    )
     cutoff = arms[0].config(budget=args.budget).cutoff
     feats = morning_features(instance, cutoff)
     ratios = selector.ratios(np.array([[float(feats[c]) for c in CANDIDATES]]))[0]
     arm = arms[int(np.argmin(ratios))]
     note(
-        f"fitted on {len(training.scores)} stored days; predicted ratios: "
+        f"{selector.name} fitted on {len(training.scores)} stored days; predicted ratios: "
         + ", ".join(f"{a.name} {r:.3f}" for a, r in zip(arms, ratios, strict=True))
     )
     result = solve(instance, arm.algorithm, args.seed, config=arm.config(budget=args.budget), params=dict(arm.params))
     choice = {
         "arm": arm.name,
         "ratios": {a.name: float(r) for a, r in zip(arms, ratios, strict=True)},
-        "selected": selector.selected_,
+        "selector": selector.name,
+        "selected": selector.selected_ if isinstance(selector, RatioSelector) else {},
     }
     data = {**result.to_dict(), "portfolio": choice}
     if output:

@@ -276,17 +276,30 @@ def fit_choice(
     budget: int | None = None,
     reference: str | None = None,
     candidates: Sequence[str] = CANDIDATES,
-) -> tuple[RatioSelector, Training]:
-    """The step-AIC OLS selector fitted on every stored day, for choosing the arm of a new day."""
+    selector: str = "forest",
+) -> tuple[RatioSelector | ForestSelector, Training]:
+    """A selector fitted on every stored day, for choosing the arm of a new day.
+
+    ``selector`` is ``"forest"`` (the random forest with days weighted by the reference arm's score,
+    the better of the two on held-out days in ``docs/portfolio.md``) or ``"ols"`` (per arm, step-AIC
+    OLS: the paper's model generalised).
+    """
+    if selector not in ("forest", "ols"):
+        raise HyperdvrpError(f"the selector must be 'forest' or 'ols', got {selector!r}")
     names = [a.name for a in arms]
     reference = reference or names[0]
+    if reference not in names:
+        raise HyperdvrpError(f"the reference arm {reference!r} is not in the portfolio ({', '.join(names)})")
     t = training(store, arms, budget=budget, min_sources=0)
     if len(t.scores) < 3:
         raise HyperdvrpError(f"{store}: {len(t.scores)} days have runs of every arm; the choice needs at least 3")
     keys = list(t.means)
     X = np.array([[float(t.features[k][c]) for c in candidates] for k in keys])
     Y = np.array([[t.means[k][a] / t.means[k][reference] for a in names] for k in keys])
-    return RatioSelector().fit(X, Y, names, list(candidates)), t
+    if selector == "ols":
+        return RatioSelector().fit(X, Y, names, list(candidates)), t
+    w = np.array([t.means[k][reference] for k in keys])
+    return ForestSelector(weighted=True).fit(X, Y, names, list(candidates), weights=w), t
 
 
 def _held_out_single_best(means: dict[str, dict[str, float]], groups: dict[str, str], names: list[str]) -> dict:
