@@ -643,12 +643,15 @@ def _oracle_noise(r: PortfolioReport) -> tuple[int, list[str], str, float, float
         runs = d.scores[a][: 2 * k] if half is None else d.scores[a][half * k : (half + 1) * k]
         return statistics.fmean(runs)
 
+    def best(d: DayScores, half: int) -> str:
+        return min(arms, key=lambda a: mean(d, a, half))
+
     single = min(arms, key=lambda a: math.fsum(mean(d, a) for d in days))
     base = math.fsum(mean(d, single) for d in days)
     same = math.fsum(min(mean(d, a) for a in arms) for d in days)
     crossed = []
     for half in (0, 1):
-        picks = [min(arms, key=lambda a, d=d: mean(d, a, half)) for d in days]  # type: ignore[misc]
+        picks = [best(d, half) for d in days]
         crossed.append(math.fsum(mean(d, a, 1 - half) for d, a in zip(days, picks, strict=True)))
     cross = statistics.fmean(crossed)
     return len(days), arms, single, 100.0 * (base - same) / base, 100.0 * (base - cross) / base, k
