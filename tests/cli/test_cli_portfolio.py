@@ -56,8 +56,8 @@ def test_hh_solve_runs_the_chosen_arm(tmp_path, capsys):
     assert data["portfolio"]["arm"] in ("2mpso", "memso") and data["algorithm"] == data["portfolio"]["arm"]
     assert data["config"]["budget"] == 1000
     assert data["portfolio"]["ratios"]["2mpso"] == 1.0
-    assert data["portfolio"]["selector"] == "random forest, days weighted by score"
-    assert "random forest, days weighted by score fitted on 21 stored days" in err
+    assert data["portfolio"]["selector"] == "random forest"
+    assert "random forest fitted on 21 stored days" in err
     ratios = data["portfolio"]["ratios"]
     assert data["portfolio"]["arm"] == min(ratios, key=ratios.__getitem__)
     rc, text, err = run_cli(capsys, ["hh", "solve", "c50", "--arms", str(arms), "--store", str(store), "--budget",

@@ -14,9 +14,9 @@ from hyperdvrp.experiments._store import config_hash
 
 def test_default_corpus_has_every_source_family_and_cutoff():
     days = default_corpus()
-    assert len(days) == 309 == len({d.key for d in days})
+    assert len(days) == 315 == len({d.key for d in days})
     families = collections.Counter(d.family for d in days)
-    assert families == {"benchmark": 21, "variant": 252, "generated": 36}
+    assert families == {"benchmark": 21, "variant": 252, "generated": 42}
     sources = collections.Counter(d.source for d in days)
     assert all(sources[b] == 13 for b in BENCHMARKS)  # the benchmark and its 12 variants
     assert {s for s in sources if s.startswith("gen-")} == {"gen-uniform", "gen-clustered", "gen-mixed"}
@@ -50,7 +50,7 @@ def test_every_generated_day_builds_with_its_key():
     days = [d for d in default_corpus() if d.family == "generated"]
     assert {d.layout for d in days} == {"uniform", "clustered", "mixed"}
     built = [load_day(d.key) for d in days]
-    assert {i.n_requests for i in built} == {100, 150, 200, 300}
+    assert {i.n_requests for i in built} == {100, 150, 200, 300, 500, 1000}  # up to a city's day
     first = built[0]
     assert first.name == days[0].key
     a = first.available[1:]

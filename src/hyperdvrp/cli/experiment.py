@@ -184,8 +184,8 @@ def _register_run(sub: argparse._SubParsersAction) -> None:
         "--corpus",
         choices=("default",),
         help="run on the corpus of days instead of --instances: the 21 benchmarks, 12 variants of each "
-        "(resampled availability times, cut-offs 0.5-0.9, capacities scaled) and 36 generated days of "
-        "100-300 requests, 309 days, one run per day and arm unless --runs says otherwise",
+        "(resampled availability times, cut-offs 0.5-0.9, capacities scaled) and 42 generated days of "
+        "100-1,000 requests, 315 days, one run per day and arm unless --runs says otherwise",
     )
     _add_where_options(p)
     p.add_argument(

@@ -383,8 +383,8 @@ def _register_solve(hsub: argparse._SubParsersAction) -> None:
         "--selector",
         choices=("forest", "ols"),
         help="with --arms: the model that chooses the arm, fitted on every stored day: 'forest' (default; "
-        "scikit-learn's random forest of every arm's ratio, days weighted by the reference arm's score, the "
-        "better on held-out days in docs/portfolio.md) or 'ols' (per arm, step-AIC OLS: the paper's model)",
+        "scikit-learn's random forest of every arm's ratio, the best on held-out days in docs/portfolio.md) "
+        "or 'ols' (per arm, step-AIC OLS: the paper's model)",
     )
     so.set_defaults(func=run_solve)
 

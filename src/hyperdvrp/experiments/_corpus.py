@@ -144,21 +144,31 @@ def load_day(key: str) -> Instance:
 
 
 def default_corpus(
-    variants: int = 12, generated: int = 36, sizes: tuple[int, ...] = (100, 150, 200, 300)
+    variants: int = 12,
+    generated: int = 36,
+    sizes: tuple[int, ...] = (100, 150, 200, 300),
+    city: int = 6,
+    city_sizes: tuple[int, ...] = (500, 1000),
 ) -> list[CorpusDay]:
-    """The corpus ``experiment run --corpus`` runs: 21 benchmarks, ``variants`` of each, ``generated`` days.
+    """The corpus ``experiment run --corpus`` runs: 21 benchmarks, ``variants`` of each, generated days.
 
     Variant ``k`` of a benchmark has seed ``k``, the cut-off ``0.5 + 0.1 (k mod 5)`` and the capacity
     scaled by 0.75, 1 or 1.5 (``k mod 3``), so each benchmark has every cut-off and every capacity.
     Generated day ``k`` cycles through the layouts, the ``sizes``, degrees of dynamism 0.3-0.9 and
-    capacities of 5, 10 and 20 mean demands.  The defaults make 21 + 252 + 36 = 309 days.
+    capacities of 5, 10 and 20 mean demands; then ``city`` days of a city's size (``city_sizes``,
+    seeds after theirs) cycle through the layouts and sizes at 20 mean demands (at 5, a 1,000-request
+    day would be 200 routes).  The defaults make 21 + 252 + 36 + 6 = 315 days.
     """
     generated_keys = []
-    for k in range(generated):
+    for k in range(generated + city):
         layout = LAYOUTS[k % len(LAYOUTS)]
-        n = sizes[(k // len(LAYOUTS)) % len(sizes)]
         dynamism = _DYNAMISMS[k % len(_DYNAMISMS)]
-        capacity = _GEN_CAPACITIES[(k // 2) % len(_GEN_CAPACITIES)]
+        if k < generated:
+            n = sizes[(k // len(LAYOUTS)) % len(sizes)]
+            capacity = _GEN_CAPACITIES[(k // 2) % len(_GEN_CAPACITIES)]
+        else:
+            n = city_sizes[((k - generated) // len(LAYOUTS)) % len(city_sizes)]
+            capacity = _GEN_CAPACITIES[-1]
         generated_keys.append(f"{DAY_PREFIX}gen:{layout}:n={n}:seed={k}:dynamism={dynamism:g}:capacity={capacity:g}")
     # variant seed by variant seed, the generated days spread among them: a run stopped
     # half-way has covered every source and every family alike

@@ -168,7 +168,7 @@ class PortfolioReport:
         return {g: dict(c) for g, c in out.items()}
 
 
-_SIZES = ("< 100", "100-149", "150-249", ">= 250")
+_SIZES = ("< 100", "100-149", "150-249", "250-499", ">= 500")
 _DYNAMISM = ("< 0.35", "0.35-0.55", "0.55-0.75", ">= 0.75")
 _LAYOUTS = ("c (Christofides)", "f (Fisher)", "tai (Taillard)", "gen uniform", "gen clustered", "gen mixed")
 _GROUPS = {"size": _SIZES, "dynamism": _DYNAMISM, "layout": _LAYOUTS}
@@ -184,7 +184,7 @@ def dynamism(day: CorpusDay) -> float:
 def _group(day: CorpusDay, by: str) -> str:
     if by == "size":
         n = load_day(day.key).n_requests
-        return _SIZES[(n >= 100) + (n >= 150) + (n >= 250)]
+        return _SIZES[(n >= 100) + (n >= 150) + (n >= 250) + (n >= 500)]
     if by == "dynamism":
         x = dynamism(day)
         return _DYNAMISM[(x >= 0.35) + (x >= 0.55) + (x >= 0.75)]
@@ -280,9 +280,9 @@ def fit_choice(
 ) -> tuple[RatioSelector | ForestSelector, Training]:
     """A selector fitted on every stored day, for choosing the arm of a new day.
 
-    ``selector`` is ``"forest"`` (the random forest with days weighted by the reference arm's score,
-    the better of the two on held-out days in ``docs/portfolio.md``) or ``"ols"`` (per arm, step-AIC
-    OLS: the paper's model generalised).
+    ``selector`` is ``"forest"`` (the random forest, every day weighing alike: the best selector on
+    held-out days in ``docs/portfolio.md``, where weighting days by score lets the few city-sized
+    days decide the fit) or ``"ols"`` (per arm, step-AIC OLS: the paper's model generalised).
     """
     if selector not in ("forest", "ols"):
         raise HyperdvrpError(f"the selector must be 'forest' or 'ols', got {selector!r}")
@@ -298,8 +298,7 @@ def fit_choice(
     Y = np.array([[t.means[k][a] / t.means[k][reference] for a in names] for k in keys])
     if selector == "ols":
         return RatioSelector().fit(X, Y, names, list(candidates)), t
-    w = np.array([t.means[k][reference] for k in keys])
-    return ForestSelector(weighted=True).fit(X, Y, names, list(candidates), weights=w), t
+    return ForestSelector().fit(X, Y, names, list(candidates)), t
 
 
 def _held_out_single_best(means: dict[str, dict[str, float]], groups: dict[str, str], names: list[str]) -> dict:
