@@ -25,6 +25,16 @@ def test_default_corpus_has_every_source_family_and_cutoff():
     assert {d.family for d in days[:60]} == {"benchmark", "variant", "generated"}
 
 
+def test_the_city_days_add_to_the_corpus_without_renaming_a_day():
+    """Stored runs are found by day key: the 309 days before the city days keep theirs."""
+    before = [d.key for d in default_corpus(city=0)]
+    now = [d.key for d in default_corpus()]
+    assert len(before) == 309 and now[:309] == before
+    city = [load_day(k) for k in now[309:]]
+    assert sorted(i.n_requests for i in city) == [500, 500, 500, 1000, 1000, 1000]
+    assert {parse_day(k).layout for k in now[309:]} == {"uniform", "clustered", "mixed"}
+
+
 def test_variant_keeps_locations_and_resamples_times():
     base = load_instance("c100")
     key = "day:variant:c100:seed=2:cutoff=0.7:capacity=0.75"
