@@ -46,6 +46,7 @@ from ..experiments._hyperheuristic import (
 from ..experiments._store import DEFAULT_STORE, ResultsStore, StoreNotFoundError, check_store
 from ..selection import (
     PAPER_MODEL_FEATURES,
+    SELECTORS,
     TableFormatError,
     check_same_instances,
     fit_model,
@@ -381,7 +382,7 @@ def _register_solve(hsub: argparse._SubParsersAction) -> None:
     _arms_options(so)
     so.add_argument(
         "--selector",
-        choices=("forest", "ols"),
+        choices=tuple(SELECTORS),
         help="with --arms: the model that chooses the arm, fitted on every stored day: 'forest' (default; "
         "scikit-learn's random forest of every arm's ratio, the best on held-out days in docs/portfolio.md) "
         "or 'ols' (per arm, step-AIC OLS: the paper's model)",

@@ -38,7 +38,7 @@ import numpy as np
 
 from ..core._errors import HyperdvrpError
 from ..plotting._wins import plot_wins
-from ..selection._choice import ForestSelector, RatioSelector, grouped_choices
+from ..selection._choice import SELECTORS, ForestSelector, RatioSelector, grouped_choices
 from ..selection._features import MOMENTS
 from ..selection._morning import EXTRA_FEATURES, morning_features
 from ._arms import Arm
@@ -234,6 +234,14 @@ def training(
     return Training(scores, features, means, groups)
 
 
+def _reference(names: Sequence[str], reference: str | None) -> str:
+    """The arm ratios are taken to: ``reference``, or the first arm."""
+    reference = reference or names[0]
+    if reference not in names:
+        raise HyperdvrpError(f"the reference arm {reference!r} is not in the portfolio ({', '.join(names)})")
+    return reference
+
+
 def build(
     store: str | Path,
     arms: Sequence[Arm],
@@ -252,9 +260,7 @@ def build(
         When fewer than three sources have runs of every arm, or ``reference`` is not an arm.
     """
     names = [a.name for a in arms]
-    reference = reference or names[0]
-    if reference not in names:
-        raise HyperdvrpError(f"the reference arm {reference!r} is not in the portfolio ({', '.join(names)})")
+    reference = _reference(names, reference)
     t = training(store, arms, budget=budget, days=days, n_refs=n_refs)
     choices = grouped_choices(
         t.features,
@@ -284,21 +290,17 @@ def fit_choice(
     held-out days in ``docs/portfolio.md``, where weighting days by score lets the few city-sized
     days decide the fit) or ``"ols"`` (per arm, step-AIC OLS: the paper's model generalised).
     """
-    if selector not in ("forest", "ols"):
-        raise HyperdvrpError(f"the selector must be 'forest' or 'ols', got {selector!r}")
+    if selector not in SELECTORS:
+        raise HyperdvrpError(f"the selector must be one of {', '.join(SELECTORS)}, got {selector!r}")
     names = [a.name for a in arms]
-    reference = reference or names[0]
-    if reference not in names:
-        raise HyperdvrpError(f"the reference arm {reference!r} is not in the portfolio ({', '.join(names)})")
+    reference = _reference(names, reference)
     t = training(store, arms, budget=budget, min_sources=0)
     if len(t.scores) < 3:
         raise HyperdvrpError(f"{store}: {len(t.scores)} days have runs of every arm; the choice needs at least 3")
     keys = list(t.means)
     X = np.array([[float(t.features[k][c]) for c in candidates] for k in keys])
     Y = np.array([[t.means[k][a] / t.means[k][reference] for a in names] for k in keys])
-    if selector == "ols":
-        return RatioSelector().fit(X, Y, names, list(candidates)), t
-    return ForestSelector().fit(X, Y, names, list(candidates)), t
+    return SELECTORS[selector]().fit(X, Y, names, list(candidates)), t
 
 
 def _held_out_single_best(means: dict[str, dict[str, float]], groups: dict[str, str], names: list[str]) -> dict:
