@@ -8,8 +8,8 @@ corpus ordered by size, the smallest and the largest included), the two runs
 of a day one after the other so that both see the same load (after one
 untimed run of each, which compiles the kernels), and prints per size class
 the mean wall time per day of each, their ratio, and HGS's mean iterations
-per day.  The iteration count
-is deterministic; only the wall times depend on the machine and its load.
+per day.  The iteration count is deterministic; only the wall times depend on
+the machine and its load.
 """
 
 from __future__ import annotations
