@@ -101,3 +101,17 @@ def test_with_four_runs_the_oracle_is_picked_on_the_mean_of_two_and_scored_on_th
     assert cross == pytest.approx(100 * (32 - (35 + 34) / 2) / 32)
     assert "the mean of 2 runs" in render(r) and "on the 2 days with 4 runs of each of a, b" in render(r)
     assert "--corpus default --budget 1000 --runs 4 --store STORE" in render(r)
+
+
+def test_the_largest_losses_are_listed_with_their_share_of_the_oracles_gain():
+    r = _report(["b", "b", "a"])  # wrong on c75 only: 1100 against 1000
+    assert [(d.day.key, loss) for d, loss in r.losses("sel")] == [("c75", pytest.approx(100.0))]
+    text = render(r)
+    room = 1301 - 1290.1
+    assert f"| c75 | 75 | b | a | 100.0 | {100 * 100 / room:.1f} |" in text
+    assert "This day carries 100% of its loss against the oracle" in text
+    assert f"from {100 * (1301 - 1390.1) / room:.0f}% to 100%" in text
+
+
+def test_no_loss_table_when_every_choice_is_right():
+    assert "loses most" not in render(_report(["b", "a", "a"]))

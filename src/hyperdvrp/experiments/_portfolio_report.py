@@ -158,6 +158,15 @@ class PortfolioReport:
         right = sum(self.choices[selector][d.day.key] == self.best(d) for d in days)
         return right, len(days)
 
+    def losses(self, selector: str) -> list[tuple[DayScores, float]]:
+        """Each day the selector chose worse than the day's best arm, with the cost, largest first."""
+        out = []
+        for d in self.days:
+            loss = d.mean(self.choices[selector][d.day.key]) - d.mean(self.best(d))
+            if loss > 0:
+                out.append((d, loss))
+        return sorted(out, key=lambda x: -x[1])
+
     def wins(self, by: str) -> dict[str, dict[str, int]]:
         """Days each arm is best, per group of days: ``by`` is ``size``, ``dynamism`` or ``layout``."""
         out: dict[str, Counter[str]] = {}
@@ -424,6 +433,55 @@ def _selector_rows(r: PortfolioReport) -> list[dict]:
     return rows
 
 
+LOSS_COLUMNS = (
+    Column("day", "held-out day"),
+    Column("requests", "requests", "d", "r"),
+    Column("chosen", "chosen"),
+    Column("best", "day's best"),
+    Column("loss", "loss (chosen - best)", ",.1f", "r"),
+    Column("share", "of the oracle's gain over the single best [%]", ".1f", "r"),
+)
+
+
+def _losses(r: PortfolioReport, k: int = 5) -> list[str]:
+    """The days that cost the selector nearest the goal (by the sum) the most: how few days decide the sum."""
+    ranked = [n for n in r.choices if r.captured(n) is not None]
+    if not ranked:
+        return []
+    name = max(ranked, key=lambda n: r.captured(n) or 0.0)
+    losses = r.losses(name)
+    if not losses:
+        return []
+    room = r.measure(r.single_best()) - r.oracle()
+    rows = [
+        {
+            "day": d.day.key,
+            "requests": load_day(d.day.key).n_requests,
+            "chosen": r.choices[name][d.day.key],
+            "best": r.best(d),
+            "loss": loss,
+            "share": 100.0 * loss / room,
+        }
+        for d, loss in losses[:k]
+    ]
+    d0, first = losses[0]
+    top = math.fsum(loss for _, loss in losses[:k])
+    total = math.fsum(loss for _, loss in losses)
+    return [
+        f"Where {name} loses most (the {len(rows)} largest of its {len(losses)} wrong choices; "
+        "its loss against each day's best arm, and that loss as a share of the oracle's gain over the "
+        "single best by the sum):",
+        "",
+        render_table(rows, LOSS_COLUMNS, "md"),
+        "",
+        ("This day carries" if len(rows) == 1 else f"These {len(rows)} days carry")
+        + f" {100.0 * top / total:.0f}% of its loss against the oracle. The right arm on "
+        f"`{d0.day.key}` alone would move its share of the oracle's gain from {_pct(r.captured(name))} to "
+        f"{_pct((r.captured(name) or 0.0) + first / room)}.",
+        "",
+    ]
+
+
 def _wins_table(r: PortfolioReport, by: str) -> str:
     wins = r.wins(by)
     cols = (Column("group", by), *(Column(a, a, "d", "r") for a in r.names), Column("days", "days", "d", "r"))
@@ -502,6 +560,7 @@ def render(r: PortfolioReport, figures: Sequence[str] = (), extra: Sequence[str]
         "",
         *_verdict(r, room),
         "",
+        *_losses(r),
         *extra,
     ]
     lines += ["## Where each arm wins", ""]
