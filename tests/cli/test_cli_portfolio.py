@@ -100,9 +100,10 @@ def test_the_choice_during_the_day_runs_resumes_and_is_reported(tmp_path, capsys
     md = (docs / "portfolio.md").read_text()
     assert "## The choice during the day" in md and "On the 3 held-out days with an in-day run" in md
     assert "| in-day: the forest on the rest of the day every 10 slices | 2mpso, memso |" in md
-    # the page says how it was written, the in-day options included
-    assert "experiment portfolio --arms benchmarks/portfolio.toml --members 2mpso,memso --budget 1000 --store STORE " \
-        "--out docs --every 10\n" in md
+    # the page says how it was written, with the arms file and folder as given, the in-day options included
+    assert f"experiment portfolio --arms {arms} --members 2mpso,memso --budget 1000 --store STORE " \
+        f"--out {docs} --every 10\n" in md
+    assert f"hyperdvrp experiment run --arms {arms} --corpus default --budget 1000 " in md
     assert (docs / "portfolio_in_day.png").read_bytes()[:4] == b"\x89PNG"
     # the stored run is an ordinary run: its schedule valid, its slices' arms kept
     from hyperdvrp.experiments._store import ResultsStore

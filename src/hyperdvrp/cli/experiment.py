@@ -472,7 +472,14 @@ def portfolio(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise HyperdvrpError(f"--out {out}: exists and is not a directory")
-    report = build(args.store, arms, budget=args.budget, reference=args.reference)
+    report = build(
+        args.store,
+        arms,
+        budget=args.budget,
+        reference=args.reference,
+        arms_file=args.arms,
+        out=args.out,
+    )
     extra: list[str] = []
     figures: dict = {}
     if args.members:

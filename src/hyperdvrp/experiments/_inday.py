@@ -265,6 +265,8 @@ class InDayComparison:
     arms: tuple[Arm, ...]
     others: dict[str, dict[str, InDayScore]]  # other in-day variants (a label: runs by day), on the same days
     all_days: tuple[str, ...] = ()  # the keys of every day of the report
+    arms_file: str | None = "benchmarks/portfolio.toml"  # as the Reproduce lines name it; None: the paper's pair
+    out: str = "docs"
 
     def total(self, pick: str | dict[str, str]) -> float:
         """Sum over the days of the score of an arm (``str``), a choice (``{day: arm}``) or ``"(oracle)"``."""
@@ -317,7 +319,9 @@ def compare_in_day(
         report.features, means, groups, names, names[0], report.candidates, [ForestSelector(weighted=True)]
     )[PER_DAY]
     every_day = tuple(d.day.key for d in report.days)
-    return InDayComparison(inday, keep, runs, report.choices[PER_DAY], members, report.arms, other, every_day)
+    return InDayComparison(
+        inday, keep, runs, report.choices[PER_DAY], members, report.arms, other, every_day, report.arms_file, report.out
+    )
 
 
 def _rows(c: InDayComparison) -> list[dict]:
@@ -435,7 +439,8 @@ def section(c: InDayComparison, figure: bool = True) -> list[str]:
     if figure:
         lines += [f"![in-day choice against the per-day choices, single best and oracle]({FIGURE})", ""]
     budget = "" if c.inday.budget is None else f" --budget {c.inday.budget}"
-    common = f"--arms benchmarks/portfolio.toml --members {','.join(c.inday.names)}{budget} --store STORE"
+    arms = f"--arms {c.arms_file} " if c.arms_file else ""
+    common = f"{arms}--members {','.join(c.inday.names)}{budget} --store STORE"
     n_slices = c.inday.members[0].config(budget=c.inday.budget).slices
     everies = sorted({c.inday.every, *(n_slices for o in c.others if o.startswith("per day"))})
     lines += ["Reproduce:", "", "```"]
@@ -447,8 +452,8 @@ def section(c: InDayComparison, figure: bool = True) -> list[str]:
         lines += [f"hyperdvrp experiment branch {common}", f"hyperdvrp experiment inday {common} --later"]
     controls = [k for k in everies if k != c.inday.every]
     lines += [
-        f"hyperdvrp experiment portfolio --arms benchmarks/portfolio.toml --members {','.join(c.inday.names)}"
-        f"{budget} --store STORE --out docs --every {c.inday.every}"
+        f"hyperdvrp experiment portfolio {arms}--members {','.join(c.inday.names)}"
+        f"{budget} --store STORE --out {c.out} --every {c.inday.every}"
         + (f" --controls {','.join(map(str, controls))}" if controls else "")
         + (" --later" if later else ""),
         "```",

@@ -92,6 +92,8 @@ class PortfolioReport:
     budget: int | None
     store: str
     candidates: list[str] = field(default_factory=lambda: list(CANDIDATES))
+    arms_file: str | None = "benchmarks/portfolio.toml"  # as the Reproduce lines name it; None: the paper's pair
+    out: str = "docs"
 
     @property
     def names(self) -> list[str]:
@@ -260,8 +262,12 @@ def build(
     days: Sequence[CorpusDay] | None = None,
     candidates: Sequence[str] = CANDIDATES,
     n_refs: int = 50,
+    arms_file: str | None = "benchmarks/portfolio.toml",
+    out: str = "docs",
 ) -> PortfolioReport:
     """Scores, features and held-out choices of ``arms`` on the days of ``store`` (or ``days``).
+
+    ``arms_file`` and ``out`` are how the page's Reproduce lines name the arms file and the output folder.
 
     Raises
     ------
@@ -281,7 +287,9 @@ def build(
         [RatioSelector(), ForestSelector(), ForestSelector(weighted=True)],
     )
     choices["held-out single best"] = _held_out_single_best(t.means, t.groups, names)
-    return PortfolioReport(tuple(arms), reference, t.scores, t.features, choices, budget, str(store), list(candidates))
+    return PortfolioReport(
+        tuple(arms), reference, t.scores, t.features, choices, budget, str(store), list(candidates), arms_file, out
+    )
 
 
 def fit_choice(
@@ -584,14 +592,15 @@ def _reproduce(r: PortfolioReport) -> list[str]:
     budget = "" if r.budget is None else f" --budget {r.budget}"
     most = max((len(d.scores[r.reference]) for d in r.days), default=1)
     runs = "" if most == 1 else f" --runs {most}"
+    arms = f" --arms {r.arms_file}" if r.arms_file else ""
     return [
         "## Reproduce",
         "",
         "```",
-        f"hyperdvrp experiment run --arms benchmarks/portfolio.toml --corpus default{budget}{runs} --store STORE",
-        f"hyperdvrp experiment portfolio --arms benchmarks/portfolio.toml{budget} --store STORE --out docs",
-        f"hyperdvrp hh loo --arms benchmarks/portfolio.toml{budget or ' --budget 1000000'} --store STORE",
-        f"hyperdvrp hh solve DAY --arms benchmarks/portfolio.toml{budget or ' --budget 1000000'} --store STORE",
+        f"hyperdvrp experiment run{arms} --corpus default{budget}{runs} --store STORE",
+        f"hyperdvrp experiment portfolio{arms}{budget} --store STORE --out {r.out}",
+        f"hyperdvrp hh loo{arms}{budget or ' --budget 1000000'} --store STORE",
+        f"hyperdvrp hh solve DAY{arms}{budget or ' --budget 1000000'} --store STORE",
         "```",
         "",
         "Without --budget the PSOs run at the paper's 10^6 evaluations. An arms file names one table per arm: "
