@@ -2,7 +2,7 @@
 
     python benchmarks/hgs_wall_time.py --per-sqrt 4 --days 24 --budget 20000
 
-Runs 2MPSO (published settings) and HGS (``iterations=1000, per_sqrt=K``) on
+Runs 2MPSO (published settings) and HGS (``iterations=--iterations, per_sqrt=K``) on
 ``--days`` corpus days spread over the sizes (evenly spaced in the default
 corpus ordered by size, the smallest and the largest included), the two runs
 of a day one after the other so that both see the same load (after one
@@ -30,6 +30,7 @@ def main() -> None:
     ap.add_argument("--days", type=int, default=24)
     ap.add_argument("--budget", type=int, default=20_000)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--iterations", type=int, default=1000, help="HGS's cap on iterations per slice")
     args = ap.parse_args()
     corpus = sorted(default_corpus(), key=lambda d: (load_day(d.key).n_requests, d.key))
     picks = sorted({round(i * (len(corpus) - 1) / max(args.days - 1, 1)) for i in range(args.days)})
@@ -41,7 +42,7 @@ def main() -> None:
         inst = load_day(day.key)
         kw = {"cutoff": day.cutoff} if day.family == "variant" else {}
         a = solve(inst, "2mpso", args.seed, budget=args.budget, **kw)
-        params = {"iterations": 1000, "per_sqrt": args.per_sqrt}
+        params = {"iterations": args.iterations, "per_sqrt": args.per_sqrt}
         b = solve(inst, "hgs", args.seed, budget=args.budget, params=params, **kw)
         rows.append((inst.n_requests, a.wall_time_s, b.wall_time_s, b.evaluations))
         print(f"{day.key}: n={inst.n_requests} 2mpso {a.wall_time_s:.2f} s, hgs {b.wall_time_s:.2f} s "
