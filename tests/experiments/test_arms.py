@@ -148,3 +148,15 @@ def test_cli_runs_a_portfolio_and_resumes(tmp_path, capsys):
     assert rc == 0 and "4 runs stored, 0 already in the store" in out
     rc, out, _ = run_cli(capsys, argv)
     assert rc == 0 and "0 runs stored, 4 already in the store" in out
+
+
+@pytest.mark.parametrize("name", ["portfolio.toml", "portfolio_1e6.toml"])
+def test_the_shipped_portfolios_parse_and_leave_the_budget_to_the_command(name):
+    from pathlib import Path
+
+    arms = read_arms(Path(__file__).parents[2] / "benchmarks" / name)
+    assert {"2mpso", "memso", "hgs", "greedy"} <= {a.name for a in arms}
+    assert all("budget" not in a.settings for a in arms)  # the PSOs take --budget (10^6 without it)
+    hgs = next(a for a in arms if a.name == "hgs")
+    # hgs gets 2MPSO's wall time as a count of iterations: per_sqrt at 20,000, a fixed 500 a slice at 10^6
+    assert hgs.params == ({"iterations": 1000, "per_sqrt": 3} if name == "portfolio.toml" else {"iterations": 500})
