@@ -452,7 +452,7 @@ LOSS_COLUMNS = (
 
 
 def _losses(r: PortfolioReport, k: int = 5) -> list[str]:
-    """The days that cost the selector nearest the goal (by the sum) the most: how few days decide the sum."""
+    """The days that cost the selector nearest the goal (by the sum) the most: how much a few days weigh."""
     ranked = [n for n in r.choices if r.captured(n) is not None]
     if not ranked:
         return []
