@@ -5,7 +5,13 @@ import pytest
 from hyperdvrp.experiments._arms import Arm
 from hyperdvrp.experiments._corpus import parse_day
 from hyperdvrp.experiments._portfolio import DayScores
-from hyperdvrp.experiments._portfolio_report import ORACLE, PortfolioReport, goal_met, render
+from hyperdvrp.experiments._portfolio_report import (
+    HELD_OUT_SINGLE_BEST,
+    ORACLE,
+    PortfolioReport,
+    goal_met,
+    render,
+)
 
 ARMS = (Arm("a", "greedy"), Arm("b", "greedy", {}, {"dispatch": "early"}))
 
@@ -115,3 +121,10 @@ def test_the_largest_losses_are_listed_with_their_share_of_the_oracles_gain():
 
 def test_no_loss_table_when_every_choice_is_right():
     assert "loses most" not in render(_report(["b", "a", "a"]))
+
+
+def test_the_loss_table_is_of_a_model_not_of_the_held_out_single_best_baseline():
+    r = _report(["b", "b", "a"])  # sel: captured far below 0
+    r.choices[HELD_OUT_SINGLE_BEST] = {"c50": "a", "c75": "a", "f71": "a"}  # captured 0, yet no model
+    assert r.captured(HELD_OUT_SINGLE_BEST) == 0.0 > r.captured("sel")
+    assert "Where sel loses most" in render(r)

@@ -63,6 +63,8 @@ __all__ = [
 CANDIDATES: tuple[str, ...] = (*MOMENTS, "nc", *EXTRA_FEATURES)
 #: the pick of :meth:`PortfolioReport.measure` that is every day's best arm
 ORACLE = "(oracle)"
+#: the choice that runs, on each held-out day, the single best arm of the training days (a baseline, no model)
+HELD_OUT_SINGLE_BEST = "held-out single best"
 #: Welch's test level for "significantly different"
 ALPHA = 0.05
 
@@ -286,7 +288,7 @@ def build(
         candidates,
         [RatioSelector(), ForestSelector(), ForestSelector(weighted=True)],
     )
-    choices["held-out single best"] = _held_out_single_best(t.means, t.groups, names)
+    choices[HELD_OUT_SINGLE_BEST] = _held_out_single_best(t.means, t.groups, names)
     return PortfolioReport(
         tuple(arms), reference, t.scores, t.features, choices, budget, str(store), list(candidates), arms_file, out
     )
@@ -452,8 +454,8 @@ LOSS_COLUMNS = (
 
 
 def _losses(r: PortfolioReport, k: int = 5) -> list[str]:
-    """The days that cost the selector nearest the goal (by the sum) the most: how much a few days weigh."""
-    ranked = [n for n in r.choices if r.captured(n) is not None]
+    """The days that cost the model nearest the goal (by the sum) the most: how much a few days weigh."""
+    ranked = [n for n in r.choices if n != HELD_OUT_SINGLE_BEST and r.captured(n) is not None]
     if not ranked:
         return []
     name = max(ranked, key=lambda n: r.captured(n) or 0.0)
