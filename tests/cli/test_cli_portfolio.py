@@ -164,4 +164,4 @@ def test_branching_labels_decisions_and_trains_the_later_model(tmp_path, capsys)
     assert rc == 0
     md = (docs / "portfolio.md").read_text()
     assert "| in-day: later decisions (every 10 slices) by the forest on branching labels | 2mpso, memso |" in md
-    assert "--out docs --every 10 --later\n" in md
+    assert f"--out {docs} --every 10 --later\n" in md
