@@ -36,7 +36,7 @@ from ..selection._inday import SliceChoice
 from ._arms import Arm
 from ._corpus import CorpusDay, load_day
 from ._portfolio import DayScores, _penalty
-from ._portfolio_report import CANDIDATES, PortfolioReport, Training, training
+from ._portfolio_report import ARMS_FILE, CANDIDATES, PortfolioReport, Training, training
 from ._report import Column, render_table
 from ._runner import ExperimentError, _now, run_record
 from ._store import ResultsStore, RunRecord, config_hash
@@ -265,7 +265,7 @@ class InDayComparison:
     arms: tuple[Arm, ...]
     others: dict[str, dict[str, InDayScore]]  # other in-day variants (a label: runs by day), on the same days
     all_days: tuple[str, ...] = ()  # the keys of every day of the report
-    arms_file: str | None = "benchmarks/portfolio.toml"  # as the Reproduce lines name it; None: the paper's pair
+    arms_file: str | None = ARMS_FILE  # as the Reproduce lines name it
     out: str = "docs"
 
     def total(self, pick: str | dict[str, str]) -> float:

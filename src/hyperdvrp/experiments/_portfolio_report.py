@@ -65,6 +65,8 @@ CANDIDATES: tuple[str, ...] = (*MOMENTS, "nc", *EXTRA_FEATURES)
 ORACLE = "(oracle)"
 #: the choice that runs, on each held-out day, the single best arm of the training days (a baseline, no model)
 HELD_OUT_SINGLE_BEST = "held-out single best"
+#: the arms file a page's Reproduce lines name unless told another (None there: the paper's pair, no file)
+ARMS_FILE = "benchmarks/portfolio.toml"
 #: Welch's test level for "significantly different"
 ALPHA = 0.05
 
@@ -94,7 +96,7 @@ class PortfolioReport:
     budget: int | None
     store: str
     candidates: list[str] = field(default_factory=lambda: list(CANDIDATES))
-    arms_file: str | None = "benchmarks/portfolio.toml"  # as the Reproduce lines name it; None: the paper's pair
+    arms_file: str | None = ARMS_FILE  # as the Reproduce lines name it
     out: str = "docs"
 
     @property
@@ -264,7 +266,7 @@ def build(
     days: Sequence[CorpusDay] | None = None,
     candidates: Sequence[str] = CANDIDATES,
     n_refs: int = 50,
-    arms_file: str | None = "benchmarks/portfolio.toml",
+    arms_file: str | None = ARMS_FILE,
     out: str = "docs",
 ) -> PortfolioReport:
     """Scores, features and held-out choices of ``arms`` on the days of ``store`` (or ``days``).
@@ -455,10 +457,11 @@ LOSS_COLUMNS = (
 
 def _losses(r: PortfolioReport, k: int = 5) -> list[str]:
     """The days that cost the model nearest the goal (by the sum) the most: how much a few days weigh."""
-    ranked = [n for n in r.choices if n != HELD_OUT_SINGLE_BEST and r.captured(n) is not None]
+    captured = {n: r.captured(n) for n in r.choices if n != HELD_OUT_SINGLE_BEST}
+    ranked = {n: c for n, c in captured.items() if c is not None}
     if not ranked:
         return []
-    name = max(ranked, key=lambda n: r.captured(n) or 0.0)
+    name = max(ranked, key=ranked.__getitem__)
     losses = r.losses(name)
     if not losses:
         return []
@@ -486,8 +489,8 @@ def _losses(r: PortfolioReport, k: int = 5) -> list[str]:
         "",
         ("This day carries" if len(rows) == 1 else f"These {len(rows)} days carry")
         + f" {100.0 * top / total:.0f}% of its loss against the oracle. The right arm on "
-        f"`{d0.day.key}` alone would move its share of the oracle's gain from {_pct(r.captured(name))} to "
-        f"{_pct((r.captured(name) or 0.0) + first / room)}.",
+        f"`{d0.day.key}` alone would move its share of the oracle's gain from {_pct(ranked[name])} to "
+        f"{_pct(ranked[name] + first / room)}.",
         "",
     ]
 
