@@ -2,6 +2,7 @@
 
     python benchmarks/scale.py                       # 9 days x 3 algorithms, then docs/scale.md
     python benchmarks/scale.py --budget 10000 --layouts uniform --day-seeds 1 --runs /tmp/smoke.csv --docs ''
+    python benchmarks/scale.py --cutoff 0            # the same days with every request known in the morning
     python benchmarks/scale.py --no-run              # only rewrite the tables from the stored runs
 
 The days are ``<layout>-<n>-s<seed>`` of ``benchmarks/_days.py``.  Each day
@@ -66,6 +67,7 @@ FIELDS = (
     "cpu_s",
     "time_limit_s",
     "commit",
+    "cutoff",
 )
 #: HGS iterations per slice and budget high enough that only the clock stops it
 UNBOUNDED = 10**9
@@ -79,17 +81,22 @@ def _commit() -> str:
     return out.stdout.strip() if out.returncode == 0 else ""
 
 
-def run_pso(inst: Instance, algorithm: str, budget: int, seed: int) -> Result:
+def _cutoff(cutoff: float | None) -> dict[str, float]:
+    """The simulation override of a cut-off; ``None`` keeps the algorithm's published one."""
+    return {} if cutoff is None else {"cutoff": cutoff}
+
+
+def run_pso(inst: Instance, algorithm: str, budget: int, seed: int, cutoff: float | None = None) -> Result:
     """A day with ``algorithm`` at ``budget`` evaluations, its published settings, the schedule checked."""
     from hyperdvrp.algorithms import solve
 
-    return solve(inst, algorithm, seed=seed, budget=budget)
+    return solve(inst, algorithm, seed=seed, budget=budget, **_cutoff(cutoff))
 
 
-def run_timed(inst: Instance, algorithm: str, seconds: float, seed: int) -> Result:
+def run_timed(inst: Instance, algorithm: str, seconds: float, seed: int, cutoff: float | None = None) -> Result:
     """A day with ``algorithm`` limited only by the clock: ``seconds`` for the whole day, split over its slices."""
     algo = make_algorithm(algorithm, iterations=UNBOUNDED)
-    cfg = default_config(algorithm, budget=UNBOUNDED * 1000)
+    cfg = default_config(algorithm, budget=UNBOUNDED * 1000, **_cutoff(cutoff))
     day = DaySimulation(tuple(inst.coords[0]), inst.capacity, inst.day_length, algo, cfg, seed, inst.name)
     start = time.monotonic()
     for s, ids in enumerate(submission_order(inst, cfg)):
@@ -118,18 +125,32 @@ def append_run(path: Path, row: dict[str, object]) -> None:
         w.writerow(row)
 
 
-def find_run(runs: list[dict[str, str]], dig: str, algorithm: str, budget: int, seed: int) -> dict[str, str] | None:
-    """The last stored run of that day (by digest), algorithm, budget and seed."""
+def find_run(
+    runs: list[dict[str, str]], dig: str, algorithm: str, budget: int, seed: int, cutoff: float | None = None
+) -> dict[str, str] | None:
+    """The last stored run of that day (by digest), algorithm, budget, seed and cut-off (empty: the published one)."""
+    want = "" if cutoff is None else f"{cutoff:g}"
     hits = [
         r
         for r in runs
-        if r["digest"] == dig and r["algorithm"] == algorithm and int(r["budget"]) == budget and int(r["seed"]) == seed
+        if r["digest"] == dig
+        and r["algorithm"] == algorithm
+        and int(r["budget"]) == budget
+        and int(r["seed"]) == seed
+        and (r.get("cutoff") or "") == want
     ]
     return hits[-1] if hits else None
 
 
 def _row(
-    inst: Instance, algorithm: str, budget: int, seed: int, r: Result, cpu: float, limit: float | None
+    inst: Instance,
+    algorithm: str,
+    budget: int,
+    seed: int,
+    r: Result,
+    cpu: float,
+    limit: float | None,
+    cutoff: float | None = None,
 ) -> dict[str, object]:
     return {
         "day": inst.name,
@@ -145,6 +166,7 @@ def _row(
         "cpu_s": f"{cpu:.2f}",
         "time_limit_s": "" if limit is None else f"{limit:.2f}",
         "commit": _commit(),
+        "cutoff": "" if cutoff is None else f"{cutoff:g}",
     }
 
 
@@ -212,6 +234,12 @@ def main() -> None:
     ap.add_argument("--day-seeds", default="1,2,3", help="comma-separated seeds of the days")
     ap.add_argument("--budget", type=int, default=1_000_000, help="fitness evaluations of each PSO run")
     ap.add_argument("--seed", type=int, default=1, help="seed of the runs")
+    ap.add_argument(
+        "--cutoff",
+        type=float,
+        default=None,
+        help="cut-off ratio of every run (0: every request known in the morning); default: each algorithm's own",
+    )
     ap.add_argument("--bound-seconds", type=float, default=60.0, help="PyVRP's time for a bound not yet stored")
     ap.add_argument("--bounds", type=Path, default=DEFAULT_BOUNDS, help="CSV of the bounds (benchmarks/bound.py)")
     ap.add_argument("--runs", type=Path, default=DEFAULT_RUNS, help="CSV the runs are appended to and resumed from")
@@ -240,40 +268,49 @@ def main() -> None:
             )  # fmt: skip
         bounds.append((inst.name, bound))
         for a in PSOS:
-            r = find_run(read_runs(args.runs), dig, a, args.budget, args.seed)
+            r = find_run(read_runs(args.runs), dig, a, args.budget, args.seed, args.cutoff)
             if r is None and not args.no_run:
                 cpu = time.process_time()
-                res = run_pso(inst, a, args.budget, args.seed)
+                res = run_pso(inst, a, args.budget, args.seed, args.cutoff)
                 cpu = time.process_time() - cpu
-                append_run(args.runs, _row(inst, a, args.budget, args.seed, res, cpu, None))
+                append_run(args.runs, _row(inst, a, args.budget, args.seed, res, cpu, None, args.cutoff))
                 print(f"{inst.name}: {a} {res.total_distance:.2f} in {res.wall_time_s:.1f} s", flush=True)
-                r = find_run(read_runs(args.runs), dig, a, args.budget, args.seed)
+                r = find_run(read_runs(args.runs), dig, a, args.budget, args.seed, args.cutoff)
             if r is not None:
                 chosen[(inst.name, a)] = r
-        r = find_run(read_runs(args.runs), dig, "hgs", args.budget, args.seed)
+        r = find_run(read_runs(args.runs), dig, "hgs", args.budget, args.seed, args.cutoff)
         pso_walls = [float(chosen[(inst.name, a)]["wall_s"]) for a in PSOS if (inst.name, a) in chosen]
         if r is None and not args.no_run and len(pso_walls) == len(PSOS):
             limit = max(pso_walls)
             cpu = time.process_time()
-            res = run_timed(inst, "hgs", limit, args.seed)
+            res = run_timed(inst, "hgs", limit, args.seed, args.cutoff)
             cpu = time.process_time() - cpu
-            append_run(args.runs, _row(inst, "hgs", args.budget, args.seed, res, cpu, limit))
+            append_run(args.runs, _row(inst, "hgs", args.budget, args.seed, res, cpu, limit, args.cutoff))
             print(
                 f"{inst.name}: hgs {res.total_distance:.2f} in {res.wall_time_s:.1f} s (given {limit:.1f})", flush=True
             )
-            r = find_run(read_runs(args.runs), dig, "hgs", args.budget, args.seed)
+            r = find_run(read_runs(args.runs), dig, "hgs", args.budget, args.seed, args.cutoff)
         if r is not None:
             chosen[(inst.name, "hgs")] = r
     text = render(bounds, chosen)
     print(text)
     if args.docs:
+        option = "" if args.cutoff is None else f" --cutoff {args.cutoff:g}"
+        cut = (
+            ""
+            if args.cutoff is None
+            else f", every run at cut-off {args.cutoff:g} (the requests that arrive after {args.cutoff:g} T are known "
+            "at the start of the day)"
+        )
         intro = (
             f"`python benchmarks/scale.py --n {args.n} --layouts {args.layouts} --day-seeds {args.day_seeds} "
-            f"--budget {args.budget} --seed {args.seed}`: 2MPSO and MEMSO at {args.budget:,} evaluations, HGS "
-            "given the wall time of the slower of the two on each day (its 'evaluations' are HGS iterations); "
+            f"--budget {args.budget} --seed {args.seed}{option}`: 2MPSO and MEMSO at {args.budget:,} evaluations, "
+            "HGS given the wall time of the slower of the two on each day (its 'evaluations' are HGS "
+            f"iterations){cut}; "
             "the bound is the best stored in `benchmarks/results/bounds.csv`.\n\n"
         )
-        replace_section(Path(args.docs), f"scale n={args.n} budget={args.budget}", intro + text)
+        section = f"scale n={args.n} budget={args.budget}" + ("" if args.cutoff is None else f" cutoff={args.cutoff:g}")
+        replace_section(Path(args.docs), section, intro + text)
 
 
 if __name__ == "__main__":

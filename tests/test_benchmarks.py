@@ -81,6 +81,25 @@ def test_a_stored_run_is_found_again_by_day_algorithm_budget_and_seed(tmp_path):
     assert scale.find_run(runs, "y", "2mpso", 100, 1) is None
 
 
+def test_a_run_at_another_cutoff_is_another_run_and_old_rows_are_at_the_published_one(tmp_path):
+    path = tmp_path / "runs.csv"
+    old = [f for f in scale.FIELDS if f != "cutoff"]  # a CSV written before the column existed
+    values = {"digest": "x", "algorithm": "2mpso", "budget": "100", "seed": "1", "distance": "7"}
+    path.write_text(",".join(old) + "\n" + ",".join(values.get(f, "") for f in old) + "\n")
+    assert scale.find_run(scale.read_runs(path), "x", "2mpso", 100, 1)["distance"] == "7"
+    assert scale.find_run(scale.read_runs(path), "x", "2mpso", 100, 1, cutoff=0.0) is None
+    fresh = tmp_path / "fresh.csv"
+    row = dict.fromkeys(scale.FIELDS, "")
+    scale.append_run(fresh, {**row, "digest": "x", "algorithm": "2mpso", "budget": 100, "seed": 1, "distance": "5"})
+    scale.append_run(
+        fresh, {**row, "digest": "x", "algorithm": "2mpso", "budget": 100, "seed": 1, "distance": "4", "cutoff": "0"}
+    )
+    runs = scale.read_runs(fresh)
+    assert scale.find_run(runs, "x", "2mpso", 100, 1)["distance"] == "5"
+    assert scale.find_run(runs, "x", "2mpso", 100, 1, cutoff=0.0)["distance"] == "4"
+    assert scale.find_run(runs, "x", "2mpso", 100, 1, cutoff=0.5) is None
+
+
 def _run(distance: float, wall: float = 1.0, evaluations: int = 100, rejected: int = 0) -> dict[str, str]:
     return {
         "distance": str(distance),
