@@ -76,31 +76,6 @@ def test_local_search_counts_its_moves_within_the_budget():
     assert algo.local_moves == 0
 
 
-def test_phase1_is_skipped_only_after_a_failed_division_and_while_nothing_is_new(monkeypatch):
-    """A swarm that found no feasible division is not run again until a request is new (or another arm planned)."""
-    slices: list[tuple[int, int]] = []  # (slice, new requests) of every slice that plans pending requests
-    divided: list[int] = []
-    optimize, phase1 = TwoMPSO.optimize, TwoMPSO._phase1
-
-    def recording_optimize(self, snapshot):
-        if snapshot.pending.size and snapshot.budget >= 2:
-            slices.append((snapshot.slice_index, int(snapshot.new.size)))
-        return optimize(self, snapshot)
-
-    def failing_phase1(self, args, seeds, budget):
-        divided.append(self._snapshot.slice_index)
-        x, _, used = phase1(self, args, seeds, budget)
-        return x, np.inf, used
-
-    monkeypatch.setattr(TwoMPSO, "optimize", recording_optimize)
-    monkeypatch.setattr(TwoMPSO, "_phase1", failing_phase1)
-    _, _, _, result = _run("c50", budget=40_000, seed=1)
-    expected = [s for q, (s, new) in enumerate(slices) if q == 0 or new > 0]
-    assert divided == expected
-    assert len(expected) < len(slices)  # the slices after the cut-off have nothing new: the test has cases
-    assert result.total_distance > 0
-
-
 def test_capacitated_clustering_respects_capacity_when_it_can():
     inst = known_day("tai100a")
     req = np.arange(1, inst.n_requests + 1)

@@ -12,9 +12,7 @@ Phase 1, division of the requests (one continuous swarm)
     Or-opt.  The fitness is the total length of the free parts of the routes
     plus penalties for load over the capacity and for returning after the
     end of the day.  The whole swarm is decoded and evaluated by one compiled
-    call, :func:`_evaluate_centres`.  A slice with no new request after a
-    slice whose swarm found no feasible division skips the phase: the
-    requests are the same, and the routes only tighter.
+    call, :func:`_evaluate_centres`.
 Local search of the chosen plan
     The better of the swarm's best feasible particle and the greedy
     continuation is improved by a granular local search
@@ -218,7 +216,6 @@ class TwoMPSO(Algorithm):
         self._settled: set[int] = set()
         self._settled_now: set[int] = set()
         self._cursor = 0
-        self._divided: bool | None = None
         self.repairs = 0
         self.greedy_wins = 0
         self.handovers = 0
@@ -255,7 +252,6 @@ class TwoMPSO(Algorithm):
             self._plan, self._vehicles = [list(r) for r in snapshot.previous], nveh
             self._centres = [None] * len(self._plan)
             self._succ, self._heads, self._settled = {}, set(), set()  # nothing the search settled holds
-            self._divided = None
             self.handovers += 1
         baseline = extend_plan(snapshot, self._plan, self._vehicles)
         if snapshot.pending.size == 0:
@@ -315,11 +311,7 @@ class TwoMPSO(Algorithm):
             max(0, budget1 - p.phase1_iterations * p.particles),
         )
         budget1 -= local
-        if snapshot.new.size == 0 and self._divided is False:  # nothing new, and no feasible division last slice
-            best_x, best_f, used = carry.reshape(-1), np.inf, 0
-        else:
-            best_x, best_f, used = self._phase1(args, [carry, base, cc], budget1)
-            self._divided = bool(np.isfinite(best_f))
+        best_x, best_f, used = self._phase1(args, [carry, base, cc], budget1)
         base_cost = _plan_length(snapshot, [baseline[i] for i in open_v], open_v, base_fresh)
         used += 1
         if best_f < base_cost - MIN_IMPROVEMENT:
