@@ -18,7 +18,10 @@ solution is feasible in real arithmetic.  The distance printed is the real
 ``--output`` (CSV, one line per day, time and seed; a day is recognised by a
 digest of its data, so a changed generator does not reuse a stale bound);
 ``--write-docs`` puts every stored bound into the ``bounds`` section of
-``docs/scale.md`` (``--no-run --write-docs``: only that).
+``docs/scale.md`` (``--no-run --write-docs``: only that), and the 21
+benchmarks' dynamic results (the paper's and ours, ``--runs``) against their
+bounds into its ``bounds benchmarks`` section: how far above the bound an
+algorithm stands on the days the paper was measured on.
 """
 
 from __future__ import annotations
@@ -28,18 +31,21 @@ import csv
 import hashlib
 import math
 import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 from _days import load_day
 from _docs import markdown_table, replace_section
 
-from hyperdvrp.core import BENCHMARKS, Instance, leg_lengths, static_bks
+from hyperdvrp.core import BENCHMARKS, Instance, leg_lengths, paper_table3, static_bks
 from hyperdvrp.core.constants import ROUNDING
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_OUTPUT = ROOT / "benchmarks" / "results" / "bounds.csv"
 DOCS = ROOT / "docs" / "scale.md"
+RUNS = (ROOT / "docs" / "runs_2mpso.csv", ROOT / "docs" / "runs_memso.csv")
 FIELDS = ("instance", "digest", "n", "seconds", "seed", "distance", "vehicles", "static_bks", "above_bks_percent")
 
 
@@ -153,6 +159,53 @@ def bounds_section(rows: list[dict[str, str]]) -> str:
     return out
 
 
+def read_runs(paths: Sequence[Path]) -> dict[tuple[str, str], list[float]]:
+    """The distances of the stored runs (``docs/runs_*.csv``) by (instance, algorithm)."""
+    out: dict[tuple[str, str], list[float]] = {}
+    for path in paths:
+        with path.open(encoding="utf-8", newline="") as fh:
+            for r in csv.DictReader(fh):
+                out.setdefault((r["instance"], r["algorithm"]), []).append(float(r["total_distance"]))
+    return out
+
+
+def benchmark_gaps_section(bounds: list[dict[str, str]], runs: dict[tuple[str, str], list[float]]) -> str:
+    """Each benchmark's paper and stored results as percentages above its best stored bound, and their means.
+
+    A mean over the benchmarks weighs every day alike, as the scale tables do.
+    """
+    best: dict[str, float] = {}
+    size: dict[str, str] = {}
+    for r in bounds:
+        best[r["instance"]] = min(float(r["distance"]), best.get(r["instance"], math.inf))
+        size[r["instance"]] = r["n"]
+    paper = paper_table3()
+    names = [b for b in BENCHMARKS if b in best and (b, "2mpso") in runs and (b, "memso") in runs]
+    counts = {len(v) for k, v in runs.items() if k[0] in names}
+
+    def above(value: float, name: str) -> float:
+        return 100 * (value / best[name] - 1)
+
+    cols: list[tuple[str, Callable[[str], float]]] = [
+        ("2MPSO paper avg", lambda b: above(cast(float, paper[b]["twompso_avg"]), b)),
+        ("2MPSO ours mean", lambda b: above(float(np.mean(runs[b, "2mpso"])), b)),
+        ("2MPSO ours best", lambda b: above(min(runs[b, "2mpso"]), b)),
+        ("MEMSO paper avg", lambda b: above(cast(float, paper[b]["memso_avg"]), b)),
+        ("MEMSO ours mean", lambda b: above(float(np.mean(runs[b, "memso"])), b)),
+    ]
+    table = {name: [f(name) for _, f in cols] for name in names}
+    rows = [[b, size[b], f"{best[b]:.2f}", *(f"{v:+.1f}%" for v in table[b])] for b in names]
+    means = np.mean([table[b] for b in names], axis=0) if names else []
+    rows.append([f"mean of {len(names)}", "", "", *(f"**{v:+.1f}%**" for v in means)])
+    runs_note = " or ".join(str(c) for c in sorted(counts))
+    return (
+        markdown_table(["benchmark", "n", "bound", *(c for c, _ in cols)], rows)
+        + f"\nOurs: the stored grid runs ({runs_note} runs per benchmark and algorithm; `docs/runs_2mpso.csv` and "
+        "`docs/runs_memso.csv` are at 10^6 evaluations with the published settings); the paper's: its Table 3 "
+        "averages.\n"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument(
@@ -166,14 +219,26 @@ def main() -> None:
     ap.add_argument("--output", type=Path, default=DEFAULT_OUTPUT, help="CSV the bounds are written to")
     ap.add_argument("--docs", type=Path, default=DOCS, help="the page --write-docs writes its section into")
     ap.add_argument(
-        "--write-docs", action="store_true", help="write every stored bound into section 'bounds' of --docs"
+        "--runs",
+        type=Path,
+        nargs="+",
+        default=list(RUNS),
+        help="the stored benchmark runs (CSV with instance, algorithm, total_distance) set against the bounds",
+    )
+    ap.add_argument(
+        "--write-docs",
+        action="store_true",
+        help="write every stored bound into section 'bounds' of --docs, and the benchmark runs against them into "
+        "section 'bounds benchmarks'",
     )
     ap.add_argument("--no-run", action="store_true", help="solve nothing (with --write-docs: only rewrite the section)")
     args = ap.parse_args()
     if not args.no_run:
         run(args)
     if args.write_docs:
-        replace_section(args.docs, "bounds", bounds_section(read_bounds(args.output)))
+        bounds = read_bounds(args.output)
+        replace_section(args.docs, "bounds", bounds_section(bounds))
+        replace_section(args.docs, "bounds benchmarks", benchmark_gaps_section(bounds, read_runs(args.runs)))
 
 
 def run(args: argparse.Namespace) -> None:

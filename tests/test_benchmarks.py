@@ -149,3 +149,31 @@ def test_the_bounds_section_puts_benchmarks_in_the_papers_order_next_to_their_be
     assert lines[2].startswith("| c50 |") and lines[2].endswith("| -0.00% |")
     assert lines[3].startswith("| tai75a |") and lines[3].endswith("| +0.50% |")
     assert lines[-1] == "| uniform-n1000-s1 | 1 | 1 | 1 | 1 |"
+
+
+def test_the_benchmark_runs_are_set_against_their_smallest_bound_and_averaged_over_the_benchmarks():
+    row = dict.fromkeys(bound.FIELDS, "")
+    bounds = [
+        {**row, "instance": "c75", "n": "75", "distance": "1000"},
+        {**row, "instance": "c50", "n": "50", "distance": "600"},
+        {**row, "instance": "c50", "n": "50", "distance": "500"},
+        {**row, "instance": "uniform-n1000-s1", "n": "1000", "distance": "7"},  # no runs: left out
+    ]
+    runs = {
+        ("c50", "2mpso"): [550.0, 600.0],
+        ("c50", "memso"): [500.0],
+        ("c75", "2mpso"): [1000.0],
+        ("c75", "memso"): [1200.0, 1300.0],
+    }
+    lines = bound.benchmark_gaps_section(bounds, runs).splitlines()
+    paper = bound.paper_table3()
+    c50_paper = 100 * (paper["c50"]["twompso_avg"] / 500 - 1)
+    assert lines[2] == f"| c50 | 50 | 500.00 | {c50_paper:+.1f}% | +15.0% | +10.0% | " + (
+        f"{100 * (paper['c50']['memso_avg'] / 500 - 1):+.1f}% | +0.0% |"
+    )
+    c75 = lines[3].split(" | ")
+    assert c75[:3] == ["| c75", "75", "1000.00"] and c75[4:6] == ["+0.0%", "+0.0%"] and c75[7] == "+25.0% |"
+    assert lines[4].startswith("| mean of 2 |  |  |")
+    assert lines[4].split(" | ")[4] == "**+7.5%**"  # 2MPSO ours mean: (15 + 0) / 2
+    assert lines[4].split(" | ")[7].rstrip(" |") == "**+12.5%**"  # MEMSO ours mean: (0 + 25) / 2
+    assert "1 or 2 runs per benchmark" in lines[-1]
