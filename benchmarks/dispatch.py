@@ -31,10 +31,8 @@ def main() -> None:
     table = np.zeros((len(names), len(pairs)))
     for i, name in enumerate(names):
         for j, (dispatch, advance) in enumerate(pairs):
-            runs = [
-                solve(name, args.algorithm, seed=s, dispatch=dispatch, advance=advance, budget=args.budget).total_distance
-                for s in range(1, args.seeds + 1)
-            ]
+            settings = {"dispatch": dispatch, "advance": advance, "budget": args.budget}
+            runs = [solve(name, args.algorithm, seed=s, **settings).total_distance for s in range(1, args.seeds + 1)]
             table[i, j] = np.mean(runs)
     wins = np.bincount(table.argmin(axis=1), minlength=len(pairs))
     print(f"{args.algorithm}: sum over {len(names)} benchmarks of the mean of {args.seeds} seed(s)")

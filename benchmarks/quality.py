@@ -91,7 +91,9 @@ def main() -> None:
     DOCS.mkdir(exist_ok=True)
     with (DOCS / f"runs_{args.algorithm}.csv").open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["instance", "algorithm", "seed", "budget", "total_distance", "vehicles", "evaluations", "wall_time_s"])
+        w.writerow(
+            ["instance", "algorithm", "seed", "budget", "total_distance", "vehicles", "evaluations", "wall_time_s"]
+        )
         for r in runs:
             w.writerow([r.instance, r.algorithm, r.seed, r.budget, f"{r.total_distance:.6f}", r.vehicles,
                         r.evaluations, f"{r.wall_time_s:.3f}"])
