@@ -5,7 +5,7 @@ import pytest
 
 from hyperdvrp.core import load_instance
 from hyperdvrp.selection import PAPER_MODEL_FEATURES, leave_one_out, paper_features, paper_results
-from hyperdvrp.selection._choice import ForestSelector, RatioSelector, grouped_choices
+from hyperdvrp.selection._choice import ForestSelector, PairwiseSelector, RatioSelector, grouped_choices
 from hyperdvrp.selection._morning import PORTFOLIO_FEATURES, morning_features
 
 
@@ -38,7 +38,9 @@ def _synthetic(n_per_source=12, sources=8, seed=0):
     return feats, scores, groups
 
 
-@pytest.mark.parametrize("selector", [RatioSelector(), ForestSelector(n_estimators=50)])
+@pytest.mark.parametrize(
+    "selector", [RatioSelector(), ForestSelector(n_estimators=50), PairwiseSelector(n_estimators=50)]
+)
 def test_selector_picks_the_arm_best_in_its_region(selector):
     feats, scores, groups = _synthetic()
     chosen = grouped_choices(feats, scores, groups, ["r", "a", "b"], "r", ["x", "y"], [selector])[selector.name]
@@ -47,6 +49,22 @@ def test_selector_picks_the_arm_best_in_its_region(selector):
     right = sum(chosen[d] == best[d] for d in clear)
     assert right >= 0.95 * len(clear)
     assert {best[d] for d in clear} == {"r", "a", "b"}
+
+
+def test_pairwise_selector_weighs_days_by_what_the_wrong_arm_costs():
+    """Days the features cannot tell apart: 'a' is better on 40 by a hair, 'b' on 20 by far."""
+    X = np.zeros((60, 1))
+    b_wins = np.arange(60) % 3 == 0
+    Y = np.column_stack([np.ones(60), np.where(b_wins, 0.8, 1.001)])  # ratios of (a, b) to a
+    arms = ["a", "b"]
+    assert (PairwiseSelector(n_estimators=50).fit(X, Y, arms, ["x"]).predict(X) == 1).all()  # costs, not counts
+    # weighted by the days' scores, the hair-thin days can still decide if they are the long ones
+    heavy = PairwiseSelector(n_estimators=50, weighted=True)
+    assert heavy.name == "pairwise forests, cost = score difference"
+    assert (heavy.fit(X, Y, arms, ["x"], weights=np.where(b_wins, 1.0, 1000.0)).predict(X) == 0).all()
+    # an arm never better fits no model and is never chosen
+    never = PairwiseSelector().fit(X, np.column_stack([np.ones(60), np.full(60, 1.1)]), arms, ["x"])
+    assert never.pairs_[0, 1] == 1.0 and (never.predict(X) == 0).all()
 
 
 def test_ratio_selector_finds_the_variable_of_each_arm():

@@ -38,7 +38,7 @@ import numpy as np
 
 from ..core._errors import HyperdvrpError
 from ..plotting._wins import plot_wins
-from ..selection._choice import SELECTORS, ForestSelector, RatioSelector, grouped_choices
+from ..selection._choice import SELECTORS, ForestSelector, PairwiseSelector, RatioSelector, grouped_choices
 from ..selection._features import MOMENTS
 from ..selection._morning import EXTRA_FEATURES, morning_features
 from ._arms import Arm
@@ -288,7 +288,13 @@ def build(
         names,
         reference,
         candidates,
-        [RatioSelector(), ForestSelector(), ForestSelector(weighted=True)],
+        [
+            RatioSelector(),
+            ForestSelector(),
+            ForestSelector(weighted=True),
+            PairwiseSelector(),
+            PairwiseSelector(weighted=True),
+        ],
     )
     choices[HELD_OUT_SINGLE_BEST] = _held_out_single_best(t.means, t.groups, names)
     return PortfolioReport(

@@ -7,7 +7,10 @@ same step-AIC, :func:`hyperdvrp.selection._stepwise.step_aic`), gives the
 reference the ratio 1, and picks the smallest prediction; with the pair
 (MEMSO, reference 2MPSO) it is the paper's model exactly.
 :class:`ForestSelector` puts scikit-learn's random forest (one multi-output
-regressor of the same ratios) beside it.
+regressor of the same ratios) beside it, and :class:`PairwiseSelector` the
+cost-sensitive pairwise forests of SATzilla 2012 (Xu, Hutter, Hoos &
+Leyton-Brown): for each pair of arms a classifier of which is better, each
+day weighing by what the wrong one costs, and the arm with the most votes.
 
 :func:`grouped_choices` evaluates selectors on the same folds, each fold
 holding out every day of some *sources* (a benchmark and all its variants,
@@ -19,6 +22,7 @@ gap statistic) take the training median.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -28,7 +32,7 @@ import numpy as np
 from ..core._errors import HyperdvrpError
 from ._stepwise import _design, step_aic
 
-__all__ = ["Selector", "RatioSelector", "ForestSelector", "grouped_choices", "SELECTORS"]
+__all__ = ["Selector", "RatioSelector", "ForestSelector", "PairwiseSelector", "grouped_choices", "SELECTORS"]
 
 
 class Selector(Protocol):
@@ -163,6 +167,82 @@ class ForestSelector:
 
     def predict(self, X: np.ndarray) -> np.ndarray:
         return np.argmin(self.ratios(X), axis=1)
+
+
+@dataclass
+class PairwiseSelector:
+    """For every pair of arms a random forest classifying which is better; the arm with the most votes wins.
+
+    A day's weight in the pair's classifier is what choosing the worse of the
+    two costs on it: the difference of their ratios, times the weight
+    :func:`grouped_choices` passes (the reference arm's score) with
+    ``weighted``, which makes it the difference of the two scores, what a
+    sum of scores loses.  So the days where the pair barely differs (and
+    the better one is mostly noise) hardly count.  Equal votes go to the arm
+    with the larger summed probability of winning its pairs.
+    """
+
+    n_estimators: int = 300
+    min_samples_leaf: int = 3
+    random_state: int = 0
+    weighted: bool = False
+    name: str = "pairwise forests, cost-sensitive"
+
+    def __post_init__(self) -> None:
+        if self.weighted and self.name == "pairwise forests, cost-sensitive":
+            self.name = "pairwise forests, cost = score difference"
+
+    def fit(
+        self,
+        X: np.ndarray,
+        ratios: np.ndarray,
+        arms: Sequence[str],
+        features: Sequence[str],
+        weights: np.ndarray | None = None,
+    ) -> PairwiseSelector:
+        from sklearn.ensemble import RandomForestClassifier
+
+        _check(X, ratios, arms)
+        self.median_ = _medians(X)
+        Xf = _fill(X, self.median_)
+        scale = weights if self.weighted and weights is not None else np.ones(len(X))
+        self.n_arms_ = len(arms)
+        self.pairs_: dict[tuple[int, int], object] = {}
+        for i in range(len(arms)):
+            for j in range(i + 1, len(arms)):
+                cost = np.abs(ratios[:, i] - ratios[:, j]) * scale
+                first = ratios[:, i] < ratios[:, j]
+                won = math.fsum(cost[first])
+                if won == 0.0 or won == math.fsum(cost):  # one arm never loses where it matters: no model
+                    self.pairs_[i, j] = float(won > 0.0)
+                    continue
+                self.pairs_[i, j] = RandomForestClassifier(
+                    n_estimators=self.n_estimators,
+                    min_samples_leaf=self.min_samples_leaf,
+                    random_state=self.random_state,
+                    n_jobs=1,
+                ).fit(Xf, first, sample_weight=cost)
+        return self
+
+    def wins(self, X: np.ndarray) -> np.ndarray:
+        """Each arm's votes plus a thousandth of its summed probability of winning (columns in arm order)."""
+        Xf = _fill(np.asarray(X, dtype=float), self.median_)
+        votes = np.zeros((len(Xf), self.n_arms_))
+        prob = np.zeros_like(votes)
+        for (i, j), model in self.pairs_.items():
+            if isinstance(model, float):
+                p = np.full(len(Xf), model)
+            else:
+                classes = list(model.classes_)  # type: ignore[attr-defined]
+                p = model.predict_proba(Xf)[:, classes.index(True)]  # type: ignore[attr-defined]
+            votes[:, i] += p > 0.5
+            votes[:, j] += p <= 0.5
+            prob[:, i] += p
+            prob[:, j] += 1.0 - p
+        return votes + 1e-3 * prob
+
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        return np.argmax(self.wins(X), axis=1)
 
 
 #: the selectors a portfolio report compares, by name
