@@ -66,6 +66,14 @@ def test_hh_solve_runs_the_chosen_arm(tmp_path, capsys):
     ols = json.loads(text)["portfolio"]
     assert ols["selector"] == "step-AIC OLS" and set(ols["selected"]) == {"2mpso", "memso"}
     assert ols["ratios"]["memso"] != ratios["memso"]  # another model, another prediction
+    rc, text, err = run_cli(capsys, ["hh", "solve", "c50", "--arms", str(arms), "--store", str(store), "--budget",
+                                     "1000", "--selector", "pairwise", "--json"])
+    assert rc == 0
+    pairwise = json.loads(text)["portfolio"]
+    assert pairwise["selector"] == "pairwise forests, cost-sensitive" and "ratios" not in pairwise
+    assert sorted(pairwise["votes"].values()) == [0, 1]  # one pair, one vote
+    assert pairwise["arm"] == max(pairwise["votes"], key=pairwise["votes"].__getitem__)
+    assert "predicted votes: 2mpso" in err
     rc, _, err = run_cli(capsys, ["hh", "solve", "c50", "--store", str(store), "--selector", "ols"])
     assert "--selector chooses among the arms of --arms" in one_line_error(rc, err)
 

@@ -384,8 +384,9 @@ def _register_solve(hsub: argparse._SubParsersAction) -> None:
         "--selector",
         choices=tuple(SELECTORS),
         help="with --arms: the model that chooses the arm, fitted on every stored day: 'forest' (default; "
-        "scikit-learn's random forest of every arm's ratio, the best on held-out days in docs/portfolio.md) "
-        "or 'ols' (per arm, step-AIC OLS: the paper's model)",
+        "scikit-learn's random forest of every arm's ratio, the best on held-out days in docs/portfolio.md), "
+        "'ols' (per arm, step-AIC OLS: the paper's model) or 'pairwise' (SATzilla 2012's cost-sensitive random "
+        "forest classifier per pair of arms; the arm with the most votes)",
     )
     so.set_defaults(func=run_solve)
 
@@ -396,9 +397,10 @@ def _arms_options(p: argparse.ArgumentParser) -> None:
         metavar="FILE.toml",
         help="choose among the arms of this portfolio file ([arms.NAME] tables; docs/portfolio.md) instead of "
         "MEMSO/2MPSO, from the store's days that have runs of every arm at --budget: every arm's score over "
-        "the reference arm's is predicted, the smallest prediction wins. 'hh solve' fits the model of "
-        "--selector on every such day; 'hh loo' holds out every day of one source (a benchmark and its "
-        "variants) at a time and compares step-AIC OLS per arm and random forests",
+        "the reference arm's is predicted and the smallest prediction wins (or, with the pairwise selector, "
+        "each pair's better arm and the most votes). 'hh solve' fits the model of --selector on every such "
+        "day; 'hh loo' holds out every day of one source (a benchmark and its variants) at a time and compares "
+        "step-AIC OLS per arm, random forests and pairwise forests",
     )
     p.add_argument("--reference", metavar="ARM", help="with --arms: the arm ratios are taken to (default: the first)")
 
@@ -617,7 +619,7 @@ def _portfolio_solve(args: argparse.Namespace) -> int:
     from ..core._instance import load_instance
     from ..experiments._arms import read_arms
     from ..experiments._portfolio_report import CANDIDATES, fit_choice
-    from ..selection._choice import RatioSelector
+    from ..selection._choice import PairwiseSelector, RatioSelector
     from ..selection._morning import morning_features
 
     if args.train or args.area is not None or args.convention != "morning":
@@ -635,16 +637,20 @@ def _portfolio_solve(args: argparse.Namespace) -> int:
     )
     cutoff = arms[0].config(budget=args.budget).cutoff
     feats = morning_features(instance, cutoff)
-    ratios = selector.ratios(np.array([[float(feats[c]) for c in CANDIDATES]]))[0]
-    arm = arms[int(np.argmin(ratios))]
-    note(
-        f"{selector.name} fitted on {len(training.scores)} stored days; predicted ratios: "
-        + ", ".join(f"{a.name} {r:.3f}" for a, r in zip(arms, ratios, strict=True))
-    )
+    x = np.array([[float(feats[c]) for c in CANDIDATES]])
+    arm = arms[int(selector.predict(x)[0])]
+    values: dict[str, float]
+    if isinstance(selector, PairwiseSelector):
+        what, values = "votes", {a.name: int(v) for a, v in zip(arms, selector.wins(x)[0][0], strict=True)}
+        shown = ", ".join(f"{a} {v}" for a, v in values.items())
+    else:
+        what, values = "ratios", {a.name: float(r) for a, r in zip(arms, selector.ratios(x)[0], strict=True)}
+        shown = ", ".join(f"{a} {r:.3f}" for a, r in values.items())
+    note(f"{selector.name} fitted on {len(training.scores)} stored days; predicted {what}: {shown}")
     result = solve(instance, arm.algorithm, args.seed, config=arm.config(budget=args.budget), params=dict(arm.params))
     choice = {
         "arm": arm.name,
-        "ratios": {a.name: float(r) for a, r in zip(arms, ratios, strict=True)},
+        what: values,
         "selector": selector.name,
         "selected": selector.selected_ if isinstance(selector, RatioSelector) else {},
     }

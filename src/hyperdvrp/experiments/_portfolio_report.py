@@ -310,12 +310,13 @@ def fit_choice(
     reference: str | None = None,
     candidates: Sequence[str] = CANDIDATES,
     selector: str = "forest",
-) -> tuple[RatioSelector | ForestSelector, Training]:
+) -> tuple[RatioSelector | ForestSelector | PairwiseSelector, Training]:
     """A selector fitted on every stored day, for choosing the arm of a new day.
 
     ``selector`` is ``"forest"`` (the random forest, every day weighing alike: the best selector on
     held-out days in ``docs/portfolio.md``, where weighting days by score lets the few city-sized
-    days decide the fit) or ``"ols"`` (per arm, step-AIC OLS: the paper's model generalised).
+    days decide the fit), ``"ols"`` (per arm, step-AIC OLS: the paper's model generalised) or
+    ``"pairwise"`` (SATzilla 2012's cost-sensitive pairwise forests).
     """
     if selector not in SELECTORS:
         raise HyperdvrpError(f"the selector must be one of {', '.join(SELECTORS)}, got {selector!r}")

@@ -224,11 +224,11 @@ class PairwiseSelector:
                 ).fit(Xf, first, sample_weight=cost)
         return self
 
-    def wins(self, X: np.ndarray) -> np.ndarray:
-        """Each arm's votes plus a thousandth of its summed probability of winning (columns in arm order)."""
+    def wins(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Each arm's votes (pairs it wins) and summed probability of winning its pairs, columns in arm order."""
         Xf = _fill(np.asarray(X, dtype=float), self.median_)
-        votes = np.zeros((len(Xf), self.n_arms_))
-        prob = np.zeros_like(votes)
+        votes = np.zeros((len(Xf), self.n_arms_), dtype=np.int64)
+        prob = np.zeros(votes.shape)
         for (i, j), model in self.pairs_.items():
             if isinstance(model, float):
                 p = np.full(len(Xf), model)
@@ -239,14 +239,15 @@ class PairwiseSelector:
             votes[:, j] += p <= 0.5
             prob[:, i] += p
             prob[:, j] += 1.0 - p
-        return votes + 1e-3 * prob
+        return votes, prob
 
     def predict(self, X: np.ndarray) -> np.ndarray:
-        return np.argmax(self.wins(X), axis=1)
+        votes, prob = self.wins(X)
+        return np.argmax(votes + 1e-3 * prob / max(1, self.n_arms_), axis=1)
 
 
 #: the selectors a portfolio report compares, by name
-SELECTORS = {"ols": RatioSelector, "forest": ForestSelector}
+SELECTORS = {"ols": RatioSelector, "forest": ForestSelector, "pairwise": PairwiseSelector}
 
 
 def grouped_choices(
