@@ -674,6 +674,13 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
             "the second, the forest weighted by score the first. An accuracy close to the share of days the "
             "single best wins means the morning's features barely tell the arms apart."
         )
+    selectors = [n for n in r.choices if n != HELD_OUT_SINGLE_BEST]
+    if len(selectors) > 1:
+        out += [
+            "",
+            f"The {len(selectors)} selectors are compared on the same folds, so the best of them, picked after "
+            "seeing this table, is an optimistic estimate of a selector chosen beforehand.",
+        ]
     noise = _noise(r)
     if noise is not None:
         spread, n = noise
