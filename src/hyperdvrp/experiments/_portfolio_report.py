@@ -561,7 +561,9 @@ def render(r: PortfolioReport, figures: Sequence[str] = (), extra: Sequence[str]
         "- Score of a run: its total distance plus, for each request it rejected, twice that request's distance "
         "from the depot; a day's score under an arm is the mean over its runs.",
         f"- Choice: per arm, backward step-AIC OLS of its score over {r.reference}'s (the paper's model, N arms), "
-        "the smallest prediction wins; beside it scikit-learn's random forest on the same ratios; both from the "
+        "the smallest prediction wins; beside it scikit-learn's random forest on the same ratios, and SATzilla "
+        "2012's pairwise random forest classifiers (one per pair of arms, each day weighing by what the worse arm "
+        "of the pair costs on it; the most votes win); all from the "
         f"morning's features only ({', '.join(r.candidates)}), on the same folds: every day of one source "
         "(a benchmark and its variants, or one generator layout) held out at a time.",
         "",
