@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import ClassVar, Protocol
 
 import numpy as np
 
@@ -123,7 +123,33 @@ class RatioSelector:
 
 
 @dataclass
-class ForestSelector:
+class _Forests:
+    """What the forest selectors share: the forests' settings, and a name that says whether days are weighted."""
+
+    n_estimators: int = 300
+    min_samples_leaf: int = 3
+    random_state: int = 0
+    weighted: bool = False
+    name: str = ""
+
+    #: the name, unweighted and weighted
+    names: ClassVar[tuple[str, str]] = ("", "")
+
+    def __post_init__(self) -> None:
+        self.name = self.name or self.names[self.weighted]
+
+    def _forest(self) -> dict:
+        """The keyword arguments of every scikit-learn forest this selector fits."""
+        return {
+            "n_estimators": self.n_estimators,
+            "min_samples_leaf": self.min_samples_leaf,
+            "random_state": self.random_state,
+            "n_jobs": 1,
+        }
+
+
+@dataclass
+class ForestSelector(_Forests):
     """scikit-learn's random forest regressing every arm's ratio at once; the smallest prediction wins.
 
     With ``weighted``, each day weighs by the weight :func:`grouped_choices`
@@ -131,15 +157,7 @@ class ForestSelector:
     days with large scores, and the forest then fits those best.
     """
 
-    n_estimators: int = 300
-    min_samples_leaf: int = 3
-    random_state: int = 0
-    weighted: bool = False
-    name: str = "random forest"
-
-    def __post_init__(self) -> None:
-        if self.weighted and self.name == "random forest":
-            self.name = "random forest, days weighted by score"
+    names: ClassVar[tuple[str, str]] = ("random forest", "random forest, days weighted by score")
 
     def fit(
         self,
@@ -153,12 +171,9 @@ class ForestSelector:
 
         _check(X, ratios, arms)
         self.median_ = _medians(X)
-        self.model_ = RandomForestRegressor(
-            n_estimators=self.n_estimators,
-            min_samples_leaf=self.min_samples_leaf,
-            random_state=self.random_state,
-            n_jobs=1,
-        ).fit(_fill(X, self.median_), ratios, sample_weight=weights if self.weighted else None)
+        self.model_ = RandomForestRegressor(**self._forest()).fit(
+            _fill(X, self.median_), ratios, sample_weight=weights if self.weighted else None
+        )
         return self
 
     def ratios(self, X: np.ndarray) -> np.ndarray:
@@ -170,7 +185,7 @@ class ForestSelector:
 
 
 @dataclass
-class PairwiseSelector:
+class PairwiseSelector(_Forests):
     """For every pair of arms a random forest classifying which is better; the arm with the most votes wins.
 
     A day's weight in the pair's classifier is what choosing the worse of the
@@ -182,15 +197,7 @@ class PairwiseSelector:
     with the larger summed probability of winning its pairs.
     """
 
-    n_estimators: int = 300
-    min_samples_leaf: int = 3
-    random_state: int = 0
-    weighted: bool = False
-    name: str = "pairwise forests, cost-sensitive"
-
-    def __post_init__(self) -> None:
-        if self.weighted and self.name == "pairwise forests, cost-sensitive":
-            self.name = "pairwise forests, cost = score difference"
+    names: ClassVar[tuple[str, str]] = ("pairwise forests, cost-sensitive", "pairwise forests, cost = score difference")
 
     def fit(
         self,
@@ -216,12 +223,7 @@ class PairwiseSelector:
                 if won == 0.0 or won == math.fsum(cost):  # one arm never loses where it matters: no model
                     self.pairs_[i, j] = float(won > 0.0)
                     continue
-                self.pairs_[i, j] = RandomForestClassifier(
-                    n_estimators=self.n_estimators,
-                    min_samples_leaf=self.min_samples_leaf,
-                    random_state=self.random_state,
-                    n_jobs=1,
-                ).fit(Xf, first, sample_weight=cost)
+                self.pairs_[i, j] = RandomForestClassifier(**self._forest()).fit(Xf, first, sample_weight=cost)
         return self
 
     def wins(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
