@@ -639,13 +639,12 @@ def _portfolio_solve(args: argparse.Namespace) -> int:
     feats = morning_features(instance, cutoff)
     x = np.array([[float(feats[c]) for c in CANDIDATES]])
     arm = arms[int(selector.predict(x)[0])]
-    values: dict[str, float]
     if isinstance(selector, PairwiseSelector):
-        what, values = "votes", {a.name: int(v) for a, v in zip(arms, selector.wins(x)[0][0], strict=True)}
-        shown = ", ".join(f"{a} {v}" for a, v in values.items())
+        what, predicted, fmt = "votes", selector.wins(x)[0][0].tolist(), "d"
     else:
-        what, values = "ratios", {a.name: float(r) for a, r in zip(arms, selector.ratios(x)[0], strict=True)}
-        shown = ", ".join(f"{a} {r:.3f}" for a, r in values.items())
+        what, predicted, fmt = "ratios", selector.ratios(x)[0].tolist(), ".3f"
+    values = dict(zip([a.name for a in arms], predicted, strict=True))
+    shown = ", ".join(f"{a} {v:{fmt}}" for a, v in values.items())
     note(f"{selector.name} fitted on {len(training.scores)} stored days; predicted {what}: {shown}")
     result = solve(instance, arm.algorithm, args.seed, config=arm.config(budget=args.budget), params=dict(arm.params))
     choice = {
