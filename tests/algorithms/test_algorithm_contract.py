@@ -11,6 +11,8 @@
 - **Memory**: no algorithm keeps a slice's distance matrix past its slice, so
   the simulator, which drops its own before it makes the next, holds one at a time.
 
+Each test runs over :data:`CASES`: every registered algorithm with its
+defaults, and the options that change what an algorithm reads of the day.
 An algorithm added to the registry without a probe below fails
 :func:`test_every_registered_algorithm_has_a_probe`.
 """
@@ -79,15 +81,28 @@ def _probe_hgs(monkeypatch, counter: Counter) -> None:
 
 #: name -> installs counters on the functions whose calls are the algorithm's evaluations
 PROBES: dict[str, Callable] = {"greedy": _probe_none, "2mpso": _probe_2mpso, "memso": _probe_memso, "hgs": _probe_hgs}
+#: case -> (algorithm, parameters): the registry at its defaults, and 2MPSO planning with sampled future requests
+CASES: dict[str, tuple[str, dict]] = {name: (name, {}) for name in sorted(ALGORITHMS)} | {
+    "2mpso-anticipation": ("2mpso", {"anticipation": 1.0})
+}
 
 
-def morning_plans(instance: Instance, name: str, t: float, seed: int = 3) -> list[tuple[float, list[list[int]], int]]:
+def _make(case: str):
+    name, params = CASES[case]
+    return make_algorithm(name, **params)
+
+
+def _config(case: str, **overrides):
+    return default_config(CASES[case][0], **overrides)
+
+
+def morning_plans(instance: Instance, case: str, t: float, seed: int = 3) -> list[tuple[float, list[list[int]], int]]:
     """Every plan the algorithm returned at a slice starting at or before ``t``, with its evaluations.
 
     Those plans were made on what was known at their slice, which is the same
     in a day and its twin; so are the known indices they are written in.
     """
-    algo = make_algorithm(name)
+    algo = _make(case)
     optimize = algo.optimize
     plans = []
 
@@ -98,16 +113,16 @@ def morning_plans(instance: Instance, name: str, t: float, seed: int = 3) -> lis
         return plan
 
     algo.optimize = watched
-    simulate(instance, algo, default_config(name, budget=BUDGET), seed=seed)
+    simulate(instance, algo, _config(case, budget=BUDGET), seed=seed)
     return plans
 
 
 @contextmanager
-def audited(monkeypatch, name: str) -> Iterator[tuple[object, list[tuple[int, int, int]]]]:
+def audited(monkeypatch, case: str) -> Iterator[tuple[object, list[tuple[int, int, int]]]]:
     """An algorithm whose every slice is recorded as ``(counted, reported, budget)``."""
     counter = Counter()
-    PROBES[name](monkeypatch, counter)
-    algo = make_algorithm(name)
+    PROBES[CASES[case][0]](monkeypatch, counter)
+    algo = _make(case)
     optimize = algo.optimize
     slices: list[tuple[int, int, int]] = []
 
@@ -121,80 +136,80 @@ def audited(monkeypatch, name: str) -> Iterator[tuple[object, list[tuple[int, in
     yield algo, slices
 
 
-def run(instance: Instance, name: str, seed: int = 3) -> Result:
-    return simulate(instance, make_algorithm(name), default_config(name, budget=BUDGET), seed=seed)
+def run(instance: Instance, case: str, seed: int = 3) -> Result:
+    return simulate(instance, _make(case), _config(case, budget=BUDGET), seed=seed)
 
 
 def test_every_registered_algorithm_has_a_probe():
     assert set(PROBES) == set(ALGORITHMS)
 
 
-@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+@pytest.mark.parametrize("case", list(CASES))
 @pytest.mark.parametrize("instance", ["c100", "tai75a"])
-def test_no_decision_depends_on_a_later_request(name, instance):
+def test_no_decision_depends_on_a_later_request(case, instance):
     day = load_instance(instance)
     t = MORNING * day.day_length
-    a, b = morning_plans(day, name, t), morning_plans(twin(day, t), name, t)
+    a, b = morning_plans(day, case, t), morning_plans(twin(day, t), case, t)
     assert len(a) >= 5 and sum(len(r) for _, routes, _ in a for r in routes) >= 20  # a morning with work in it
     assert a == b
 
 
-@pytest.mark.parametrize("name", sorted(ALGORITHMS))
-def test_evaluations_are_counted_and_within_each_slice_budget(monkeypatch, name):
+@pytest.mark.parametrize("case", list(CASES))
+def test_evaluations_are_counted_and_within_each_slice_budget(monkeypatch, case):
     inst = load_instance("c50")
-    cfg = default_config(name, budget=BUDGET)
-    with audited(monkeypatch, name) as (algo, slices):
+    cfg = _config(case, budget=BUDGET)
+    with audited(monkeypatch, case) as (algo, slices):
         result = simulate(inst, algo, cfg, seed=2)
     assert [c for c, _, _ in slices] == [r for _, r, _ in slices]
     assert all(r <= b for _, r, b in slices)
     assert result.evaluations == sum(r for _, r, _ in slices)
-    if name != "greedy":
+    if case != "greedy":
         assert result.evaluations > 0.5 * BUDGET  # the counters saw real work
 
 
-@pytest.mark.parametrize("name", sorted(ALGORITHMS))
-def test_same_seed_same_result_and_valid(name):
+@pytest.mark.parametrize("case", list(CASES))
+def test_same_seed_same_result_and_valid(case):
     inst = load_instance("tai75a")
-    cfg = default_config(name, budget=BUDGET)
-    a, b = run(inst, name, seed=5), run(inst, name, seed=5)
+    cfg = _config(case, budget=BUDGET)
+    a, b = run(inst, case, seed=5), run(inst, case, seed=5)
     assert a.to_dict() | {"wall_time_s": 0} == b.to_dict() | {"wall_time_s": 0}
     assert validate(inst, a.schedule, cfg) == []
 
 
-@pytest.mark.parametrize("name", sorted(ALGORITHMS))
-def test_a_late_cutoff_completes_with_a_valid_schedule(name):
+@pytest.mark.parametrize("case", list(CASES))
+def test_a_late_cutoff_completes_with_a_valid_schedule(case):
     """At cut-off 0.9 requests arrive too late for any vehicle: they are rejected, the day goes on."""
     inst = load_instance("tai75a")
-    cfg = default_config(name, budget=BUDGET, cutoff=0.9)
-    result = simulate(inst, make_algorithm(name), cfg, seed=1)
+    cfg = _config(case, budget=BUDGET, cutoff=0.9)
+    result = simulate(inst, _make(case), cfg, seed=1)
     assert result.rejected
     assert validate(inst, result.schedule, cfg) == []
 
 
-@pytest.mark.parametrize("name", sorted(ALGORITHMS))
-def test_another_seed_gives_another_day_unless_the_algorithm_draws_nothing(name):
+@pytest.mark.parametrize("case", list(CASES))
+def test_another_seed_gives_another_day_unless_the_algorithm_draws_nothing(case):
     inst = load_instance("c75")
-    a, c = run(inst, name, seed=5), run(inst, name, seed=6)
-    assert (a.schedule == c.schedule) == (name in SEEDLESS)
+    a, c = run(inst, case, seed=5), run(inst, case, seed=6)
+    assert (a.schedule == c.schedule) == (case in SEEDLESS)
 
 
-@pytest.mark.parametrize("name", sorted(ALGORITHMS))
+@pytest.mark.parametrize("case", list(CASES))
 @pytest.mark.parametrize("budget", [0, 1, 39, 41, 1_001])
-def test_tiny_budgets_stay_valid_and_within_every_slice(monkeypatch, name, budget):
+def test_tiny_budgets_stay_valid_and_within_every_slice(monkeypatch, case, budget):
     """Slices below any population size, budgets that are no multiple of anything, none at all."""
     inst = load_instance("tai75a")
-    cfg = default_config(name, budget=budget)
-    with audited(monkeypatch, name) as (algo, slices):
+    cfg = _config(case, budget=budget)
+    with audited(monkeypatch, case) as (algo, slices):
         result = simulate(inst, algo, cfg, seed=1)
     assert all(c == r <= b for c, r, b in slices)
     assert result.evaluations <= budget
     assert validate(inst, result.schedule, cfg) == []
 
 
-@pytest.mark.parametrize("name", sorted(ALGORITHMS))
-def test_no_algorithm_keeps_a_distance_matrix_past_its_slice(name):
+@pytest.mark.parametrize("case", list(CASES))
+def test_no_algorithm_keeps_a_distance_matrix_past_its_slice(case):
     """When a slice's matrix is replaced, the previous one is gone: two are never alive together."""
-    algo = make_algorithm(name)
+    algo = _make(case)
     optimize = algo.optimize
     matrices: list[tuple[int, weakref.ref]] = []
     kept: list[int] = []
@@ -207,6 +222,6 @@ def test_no_algorithm_keeps_a_distance_matrix_past_its_slice(name):
         return optimize(snapshot)
 
     algo.optimize = watched
-    simulate(load_instance("c50"), algo, default_config(name, budget=BUDGET), seed=1)
+    simulate(load_instance("c50"), algo, _config(case, budget=BUDGET), seed=1)
     assert len({id(ref) for _, ref in matrices}) >= 10  # a new matrix at every slice with a reveal
     assert kept == []

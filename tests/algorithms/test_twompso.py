@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from helpers import known_day, simulate_algorithm
-from hyperdvrp.algorithms import make_algorithm, solve
+from hyperdvrp.algorithms import default_config, make_algorithm, solve
 from hyperdvrp.algorithms.twompso import TwoMPSO, TwoMPSOParameters, capacitated_clustering
 from hyperdvrp.core import BENCHMARKS, load_instance, validate
+from hyperdvrp.experiments._store import config_hash
 
 
 def _run(name: str, budget: int, seed: int = 1, **params):
@@ -34,11 +35,17 @@ def test_solve_validates_and_reports():
     r = solve("c50", "2mpso", seed=3, budget=4_000)
     assert r.algorithm == "2mpso"
     assert r.config.slices == 40 and r.config.advance == 0.04 and r.config.dispatch == "late"
-    assert r.params == TwoMPSOParameters().__dict__
+    assert r.params == {k: v for k, v in TwoMPSOParameters().__dict__.items() if k != "anticipation"}
     assert validate(load_instance("c50"), r.schedule, r.config) == []
     d = r.to_dict()
     assert d["evaluations"] == r.evaluations <= 4_000
     assert sorted(s["request"] for route in d["routes"] for s in route["stops"]) == list(range(1, 51))
+
+
+def test_the_published_configuration_keeps_the_hash_its_stored_runs_have():
+    """Stores written before ``anticipation`` existed hold 2MPSO's runs under this hash: while off, it is left out."""
+    assert config_hash(default_config("2mpso").to_dict(), make_algorithm("2mpso").params()) == "bfd994afbd52d864"
+    assert make_algorithm("2mpso", anticipation=1.0).params()["anticipation"] == 1.0
 
 
 def test_better_than_greedy_on_c50():

@@ -64,13 +64,19 @@ the best feasible particle kept apart from the swarm's (possibly penalized)
 best, this never happened on the 21 benchmarks.  With a zero budget a slice
 is planned by the greedy continuation alone.
 
+Anticipation (off by default): before the cut-off a slice can plan the
+known requests together with sampled future ones
+(:attr:`TwoMPSOParameters.anticipation`, :mod:`._anticipation`), as
+Okulewicz & Mańdziuk (2015, "A Monte Carlo approach") plan with artificial
+requests; the samples never reach the plan.
+
 Measurements, the departures from the papers and how the defaults were chosen:
 ``docs/algorithms/twompso.md``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
@@ -80,6 +86,7 @@ from ...core.constants import MIN_IMPROVEMENT, SLACK
 from .._param_validation import Interval, check_ranges, param
 from .._pso import PSOParameters, Swarm
 from .._routing import extend_plan, make_feasible, route_cost, route_origin, routes_needed
+from ._anticipation import sampled_day
 from ._clustering import _angle_order, _chunk_means, capacitated_clustering
 from ._kernels import _decode, _evaluate_centres, _evaluate_ranks, _route_cache, _zobrist_keys, route_scratch
 from ._local import MOVES_PER_PAIR, granular_neighbours, improve_plan
@@ -152,6 +159,12 @@ class TwoMPSOParameters:
         "many distance units)",
         Interval(0),
     )
+    anticipation: float = param(
+        0.0,
+        "before the cut-off, plan with this many sampled future requests per request the known ones' rate says is "
+        "still to come (0: none, the papers' 2MPSO; 1: as many as expected)",
+        Interval(0, 2),
+    )
 
     def __post_init__(self) -> None:
         check_ranges(self)
@@ -192,6 +205,9 @@ class TwoMPSO(Algorithm):
     local_moves
         How many moves the local search evaluated over the day (each one
         evaluation of the budget).
+    sampled
+        How many sampled future requests the day's slices planned with
+        (:attr:`TwoMPSOParameters.anticipation`).
     """
 
     name = "2mpso"
@@ -220,6 +236,14 @@ class TwoMPSO(Algorithm):
         self.greedy_wins = 0
         self.handovers = 0
         self.local_moves = 0
+        self.sampled = 0
+
+    def params(self) -> dict:
+        """The parameters, without ``anticipation`` while it is off, so that runs stored before it keep their hash."""
+        out = super().params()
+        if out["anticipation"] == 0.0:
+            del out["anticipation"]
+        return out
 
     # -- slices ----------------------------------------------------------------------------
 
@@ -243,6 +267,24 @@ class TwoMPSO(Algorithm):
             self._zobrist = _zobrist_keys(day.n_requests + 1)
 
     def optimize(self, snapshot: Snapshot) -> Plan:
+        """Plan one time slice, with sampled future requests before the cut-off if asked.
+
+        With :attr:`TwoMPSOParameters.anticipation` above 0 the samples of
+        :func:`~._anticipation.sampled_day` are planned like known requests,
+        then left out of the plan and of what the next slice carries: their
+        routes keep room where requests are expected.
+        """
+        self._known = snapshot.day.n_requests
+        share = self.parameters.anticipation
+        if share > 0:
+            day = sampled_day(snapshot.day, snapshot.time, snapshot.config.cutoff, share, self.rng)
+            if day is not None:
+                self.sampled += day.n_requests - self._known
+                pending = np.concatenate([snapshot.pending, np.arange(self._known + 1, day.n_requests + 1)])
+                snapshot = replace(snapshot, day=day, pending=pending)
+        return self._optimize(snapshot)
+
+    def _optimize(self, snapshot: Snapshot) -> Plan:
         """Plan one time slice: phase 1 over the division, phase 2 over each route's order."""
         self._know(snapshot.day)
         self._snapshot = snapshot
@@ -375,13 +417,17 @@ class TwoMPSO(Algorithm):
         return best_x, best_f, used
 
     def _finish(self, snapshot: Snapshot, routes: list[list[int]], centres: list, used: int) -> Plan:
-        """Repair if needed, remember the plan and centres for the next slice, return the plan."""
+        """Repair if needed, drop the sampled requests, remember the plan and centres for the next slice."""
         fixed, repaired = make_feasible(snapshot, routes, self._plan, self._vehicles)
         if repaired:
             self.repairs += 1
             self._settled_now = set()
             centres = (centres + [None] * len(fixed))[: len(fixed)]
             routes = fixed
+        k = self._known
+        if snapshot.day.n_requests > k:  # fewer stops only shorten a route: the known ones' plan stays feasible
+            routes = [[r for r in route if r <= k] for route in routes]
+            self._settled_now = {r for r in self._settled_now if r <= k}
         self._plan, self._vehicles, self._centres = routes, len(snapshot.vehicles), centres
         self._planned = snapshot.slice_index
         self._succ = {a: b for r in routes for a, b in zip(r, [*r[1:], 0])}
