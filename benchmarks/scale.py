@@ -3,12 +3,14 @@
     python benchmarks/scale.py                       # 9 days x 3 algorithms, then docs/scale.md
     python benchmarks/scale.py --budget 10000 --layouts uniform --day-seeds 1 --runs /tmp/smoke.csv --docs ''
     python benchmarks/scale.py --cutoff 0            # the same days with every request known in the morning
+    python benchmarks/scale.py --arm 2mpso-city=2mpso:anticipation=1,slices=25,advance=0 --arm memso=memso
     python benchmarks/scale.py --no-run              # only rewrite the tables from the stored runs
 
 The days are ``<layout>-<n>-s<seed>`` of ``benchmarks/_days.py``.  Each day
 is run by 2MPSO and MEMSO at ``--budget`` evaluations (their published
-settings otherwise), then by rolling-horizon HGS given the wall time of the
-*slower* of the two on that day, so each PSO is compared with an HGS that had
+settings otherwise; ``--arm`` replaces them by other arms, written as for
+``hyperdvrp experiment run --arms``), then by rolling-horizon HGS given the
+wall time of the *slowest* of them on that day, so each PSO is compared with an HGS that had
 at least its own time: the day's time is split evenly over HGS's slices (each
 slice's deadline is its share of the day from the start, so a slice that runs
 over is paid for by the next ones).  The hindsight bound of every day is read
@@ -16,7 +18,7 @@ from ``--bounds`` (written by ``benchmarks/bound.py``) and computed there if
 missing.
 
 Every run is appended to ``--runs`` (CSV) as soon as it ends, and a run that
-is already there (same day data, algorithm, budget, seed) is not repeated, so
+is already there (same day data, arm, budget, seed, cut-off) is not repeated, so
 an interrupted sweep goes on where it stopped.  The tables go to stdout and
 into the generated sections of ``--docs``; the prose around them is kept.
 """
@@ -38,7 +40,7 @@ from _docs import markdown_table, replace_section
 from bound import DEFAULT_OUTPUT as DEFAULT_BOUNDS
 from bound import best_bound, digest, solve_static, store_bound
 
-from hyperdvrp.algorithms import default_config, make_algorithm
+from hyperdvrp.algorithms import default_config, make_algorithm, solve
 from hyperdvrp.core import (
     DaySimulation,
     Instance,
@@ -47,11 +49,14 @@ from hyperdvrp.core import (
     instance_request,
     submission_order,
 )
+from hyperdvrp.experiments import Arm, parse_arm
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_RUNS = ROOT / "benchmarks" / "results" / "scale_runs.csv"
 DEFAULT_DOCS = ROOT / "docs" / "scale.md"
 PSOS = ("2mpso", "memso")
+#: the arms of a sweep without --arm: 2MPSO and MEMSO at their published settings
+DEFAULT_ARMS = tuple(Arm(a, a) for a in PSOS)
 LABELS = {"2mpso": "2MPSO", "memso": "MEMSO", "hgs": "HGS"}
 FIELDS = (
     "day",
@@ -68,6 +73,7 @@ FIELDS = (
     "time_limit_s",
     "commit",
     "cutoff",
+    "arm",
 )
 #: HGS iterations per slice and budget high enough that only the clock stops it
 UNBOUNDED = 10**9
@@ -86,11 +92,15 @@ def _cutoff(cutoff: float | None) -> dict[str, float]:
     return {} if cutoff is None else {"cutoff": cutoff}
 
 
-def run_pso(inst: Instance, algorithm: str, budget: int, seed: int, cutoff: float | None = None) -> Result:
-    """A day with ``algorithm`` at ``budget`` evaluations, its published settings, the schedule checked."""
-    from hyperdvrp.algorithms import solve
+def spec(arm: Arm) -> str:
+    """What a run's ``arm`` column holds: empty for an algorithm at its published settings under its own name."""
+    return "" if arm.name == arm.algorithm and not arm.params and not arm.settings else arm.describe()
 
-    return solve(inst, algorithm, seed=seed, budget=budget, **_cutoff(cutoff))
+
+def run_pso(inst: Instance, arm: Arm, budget: int, seed: int, cutoff: float | None = None) -> Result:
+    """A day with ``arm`` at ``budget`` evaluations, the schedule checked."""
+    algorithm = make_algorithm(arm.algorithm, **dict(arm.params))
+    return solve(inst, algorithm, seed=seed, config=arm.config(budget=budget, cutoff=cutoff))
 
 
 def run_timed(inst: Instance, algorithm: str, seconds: float, seed: int, cutoff: float | None = None) -> Result:
@@ -126,9 +136,15 @@ def append_run(path: Path, row: dict[str, object]) -> None:
 
 
 def find_run(
-    runs: list[dict[str, str]], dig: str, algorithm: str, budget: int, seed: int, cutoff: float | None = None
+    runs: list[dict[str, str]],
+    dig: str,
+    algorithm: str,
+    budget: int,
+    seed: int,
+    cutoff: float | None = None,
+    arm: str = "",
 ) -> dict[str, str] | None:
-    """The last stored run of that day (by digest), algorithm, budget, seed and cut-off (empty: the published one)."""
+    """The last stored run of that day (by digest), arm name, budget, seed, cut-off and :func:`spec`."""
     want = "" if cutoff is None else f"{cutoff:g}"
     hits = [
         r
@@ -138,6 +154,7 @@ def find_run(
         and int(r["budget"]) == budget
         and int(r["seed"]) == seed
         and (r.get("cutoff") or "") == want
+        and (r.get("arm") or "") == arm
     ]
     return hits[-1] if hits else None
 
@@ -151,6 +168,7 @@ def _row(
     cpu: float,
     limit: float | None,
     cutoff: float | None = None,
+    arm: str = "",
 ) -> dict[str, object]:
     return {
         "day": inst.name,
@@ -167,6 +185,7 @@ def _row(
         "time_limit_s": "" if limit is None else f"{limit:.2f}",
         "commit": _commit(),
         "cutoff": "" if cutoff is None else f"{cutoff:g}",
+        "arm": arm,
     }
 
 
@@ -174,36 +193,39 @@ def _pct(value: float, bound: float | None) -> str:
     return "—" if bound is None else f"{100 * (value / bound - 1):+.1f}%"
 
 
-def render(days: list[tuple[str, float | None]], runs: dict[tuple[str, str], dict[str, str]]) -> str:
-    """The per-day table and the means, in markdown; ``runs[(day, algorithm)]`` is a stored run.
+def render(
+    days: list[tuple[str, float | None]], runs: dict[tuple[str, str], dict[str, str]], arms: tuple[str, ...] = PSOS
+) -> str:
+    """The per-day table and the means, in markdown; ``runs[(day, arm)]`` is a stored run.
 
     A day missing a run shows a dash; the means are over the days that have
-    the run (and a bound, for the percentage), with their count.
+    the run (and a bound, for the percentage), with their count.  An arm is
+    shown by its name unless it is one of :data:`LABELS`.
     """
-    algorithms = (*PSOS, "hgs")
+    algorithms = (*arms, "hgs")
     header = ["day", "bound", "algorithm", "distance", "above bound", "wall s", "CPU s", "evaluations", "rejected"]
     rows: list[list[object]] = []
     for day, bound in days:
         for a in algorithms:
             r = runs.get((day, a))
             if r is None:
-                rows.append([day, _num(bound), LABELS[a], "—", "—", "—", "—", "—", "—"])
+                rows.append([day, _num(bound), LABELS.get(a, a), "—", "—", "—", "—", "—", "—"])
                 continue
             d = float(r["distance"])
             rows.append(
-                [day, _num(bound), LABELS[a], f"{d:,.2f}", _pct(d, bound), r["wall_s"], r["cpu_s"],
+                [day, _num(bound), LABELS.get(a, a), f"{d:,.2f}", _pct(d, bound), r["wall_s"], r["cpu_s"],
                  f"{int(r['evaluations']):,}", r["rejected"]]
             )  # fmt: skip
     means: list[list[object]] = []
     for a in algorithms:
         have = [(runs[(day, a)], bound) for day, bound in days if (day, a) in runs]
         if not have:
-            means.append([LABELS[a], 0, "—", "—", "—", "—", "—", "—"])
+            means.append([LABELS.get(a, a), 0, "—", "—", "—", "—", "—", "—"])
             continue
         gaps = [100 * (float(r["distance"]) / b - 1) for r, b in have if b]
         means.append(
             [
-                LABELS[a],
+                LABELS.get(a, a),
                 len(have),
                 f"{statistics.mean(float(r['distance']) for r, _ in have):,.2f}",
                 f"{statistics.mean(gaps):+.1f}%" if gaps else "—",
@@ -240,17 +262,30 @@ def main() -> None:
         default=None,
         help="cut-off ratio of every run (0: every request known in the morning); default: each algorithm's own",
     )
+    ap.add_argument(
+        "--arm",
+        action="append",
+        default=[],
+        metavar="NAME=ALGORITHM:KEY=VALUE,...",
+        help="an arm to run instead of 2MPSO and MEMSO at their published settings (repeat for several), e.g. "
+        "2mpso-city=2mpso:anticipation=1,slices=25,advance=0; HGS gets the slowest arm's wall time",
+    )
     ap.add_argument("--bound-seconds", type=float, default=60.0, help="PyVRP's time for a bound not yet stored")
     ap.add_argument("--bounds", type=Path, default=DEFAULT_BOUNDS, help="CSV of the bounds (benchmarks/bound.py)")
     ap.add_argument("--runs", type=Path, default=DEFAULT_RUNS, help="CSV the runs are appended to and resumed from")
     ap.add_argument("--docs", default=str(DEFAULT_DOCS), help="page whose generated sections are rewritten; '' none")
     ap.add_argument("--no-run", action="store_true", help="run nothing; only print and write the tables")
     args = ap.parse_args()
-    names = [day_name(layout, args.n, int(s)) for layout in args.layouts.split(",") for s in args.day_seeds.split(",")]
-    days = [load_day(name) for name in names]
+    arms = tuple(parse_arm(a) for a in args.arm) or DEFAULT_ARMS
+    names = tuple(a.name for a in arms)
+    published = arms == DEFAULT_ARMS
+    #: HGS's runs are keyed by the arms whose wall time they had
+    hgs_spec = "" if published else "wall time of " + ", ".join(f"{a.name}: {a.describe()}" for a in arms)
+    day_names = [
+        day_name(layout, args.n, int(s)) for layout in args.layouts.split(",") for s in args.day_seeds.split(",")
+    ]
+    days = [load_day(name) for name in day_names]
     if not args.no_run:
-        from hyperdvrp.algorithms import solve
-
         solve("c50", "2mpso", seed=0, budget=2_000)  # compile / load the kernel cache before timing
     bounds: list[tuple[str, float | None]] = []
     chosen: dict[tuple[str, str], dict[str, str]] = {}
@@ -267,35 +302,43 @@ def main() -> None:
                  "above_bks_percent": ""},
             )  # fmt: skip
         bounds.append((inst.name, bound))
-        for a in PSOS:
-            r = find_run(read_runs(args.runs), dig, a, args.budget, args.seed, args.cutoff)
+        for arm in arms:
+            key = (dig, arm.name, args.budget, args.seed, args.cutoff, spec(arm))
+            r = find_run(read_runs(args.runs), *key)
             if r is None and not args.no_run:
                 cpu = time.process_time()
-                res = run_pso(inst, a, args.budget, args.seed, args.cutoff)
+                res = run_pso(inst, arm, args.budget, args.seed, args.cutoff)
                 cpu = time.process_time() - cpu
-                append_run(args.runs, _row(inst, a, args.budget, args.seed, res, cpu, None, args.cutoff))
-                print(f"{inst.name}: {a} {res.total_distance:.2f} in {res.wall_time_s:.1f} s", flush=True)
-                r = find_run(read_runs(args.runs), dig, a, args.budget, args.seed, args.cutoff)
+                append_run(args.runs, _row(inst, arm.name, args.budget, args.seed, res, cpu, None, *key[-2:]))
+                print(f"{inst.name}: {arm.name} {res.total_distance:.2f} in {res.wall_time_s:.1f} s", flush=True)
+                r = find_run(read_runs(args.runs), *key)
             if r is not None:
-                chosen[(inst.name, a)] = r
-        r = find_run(read_runs(args.runs), dig, "hgs", args.budget, args.seed, args.cutoff)
-        pso_walls = [float(chosen[(inst.name, a)]["wall_s"]) for a in PSOS if (inst.name, a) in chosen]
-        if r is None and not args.no_run and len(pso_walls) == len(PSOS):
+                chosen[(inst.name, arm.name)] = r
+        key = (dig, "hgs", args.budget, args.seed, args.cutoff, hgs_spec)
+        r = find_run(read_runs(args.runs), *key)
+        pso_walls = [float(chosen[(inst.name, a)]["wall_s"]) for a in names if (inst.name, a) in chosen]
+        if r is None and not args.no_run and len(pso_walls) == len(arms):
             limit = max(pso_walls)
             cpu = time.process_time()
             res = run_timed(inst, "hgs", limit, args.seed, args.cutoff)
             cpu = time.process_time() - cpu
-            append_run(args.runs, _row(inst, "hgs", args.budget, args.seed, res, cpu, limit, args.cutoff))
+            append_run(args.runs, _row(inst, "hgs", args.budget, args.seed, res, cpu, limit, *key[-2:]))
             print(
                 f"{inst.name}: hgs {res.total_distance:.2f} in {res.wall_time_s:.1f} s (given {limit:.1f})", flush=True
             )
-            r = find_run(read_runs(args.runs), dig, "hgs", args.budget, args.seed, args.cutoff)
+            r = find_run(read_runs(args.runs), *key)
         if r is not None:
             chosen[(inst.name, "hgs")] = r
-    text = render(bounds, chosen)
+    text = render(bounds, chosen, names)
     print(text)
     if args.docs:
         option = "" if args.cutoff is None else f" --cutoff {args.cutoff:g}"
+        option += "".join(f" --arm {a}" for a in args.arm)
+        who = (
+            "2MPSO and MEMSO"
+            if published
+            else "the arms " + "; ".join(f"{a.name} = {a.describe()}" for a in arms) + ","
+        )
         cut = (
             ""
             if args.cutoff is None
@@ -304,12 +347,13 @@ def main() -> None:
         )
         intro = (
             f"`python benchmarks/scale.py --n {args.n} --layouts {args.layouts} --day-seeds {args.day_seeds} "
-            f"--budget {args.budget} --seed {args.seed}{option}`: 2MPSO and MEMSO at {args.budget:,} evaluations, "
-            "HGS given the wall time of the slower of the two on each day (its 'evaluations' are HGS "
+            f"--budget {args.budget} --seed {args.seed}{option}`: {who} at {args.budget:,} evaluations, "
+            "HGS given the wall time of the slowest of them on each day (its 'evaluations' are HGS "
             f"iterations){cut}; "
             "the bound is the best stored in `benchmarks/results/bounds.csv`.\n\n"
         )
         section = f"scale n={args.n} budget={args.budget}" + ("" if args.cutoff is None else f" cutoff={args.cutoff:g}")
+        section += "" if published else " arms=" + ",".join(names)
         replace_section(Path(args.docs), section, intro + text)
 
 

@@ -100,6 +100,29 @@ def test_a_run_at_another_cutoff_is_another_run_and_old_rows_are_at_the_publishe
     assert scale.find_run(runs, "x", "2mpso", 100, 1, cutoff=0.5) is None
 
 
+def test_a_run_of_another_arm_is_another_run_and_the_published_arms_keep_their_old_rows(tmp_path):
+    from hyperdvrp.experiments import parse_arm
+
+    city = parse_arm("2mpso-city=2mpso:anticipation=1,slices=25")
+    assert scale.spec(scale.DEFAULT_ARMS[0]) == "" and scale.spec(parse_arm("2mpso=2mpso")) == ""
+    assert scale.spec(city) == "2mpso (slices=25, anticipation=1.0)"
+    assert scale.spec(parse_arm("2mpso=2mpso:slices=25")) != ""  # the published name with other settings
+    path = tmp_path / "runs.csv"
+    row = dict.fromkeys(scale.FIELDS, "")
+    scale.append_run(path, {**row, "digest": "x", "algorithm": "2mpso", "budget": 100, "seed": 1, "distance": "5"})
+    scale.append_run(
+        path,
+        {**row, "digest": "x", "algorithm": "2mpso-city", "budget": 100, "seed": 1, "distance": "4",
+         "arm": scale.spec(city)},
+    )  # fmt: skip
+    runs = scale.read_runs(path)
+    assert scale.find_run(runs, "x", "2mpso", 100, 1)["distance"] == "5"
+    assert scale.find_run(runs, "x", "2mpso-city", 100, 1, arm=scale.spec(city))["distance"] == "4"
+    assert scale.find_run(runs, "x", "2mpso-city", 100, 1) is None  # same name, other settings: not that run
+    text = scale.render([("d1", 100.0)], {("d1", "2mpso-city"): _run(104)}, ("2mpso-city", "memso"))
+    assert "| d1 | 100.00 | 2mpso-city | 104.00 | +4.0% | 1.0 | 0.5 | 100 | 0 |" in text.splitlines()
+
+
 def _run(distance: float, wall: float = 1.0, evaluations: int = 100, rejected: int = 0) -> dict[str, str]:
     return {
         "distance": str(distance),
