@@ -4,6 +4,7 @@
     python benchmarks/speed.py --sizes 100,250,500,1000 --budget 100000 --layout clustered
     python benchmarks/speed.py --sizes 5000 --budget 10000    # the memory line of docs/scale.md
     python benchmarks/speed.py --instances c50,c100,c199 --budget 1000000  # benchmarks only
+    python benchmarks/speed.py --sizes 5000 --budget 5000 --algorithms '' --arm 2mpso-city=2mpso:anticipation=1
 
 µs per evaluation is the run's CPU time (the child's, single-threaded)
 over its evaluations, so it holds on a loaded machine, where the wall time
@@ -57,13 +58,16 @@ def run_child(spec: dict) -> dict:
     import resource
     import time
 
-    from hyperdvrp.algorithms import solve
+    from hyperdvrp.algorithms import make_algorithm, solve
+    from hyperdvrp.experiments import parse_arm
 
-    solve("c50", spec["algorithm"], seed=0, budget=2_000)  # compile / load the kernel cache
+    arm = parse_arm(spec["arm"] if "arm" in spec else f"{spec['algorithm']}={spec['algorithm']}")
+    solve("c50", make_algorithm(arm.algorithm, **dict(arm.params)), seed=0, config=arm.config(budget=2_000))  # warm-up
     base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     inst = load_day(spec["day"])
     t, c = time.perf_counter(), time.process_time()
-    r = solve(inst, spec["algorithm"], seed=spec["seed"], budget=spec["budget"])
+    algorithm = make_algorithm(arm.algorithm, **dict(arm.params))
+    r = solve(inst, algorithm, seed=spec["seed"], config=arm.config(budget=spec["budget"]))
     wall, cpu = time.perf_counter() - t, time.process_time() - c
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return {
@@ -78,9 +82,9 @@ def run_child(spec: dict) -> dict:
     }
 
 
-def measure(algorithm: str, day: str, budget: int, seed: int) -> dict:
-    """Run one (algorithm, day) in a fresh process; its figures."""
-    spec = {"algorithm": algorithm, "day": day, "budget": budget, "seed": seed}
+def measure(algorithm: str, day: str, budget: int, seed: int, arm: str | None = None) -> dict:
+    """Run one (algorithm, day) in a fresh process, or the arm ``NAME=ALGORITHM:KEY=VALUE,...``; its figures."""
+    spec = {"algorithm": algorithm, "day": day, "budget": budget, "seed": seed} | ({"arm": arm} if arm else {})
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
     out = subprocess.run(
         [sys.executable, __file__, "--child", json.dumps(spec)], env=env, capture_output=True, text=True
@@ -92,7 +96,14 @@ def measure(algorithm: str, day: str, budget: int, seed: int) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--algorithms", default="2mpso,memso", help="comma-separated registry names")
+    ap.add_argument("--algorithms", default="2mpso,memso", help="comma-separated registry names ('' for none)")
+    ap.add_argument(
+        "--arm",
+        action="append",
+        default=[],
+        metavar="NAME=ALGORITHM:KEY=VALUE,...",
+        help="also run this arm (its parameters and simulation settings; repeatable), shown by its name",
+    )
     ap.add_argument(
         "--sizes",
         default=None,
@@ -125,10 +136,12 @@ def main() -> None:
     )
     table: list[list[object]] = []
     fits: list[str] = []
-    for algorithm in args.algorithms.split(","):
+    runners = [(a, None) for a in args.algorithms.split(",") if a.strip()]
+    runners += [(a.partition("=")[0].strip(), a) for a in args.arm]
+    for algorithm, arm in runners:
         per_size: dict[int, float] = {}
         for day in extra + days:
-            m = measure(algorithm, day, args.budget, args.seed)
+            m = measure(algorithm, day, args.budget, args.seed, arm)
             us = 1e6 * m["cpu_s"] / m["evaluations"] if m["evaluations"] else float("nan")
             if day in days:
                 per_size[m["n"]] = us
