@@ -99,8 +99,8 @@ def spec(arm: Arm) -> str:
 
 def run_pso(inst: Instance, arm: Arm, budget: int, seed: int, cutoff: float | None = None) -> Result:
     """A day with ``arm`` at ``budget`` evaluations, the schedule checked."""
-    algorithm = make_algorithm(arm.algorithm, **dict(arm.params))
-    return solve(inst, algorithm, seed=seed, config=arm.config(budget=budget, cutoff=cutoff))
+    config = arm.config(budget=budget, cutoff=cutoff)
+    return solve(inst, arm.algorithm, seed=seed, config=config, params=dict(arm.params))
 
 
 def run_timed(inst: Instance, algorithm: str, seconds: float, seed: int, cutoff: float | None = None) -> Result:

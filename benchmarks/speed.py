@@ -58,16 +58,16 @@ def run_child(spec: dict) -> dict:
     import resource
     import time
 
-    from hyperdvrp.algorithms import make_algorithm, solve
+    from hyperdvrp.algorithms import solve
     from hyperdvrp.experiments import parse_arm
 
     arm = parse_arm(spec["arm"] if "arm" in spec else f"{spec['algorithm']}={spec['algorithm']}")
-    solve("c50", make_algorithm(arm.algorithm, **dict(arm.params)), seed=0, config=arm.config(budget=2_000))  # warm-up
+    params = dict(arm.params)
+    solve("c50", arm.algorithm, seed=0, config=arm.config(budget=2_000), params=params)  # compile / load the kernels
     base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     inst = load_day(spec["day"])
     t, c = time.perf_counter(), time.process_time()
-    algorithm = make_algorithm(arm.algorithm, **dict(arm.params))
-    r = solve(inst, algorithm, seed=spec["seed"], config=arm.config(budget=spec["budget"]))
+    r = solve(inst, arm.algorithm, seed=spec["seed"], config=arm.config(budget=spec["budget"]), params=params)
     wall, cpu = time.perf_counter() - t, time.process_time() - c
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return {
