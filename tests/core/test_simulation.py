@@ -107,6 +107,35 @@ def test_dispatch_policies_on_a_static_day():
     assert all(r.depart > 0 for r in late.schedule.routes)
 
 
+class LeaveBy(Greedy):
+    """Greedy asking every new vehicle to leave the depot by ``when(snapshot)``."""
+
+    def __init__(self, when):
+        super().__init__()
+        self.when = when
+
+    def optimize(self, snapshot):
+        plan = super().optimize(snapshot)
+        new = range(len(snapshot.vehicles), len(plan.routes))
+        return Plan(plan.routes, plan.evaluations, {i: self.when(snapshot) for i in new if plan.routes[i]})
+
+
+def test_a_plan_s_leave_by_sends_a_vehicle_off_before_late_dispatch_would():
+    inst = load_instance("c50")
+    late, early = SimulationConfig(cutoff=0.0), SimulationConfig(cutoff=0.0, dispatch="early")
+    now = simulate(inst, LeaveBy(lambda s: s.time), late, seed=1)
+    assert now.schedule == simulate(inst, Greedy(), early, seed=1).schedule
+    assert validate(inst, now.schedule, late) == []
+    half = simulate(inst, LeaveBy(lambda s: 0.5 * s.day.day_length), late, seed=1)
+    plain = simulate(inst, Greedy(), late, seed=1)
+    assert [min(r.depart, 0.5 * inst.day_length) for r in plain.schedule.routes] == [
+        r.depart for r in half.schedule.routes]
+    assert validate(inst, half.schedule, late) == []
+    # a time after the one late dispatch picks changes nothing; early dispatch leaves at once anyway
+    assert simulate(inst, LeaveBy(lambda s: s.day.day_length), late, seed=1).schedule == plain.schedule
+    assert simulate(inst, LeaveBy(lambda s: 0.5 * s.day.day_length), early, seed=1).schedule == now.schedule
+
+
 @pytest.mark.parametrize("dispatch", ["early", "late"])
 @pytest.mark.parametrize("name", BENCHMARKS)
 def test_greedy_is_valid_on_every_benchmark(name, dispatch):
@@ -136,13 +165,21 @@ class Broken(Greedy):
             return Plan(routes, evaluations=float("nan") if self.how == "nan" else -1)
         elif self.how == "float ids":
             return Plan([[float(r) for r in route] for route in routes])
+        elif self.how == "leave_by old" and snapshot.vehicles:  # a vehicle on the road has left already
+            return Plan(routes, leave_by={0: snapshot.time})
+        elif self.how in ("leave_by nan", "leave_by list") and len(routes) > len(snapshot.vehicles):
+            bad = {len(snapshot.vehicles): float("nan")} if self.how == "leave_by nan" else [0.0]
+            return Plan(routes, leave_by=bad)
         return Plan(routes)
 
 
 @pytest.mark.parametrize("how,match", [("drop", "each pending request once"), ("budget", "over the slice budget"),
                                        ("overload", "infeasible"), ("not a plan", "returned list, not a Plan"),
                                        ("nan", "non-negative integer, got nan"), ("negative", "got -1"),
-                                       ("float ids", "lists of known indices")])
+                                       ("float ids", "lists of known indices"),
+                                       ("leave_by old", r"leave_by names route 0, not a new vehicle's \(routes [1-9]"),
+                                       ("leave_by nan", "leave_by of route 0 must be a finite time, got nan"),
+                                       ("leave_by list", "leave_by must be a dict of route index to time, got list")])
 def test_protocol_breaches_are_caught(how, match):
     with pytest.raises(PlanError, match=match):
         simulate(load_instance("c50"), Broken(how), SimulationConfig(budget=100), seed=1)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import asdict, replace
 
 import pytest
 from fastapi.testclient import TestClient
@@ -10,8 +10,8 @@ from fastapi.testclient import TestClient
 from hyperdvrp.algorithms import default_config, make_algorithm
 from hyperdvrp.core import DaySimulation, Request, instance_request, load_instance, submission_order
 from hyperdvrp.service.app import create_app
-from hyperdvrp.service.planner import build_simulation, replay_day, resumed_algorithm
-from hyperdvrp.service.storage import ServiceStorage
+from hyperdvrp.service.planner import RecoveryMismatch, build_simulation, replay_day, resumed_algorithm
+from hyperdvrp.service.storage import RequestRow, ServiceStorage, SliceRow
 
 
 def _day(name: str, algorithm: str = "greedy", **overrides):
@@ -100,3 +100,37 @@ def test_stored_plans_restore_a_day_exactly_and_it_goes_on(tmp_path):
             per_vehicle[c.vehicle] = i + 1
     assert sorted(stops) == sorted(r.id for r in requests if r.accepted)
     storage.close()
+
+
+
+def _run_and_store(inst, spec):
+    """Simulate ``spec``'s day as the service would; its result, and the request and slice rows its storage keeps."""
+    sim = build_simulation(spec)
+    requests, slices = [], []
+    for s, ids in enumerate(submission_order(inst, sim.config)):
+        for r in ids:
+            req = instance_request(inst, r)
+            adm = sim.submit(req)
+            body = {"x": req.x, "y": req.y, "demand": req.demand, "service": req.service}
+            requests.append(RequestRow(spec["name"], len(requests), req.id, body, req.available, "sim", adm.accepted,
+                                       s, adm.reason or None))
+        report = sim.plan_slice()
+        slices.append(SliceRow(report.slice, report.time, report.evaluations, sim.tentative(), False,
+                               list(report.committed)))
+    return sim.result(), requests, slices
+
+
+def test_stored_plans_restore_the_departures_a_plan_asked_for():
+    """2MPSO with sampled requests sends vehicles off before late dispatch would; replaying its plans does too."""
+    inst = load_instance("c100")
+    cfg = default_config("2mpso", budget=20_000, slices=25, advance=0.0)
+    spec = {"name": "c100", "depot": {"x": float(inst.coords[0, 0]), "y": float(inst.coords[0, 1])},
+            "capacity": inst.capacity, "day_length": inst.day_length, "chosen": "2mpso",
+            "params": {"anticipation": 1.0}, "config": asdict(cfg), "seed": 2}
+    result, requests, slices = _run_and_store(inst, spec)
+    sim = replay_day(build_simulation(spec, resumed_algorithm(spec, requests, slices)), requests, slices)
+    assert sim.closed and sim.result().schedule == result.schedule
+    resumed = resumed_algorithm(spec, requests, slices)
+    resumed._plans = {s: (routes, evaluations, {}) for s, (routes, evaluations, _) in resumed._plans.items()}
+    with pytest.raises(RecoveryMismatch, match="recommits other stops"):  # without them the same plans leave later
+        replay_day(build_simulation(spec, resumed), requests, slices)

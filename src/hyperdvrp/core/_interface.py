@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 import time
 from abc import ABC, abstractmethod
-from dataclasses import asdict, dataclass, is_dataclass
+from dataclasses import asdict, dataclass, field, is_dataclass
 from typing import Any, ClassVar, Literal
 
 import numpy as np
@@ -249,10 +249,17 @@ class Plan:
     ``routes[i]`` for ``i < len(snapshot.vehicles)`` is appended after the
     committed stops of vehicle ``i``; further lists are new vehicles leaving
     the depot.  ``evaluations`` is the number of fitness evaluations spent.
+    ``leave_by`` maps a new vehicle's route index to the latest time it may
+    leave the depot: a plan that expects its route to take on more stops
+    than it holds yet (2MPSO's sampled requests) sends it off early enough
+    for them.  Under late dispatch the vehicle leaves at the earlier of that
+    time and the last one at which its route still fits in the day; early
+    dispatch sends it at once anyway.
     """
 
     routes: list[list[int]]
     evaluations: int = 0
+    leave_by: dict[int, float] = field(default_factory=dict)
 
 
 class Algorithm(ABC):

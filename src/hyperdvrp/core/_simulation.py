@@ -20,8 +20,9 @@ accepted request always leaves a feasible plan for the algorithm to find.
 Dispatch policy (:attr:`SimulationConfig.dispatch`) decides when a vehicle
 that is still at the depot leaves: ``"early"`` leaves as soon as it has a
 plan; ``"late"`` waits at the depot as long as its planned route still fits
-in the day.  Once on the road a vehicle drives on from stop to stop; a vehicle
-with nothing more to do waits at its last customer until it gets new stops or
+in the day, or until the plan's ``leave_by`` for it if that is earlier.
+Once on the road a vehicle drives on from stop to stop; a vehicle with
+nothing more to do waits at its last customer until it gets new stops or
 the day ends.
 
 :func:`simulate` plays a whole :class:`~hyperdvrp.core._instance.Instance` through
@@ -461,9 +462,9 @@ class DaySimulation:
             previous=self._previous,
         )
         plan = self.algorithm.optimize(snapshot)
-        routes = _check_plan(snapshot, plan, self.algorithm.name)
+        routes, leave_by = _check_plan(snapshot, plan, self.algorithm.name)
         self.evaluations += plan.evaluations
-        committed = self._commit(snapshot, routes)
+        committed = self._commit(snapshot, routes, leave_by)
         self.next_slice += 1
         self.wall_time_s += _time.perf_counter() - t0
         return SliceReport(
@@ -474,7 +475,7 @@ class DaySimulation:
             evaluations=plan.evaluations,
         )
 
-    def _commit(self, snapshot: Snapshot, routes: list[list[int]]) -> list[CommittedStop]:
+    def _commit(self, snapshot: Snapshot, routes: list[list[int]], leave_by: dict[int, float]) -> list[CommittedStop]:
         """Commit every planned stop its vehicle must leave for before the horizon; keep the rest as witness."""
         cfg = self.config
         s, now, T = snapshot.slice_index, snapshot.time, self.day_length
@@ -496,7 +497,7 @@ class DaySimulation:
                 veh = None
                 node, ready = 0, now
             if veh is None and cfg.dispatch == "late":
-                ready = max(ready, T - _route_end(0, 0.0, route, D, service))
+                ready = max(ready, min(T - _route_end(0, 0.0, route, D, service), leave_by.get(i, math.inf)))
             vi = i  # a new vehicle gets its index when it leaves
             k = 0
             for r in route:
@@ -576,8 +577,8 @@ class DaySimulation:
         return self._ids[k]
 
 
-def _check_plan(snapshot: Snapshot, plan: object, name: str) -> list[list[int]]:
-    """The plan's routes as lists of ints, after checking the protocol; :class:`PlanError` otherwise."""
+def _check_plan(snapshot: Snapshot, plan: object, name: str) -> tuple[list[list[int]], dict[int, float]]:
+    """The plan's routes as lists of ints and its ``leave_by``, after checking the protocol; else :class:`PlanError`."""
     where = f"{name} at slice {snapshot.slice_index}"
     if not isinstance(plan, Plan):
         raise PlanError(f"{where}: optimize() returned {type(plan).__name__}, not a Plan")
@@ -617,7 +618,22 @@ def _check_plan(snapshot: Snapshot, plan: object, name: str) -> list[list[int]]:
                 f"{where}: route {i} is infeasible "
                 f"(load {load:g} of {day.capacity:g}, back at {back:g} of {day.day_length:g})"
             )
-    return routes
+    return routes, _check_leave_by(plan.leave_by, nveh, len(routes), where)
+
+
+def _check_leave_by(leave_by: object, nveh: int, nroutes: int, where: str) -> dict[int, float]:
+    """``Plan.leave_by`` as a dict of new routes' indices to finite times; :class:`PlanError` otherwise."""
+    if not isinstance(leave_by, dict):
+        raise PlanError(f"{where}: leave_by must be a dict of route index to time, got {type(leave_by).__name__}")
+    out = {}
+    for i, t in leave_by.items():
+        if isinstance(i, bool) or not isinstance(i, numbers.Integral) or not nveh <= int(i) < nroutes:
+            new = f"routes {nveh}..{nroutes - 1}" if nroutes > nveh else "the plan has none"
+            raise PlanError(f"{where}: leave_by names route {i!r}, not a new vehicle's ({new})")
+        if isinstance(t, bool) or not isinstance(t, numbers.Real) or not math.isfinite(t):
+            raise PlanError(f"{where}: leave_by of route {i} must be a finite time, got {t!r}")
+        out[int(i)] = float(t)
+    return out
 
 
 def _as_index(r: object) -> int:

@@ -65,17 +65,17 @@ class Resumed(Algorithm):
 
     parameters_class = None
 
-    def __init__(self, inner: Algorithm, plans: dict[int, tuple[list[list[int]], int]]):
+    def __init__(self, inner: Algorithm, plans: dict[int, tuple[list[list[int]], int, dict[int, float]]]):
         super().__init__()
         self.inner = inner
         self.name = inner.name  # type: ignore[misc]  # the result names the algorithm that planned the day
-        self._plans = plans  # slice -> (routes as known indices, evaluations)
+        self._plans = plans  # slice -> (routes as known indices, evaluations, new vehicles' departures)
         self._started = False
 
     def optimize(self, snapshot: Snapshot) -> Plan:
         if snapshot.slice_index in self._plans:
-            routes, evaluations = self._plans[snapshot.slice_index]
-            return Plan(routes=[list(r) for r in routes], evaluations=evaluations)
+            routes, evaluations, leave_by = self._plans[snapshot.slice_index]
+            return Plan(routes=[list(r) for r in routes], evaluations=evaluations, leave_by=dict(leave_by))
         if not self._started:
             self.inner.start(snapshot.day, self.config, self.rng)
             self._started = True
@@ -131,16 +131,26 @@ def replay_day(sim: DaySimulation, sim_rows: list[RequestRow], slices: list[Slic
 
 
 def resumed_algorithm(spec: dict[str, Any], sim_rows: list[RequestRow], slices: list[SliceRow]) -> Resumed:
-    """The day's algorithm behind its stored plans (each slice's commitments, then its tentative rest)."""
+    """The day's algorithm behind its stored plans (each slice's commitments, then its tentative rest).
+
+    A vehicle that left the depot at a slice is given its stored departure
+    as ``leave_by``, so it leaves when it did even if its plan had sent it
+    before late dispatch would have.
+    """
     index = {r.id: k + 1 for k, r in enumerate(x for x in sim_rows if x.accepted)}
     plans = {}
+    vehicles = 0  # on the road before the slice
     for row in slices:
         by_vehicle: dict[int, list[int]] = {}
+        leave_by: dict[int, float] = {}
         for c in row.commits:
             by_vehicle.setdefault(c.vehicle, []).append(c.request)
+            if c.vehicle >= vehicles:
+                leave_by.setdefault(c.vehicle, c.depart)
         n = max(len(row.tentative), max(by_vehicle, default=-1) + 1)
         routes = [by_vehicle.get(v, []) + (row.tentative[v] if v < len(row.tentative) else []) for v in range(n)]
-        plans[row.slice] = ([[index[r] for r in route] for route in routes], row.evaluations)
+        plans[row.slice] = ([[index[r] for r in route] for route in routes], row.evaluations, leave_by)
+        vehicles = max(vehicles, max(by_vehicle, default=-1) + 1)
     return Resumed(make_algorithm(spec["chosen"], **spec.get("params", {})), plans)
 
 
