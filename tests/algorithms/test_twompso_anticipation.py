@@ -9,9 +9,11 @@ import pytest
 
 from helpers import simulate_algorithm
 from hyperdvrp.algorithms import default_config, make_algorithm
+from hyperdvrp.algorithms._routing import route_cost
 from hyperdvrp.algorithms.twompso._anticipation import expected_arrivals, sampled_day
 from hyperdvrp.core import KnownDay, generate_day, load_instance, simulate, validate
 from hyperdvrp.core._distances import distance_matrix
+from hyperdvrp.core.constants import SLACK
 
 
 def _day(coords: np.ndarray, demand: np.ndarray | None = None, T: float = 100.0) -> KnownDay:
@@ -69,18 +71,33 @@ def test_the_same_generator_gives_the_same_samples_and_no_sample_is_none():
 
 
 def test_2mpso_plans_with_samples_before_the_cutoff_only_and_returns_known_requests():
-    """Every plan holds exactly the pending requests (no sample), the day is valid, sampling stops at the cut-off."""
+    """Every plan holds exactly the pending requests (no sample), the day is valid, sampling stops at the cut-off.
+
+    A new route that held samples asks its vehicle to leave in time for them: before late dispatch would send it.
+    """
     seen: list[tuple[float, int]] = []
     inst = load_instance("c50")
     cfg = default_config("2mpso", budget=20_000)
     algo = make_algorithm("2mpso", anticipation=1.0)
     optimize = algo.optimize
 
+    earlier = 0
+
     def watched(snapshot):
+        nonlocal earlier
         before = algo.sampled
         plan = optimize(snapshot)
         seen.append((snapshot.time, algo.sampled - before))
         assert {r for route in plan.routes for r in route} == set(snapshot.pending.tolist())
+        if algo.sampled == before:
+            assert plan.leave_by == {}
+        T = snapshot.day.day_length
+        for i, t in plan.leave_by.items():  # new vehicles, sent off no later than late dispatch would
+            route = plan.routes[i]
+            assert i >= len(snapshot.vehicles) and route
+            late = T - route_cost(snapshot, i, route) - snapshot.day.service[route].sum()
+            assert snapshot.time - SLACK <= t <= late + SLACK
+            earlier += t < late - 1.0
         return plan
 
     algo.optimize = watched
@@ -88,6 +105,7 @@ def test_2mpso_plans_with_samples_before_the_cutoff_only_and_returns_known_reque
     assert validate(inst, result.schedule, cfg) == []
     cut = cfg.cutoff * inst.day_length
     assert [t < cut for t, _ in seen] == [n > 0 for _, n in seen]  # every slice before the cut-off, none after
+    assert earlier > 0  # a route with samples leaves early enough to serve them
     _, _, plain, plain_result = simulate_algorithm("2mpso", "c50", 20_000, 1)
     assert plain.sampled == 0 and plain_result.schedule != result.schedule
 

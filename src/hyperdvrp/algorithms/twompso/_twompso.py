@@ -68,7 +68,8 @@ Anticipation (off by default): before the cut-off a slice can plan the
 known requests together with sampled future ones
 (:attr:`TwoMPSOParameters.anticipation`, :mod:`._anticipation`), as
 Okulewicz & Mańdziuk (2015, "A Monte Carlo approach") plan with artificial
-requests; the samples never reach the plan.
+requests; the samples never reach the plan, but a new vehicle whose route
+held some leaves the depot in time to serve them (:attr:`Plan.leave_by`).
 
 Measurements, the departures from the papers and how the defaults were chosen:
 ``docs/algorithms/twompso.md``.
@@ -162,7 +163,8 @@ class TwoMPSOParameters:
     anticipation: float = param(
         0.0,
         "before the cut-off, plan with this many sampled future requests per request the known ones' rate says is "
-        "still to come (0: none, the papers' 2MPSO; 1: as many as expected)",
+        "still to come, and send a new vehicle off in time for its route's samples (0: none, the papers' 2MPSO; "
+        "1: as many as expected)",
         Interval(0, 2),
     )
 
@@ -272,7 +274,9 @@ class TwoMPSO(Algorithm):
         With :attr:`TwoMPSOParameters.anticipation` above 0 the samples of
         :func:`~._anticipation.sampled_day` are planned like known requests,
         then left out of the plan and of what the next slice carries: their
-        routes keep room where requests are expected.
+        routes keep room where requests are expected, and a new vehicle whose
+        route holds samples leaves the depot in time to serve them too
+        (:attr:`Plan.leave_by`).
         """
         self._known = snapshot.day.n_requests
         share = self.parameters.anticipation
@@ -425,7 +429,9 @@ class TwoMPSO(Algorithm):
             centres = (centres + [None] * len(fixed))[: len(fixed)]
             routes = fixed
         k = self._known
+        leave_by: dict[int, float] = {}
         if snapshot.day.n_requests > k:  # fewer stops only shorten a route: the known ones' plan stays feasible
+            leave_by = _leave_by(snapshot, routes, k)
             routes = [[r for r in route if r <= k] for route in routes]
             self._settled_now = {r for r in self._settled_now if r <= k}
         self._plan, self._vehicles, self._centres = routes, len(snapshot.vehicles), centres
@@ -434,7 +440,7 @@ class TwoMPSO(Algorithm):
         self._heads = {(route_origin(snapshot, i)[0], r[0]) for i, r in enumerate(routes) if r}
         self._settled = self._settled_now
         del self._D, self._day, self._snapshot  # the slice's distance matrix is not kept (one at a time)
-        return Plan(routes=[list(map(int, r)) for r in routes], evaluations=used)
+        return Plan(routes=[list(map(int, r)) for r in routes], evaluations=used, leave_by=leave_by)
 
     # -- pieces ----------------------------------------------------------------------------
 
@@ -657,3 +663,14 @@ class TwoMPSO(Algorithm):
             if fx < f0[0] - MIN_IMPROVEMENT:
                 out[j] = nodes[np.argsort(x)].tolist()
         return out, used
+
+
+def _leave_by(snapshot: Snapshot, routes: list[list[int]], known: int) -> dict[int, float]:
+    """The latest departure of each new route holding known and sampled requests at which all of them fit in the day."""
+    T = float(snapshot.day.day_length)
+    out = {}
+    for i in range(len(snapshot.vehicles), len(routes)):
+        route = routes[i]
+        if any(r > known for r in route) and any(r <= known for r in route):
+            out[i] = T - route_cost(snapshot, i, route) - float(snapshot.day.service[route].sum())
+    return out
