@@ -25,6 +25,7 @@ import argparse
 import json
 import math
 import os
+import shlex
 import subprocess
 import sys
 
@@ -191,7 +192,7 @@ def main() -> None:
             "peak RSS MB",
         ]
         body = (
-            f"`python benchmarks/speed.py {' '.join(sys.argv[1:])}` (budget {args.budget:,}, seed {args.seed}; "
+            f"`python benchmarks/speed.py {shlex.join(sys.argv[1:])}` (budget {args.budget:,}, seed {args.seed}; "
             "base RSS: the child after the warm-up, before the day is made):\n\n"
             + markdown_table(header, table, "llrrrrrrrrr")
             + "".join(f"\n- {f}" for f in fits)
