@@ -127,17 +127,19 @@ def test_the_sampled_day_is_the_one_matrix_more_the_docs_state():
     assert 1.6 < peaks[1] < 2.3
 
 
-def test_samples_that_take_a_known_requests_room_are_dropped_before_the_repair():
+@pytest.mark.parametrize("key", ["day:variant:c120:seed=4:cutoff=0.9:capacity=1"])
+def test_a_slice_whose_samples_take_a_known_requests_room_still_gives_a_feasible_plan(key):
     """Late before a cut-off of 0.9 the samples can fill the vehicles on the road that a new request needs.
 
-    The repair on the sampled day then leaves that request to a new vehicle that cannot be back in time; the
-    plan falls back to the known requests' repair (this day raised PlanError at slice 20 before).
+    The repair on the sampled day then left that request to a new vehicle that could not be back in time,
+    and the simulator refused the plan (PlanError at slice 20 on this day); the repair's last resort is
+    now the admitted plan, which holds the known requests only.
     """
     from hyperdvrp.experiments._corpus import load_day
 
-    inst = load_day("day:variant:c120:seed=4:cutoff=0.9:capacity=1")
+    inst = load_day(key)
     cfg = default_config("2mpso", budget=50_000, slices=25, advance=0.0, cutoff=0.9)
     algo = make_algorithm("2mpso", anticipation=1.0)
     result = simulate(inst, algo, cfg, seed=1)
-    assert algo.unsampled > 0 and algo.sampled > 0
+    assert algo.sampled > 0 and algo.repairs > 0
     assert validate(inst, result.schedule, cfg) == []

@@ -220,16 +220,36 @@ def plan_feasible(snapshot: Snapshot, routes: list[list[int]]) -> bool:
 def make_feasible(
     snapshot: Snapshot, routes: list[list[int]], previous: list[list[int]], previous_vehicles: int
 ) -> tuple[list[list[int]], bool]:
-    """``routes`` if feasible; else repaired; else the greedy continuation of ``previous``.
+    """``routes`` if feasible; else repaired; else the greedy continuation of ``previous``; else the admitted plan.
 
     Late in a dynamic day a request may fit only after the committed stops of
     one vehicle on the road, which trimming and reinsertion can miss; the
-    greedy continuation inserts every new request where it fits.  Returns the
-    plan and whether it had to be fixed.
+    greedy continuation inserts every new request where it fits, farthest
+    from the depot first.  In that order a new request can lose the last
+    room it had to other new ones; :func:`admitted_plan` inserts them in the
+    order the simulator admitted them.  Returns the plan and whether it had
+    to be fixed.
     """
     if plan_feasible(snapshot, routes):
         return routes, False
     fixed = repair(snapshot, routes)
     if not plan_feasible(snapshot, fixed):
         fixed = extend_plan(snapshot, previous, previous_vehicles)
+    if not plan_feasible(snapshot, fixed):
+        fixed = admitted_plan(snapshot)
     return fixed, True
+
+
+def admitted_plan(snapshot: Snapshot) -> list[list[int]]:
+    """The simulator's :attr:`~Snapshot.previous` with the new requests inserted in the order they were revealed.
+
+    That is how admission placed them: on a new vehicle of its own if one
+    leaving now can serve it, else where it lengthened the plan least and
+    still fitted; so the plan fits and holds every request admission accepted.
+    """
+    day = snapshot.day
+    alone = snapshot.time + 2 * day.distances[0] + day.service <= day.day_length + SLACK
+    routes = [list(r) for r in snapshot.previous]
+    for r in snapshot.new.tolist():
+        routes = [*routes, [r]] if alone[r] else insert_cheapest(snapshot, routes, [r])
+    return routes
