@@ -132,8 +132,8 @@ def test_a_slice_whose_samples_take_a_known_requests_room_still_gives_a_feasible
     """Late before a cut-off of 0.9 the samples can fill the vehicles on the road that a new request needs.
 
     The repair on the sampled day then left that request to a new vehicle that could not be back in time,
-    and the simulator refused the plan (PlanError at slice 20 on this day); the repair's last resort is
-    now the admitted plan, which holds the known requests only.
+    and the simulator refused the plan (PlanError at slice 20 on this day); now the known requests' plan
+    is repaired without the samples.
     """
     from hyperdvrp.experiments._corpus import load_day
 

@@ -218,7 +218,11 @@ def plan_feasible(snapshot: Snapshot, routes: list[list[int]]) -> bool:
 
 
 def make_feasible(
-    snapshot: Snapshot, routes: list[list[int]], previous: list[list[int]], previous_vehicles: int
+    snapshot: Snapshot,
+    routes: list[list[int]],
+    previous: list[list[int]],
+    previous_vehicles: int,
+    admitted: bool = True,
 ) -> tuple[list[list[int]], bool]:
     """``routes`` if feasible; else repaired; else the greedy continuation of ``previous``; else the admitted plan.
 
@@ -227,15 +231,16 @@ def make_feasible(
     greedy continuation inserts every new request where it fits, farthest
     from the depot first.  In that order a new request can lose the last
     room it had to other new ones; :func:`admitted_plan` inserts them in the
-    order the simulator admitted them.  Returns the plan and whether it had
-    to be fixed.
+    order the simulator admitted them (not with ``admitted=False``, for a
+    snapshot with requests the simulator does not know).  Returns the plan
+    and whether it had to be fixed.
     """
     if plan_feasible(snapshot, routes):
         return routes, False
     fixed = repair(snapshot, routes)
     if not plan_feasible(snapshot, fixed):
         fixed = extend_plan(snapshot, previous, previous_vehicles)
-    if not plan_feasible(snapshot, fixed):
+    if admitted and not plan_feasible(snapshot, fixed):
         fixed = admitted_plan(snapshot)
     return fixed, True
 

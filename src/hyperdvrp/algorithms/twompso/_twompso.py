@@ -86,7 +86,7 @@ from ...core._interface import Algorithm, KnownDay, Plan, SimulationConfig, Snap
 from ...core.constants import MIN_IMPROVEMENT, SLACK
 from .._param_validation import Interval, check_ranges, param
 from .._pso import PSOParameters, Swarm
-from .._routing import extend_plan, make_feasible, route_cost, route_origin, routes_needed
+from .._routing import extend_plan, make_feasible, plan_feasible, route_cost, route_origin, routes_needed
 from ._anticipation import sampled_day
 from ._clustering import _angle_order, _chunk_means, capacitated_clustering
 from ._kernels import _decode, _evaluate_centres, _evaluate_ranks, _route_cache, _zobrist_keys, route_scratch
@@ -278,7 +278,7 @@ class TwoMPSO(Algorithm):
         route holds samples leaves the depot in time to serve them too
         (:attr:`Plan.leave_by`).
         """
-        self._known = snapshot.day.n_requests
+        self._known, self._given = snapshot.day.n_requests, snapshot
         share = self.parameters.anticipation
         if share > 0:
             day = sampled_day(snapshot.day, snapshot.time, snapshot.config.cutoff, share, self.rng)
@@ -422,25 +422,35 @@ class TwoMPSO(Algorithm):
 
     def _finish(self, snapshot: Snapshot, routes: list[list[int]], centres: list, used: int) -> Plan:
         """Repair if needed, drop the sampled requests, remember the plan and centres for the next slice."""
-        fixed, repaired = make_feasible(snapshot, routes, self._plan, self._vehicles)
-        if repaired:
-            self.repairs += 1
-            self._settled_now = set()
-            centres = (centres + [None] * len(fixed))[: len(fixed)]
-            routes = fixed
         k = self._known
+        sampled = snapshot.day.n_requests > k
+        routes, centres = self._repaired(snapshot, routes, centres, admitted=not sampled)
         leave_by: dict[int, float] = {}
-        if snapshot.day.n_requests > k:  # fewer stops only shorten a route (the admitted plan holds no sample)
+        if sampled:  # fewer stops only shorten a route, if the repair placed every request
             leave_by = _leave_by(snapshot, routes, k)
             routes = [[r for r in route if r <= k] for route in routes]
             self._settled_now = {r for r in self._settled_now if r <= k}
+            if not plan_feasible(self._given, routes):  # the samples took the room a known request needed
+                routes, centres = self._repaired(self._given, routes, centres)
+                leave_by = {}
         self._plan, self._vehicles, self._centres = routes, len(snapshot.vehicles), centres
         self._planned = snapshot.slice_index
         self._succ = {a: b for r in routes for a, b in zip(r, [*r[1:], 0])}
         self._heads = {(route_origin(snapshot, i)[0], r[0]) for i, r in enumerate(routes) if r}
         self._settled = self._settled_now
-        del self._D, self._day, self._snapshot  # the slice's distance matrix is not kept (one at a time)
+        del self._D, self._day, self._snapshot, self._given  # the slice's distance matrix is not kept (one at a time)
         return Plan(routes=[list(map(int, r)) for r in routes], evaluations=used, leave_by=leave_by)
+
+    def _repaired(
+        self, snapshot: Snapshot, routes: list[list[int]], centres: list, admitted: bool = True
+    ) -> tuple[list[list[int]], list]:
+        """``routes`` made feasible on ``snapshot`` (:func:`make_feasible`), with centres for as many routes."""
+        fixed, repaired = make_feasible(snapshot, routes, self._plan, self._vehicles, admitted)
+        if not repaired:
+            return routes, centres
+        self.repairs += 1
+        self._settled_now = set()
+        return fixed, (centres + [None] * len(fixed))[: len(fixed)]
 
     # -- pieces ----------------------------------------------------------------------------
 
