@@ -127,8 +127,7 @@ def test_the_sampled_day_is_the_one_matrix_more_the_docs_state():
     assert 1.6 < peaks[1] < 2.3
 
 
-@pytest.mark.parametrize("key", ["day:variant:c120:seed=4:cutoff=0.9:capacity=1"])
-def test_a_slice_whose_samples_take_a_known_requests_room_still_gives_a_feasible_plan(key):
+def test_a_slice_whose_samples_take_a_known_requests_room_still_gives_a_feasible_plan():
     """Late before a cut-off of 0.9 the samples can fill the vehicles on the road that a new request needs.
 
     The repair on the sampled day then left that request to a new vehicle that could not be back in time,
@@ -137,7 +136,7 @@ def test_a_slice_whose_samples_take_a_known_requests_room_still_gives_a_feasible
     """
     from hyperdvrp.experiments._corpus import load_day
 
-    inst = load_day(key)
+    inst = load_day("day:variant:c120:seed=4:cutoff=0.9:capacity=1")
     cfg = default_config("2mpso", budget=50_000, slices=25, advance=0.0, cutoff=0.9)
     algo = make_algorithm("2mpso", anticipation=1.0)
     result = simulate(inst, algo, cfg, seed=1)

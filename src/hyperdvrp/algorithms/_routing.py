@@ -183,8 +183,7 @@ def seed_routes(snapshot: Snapshot, routes: list[list[int]], requests, k: int) -
     left = [int(r) for r in requests]
     out = [list(r) for r in routes]
     anchors = [0] + [r for route in out for r in route]
-    # only a request a vehicle leaving the depot now can serve alone may seed a route
-    alone = snapshot.time + 2 * D[0] + day.service <= day.day_length + SLACK
+    alone = servable_alone(snapshot)  # only such a request may seed a route
     for _ in range(k):
         seeds = [r for r in left if alone[r]]
         if not seeds:
@@ -218,11 +217,7 @@ def plan_feasible(snapshot: Snapshot, routes: list[list[int]]) -> bool:
 
 
 def make_feasible(
-    snapshot: Snapshot,
-    routes: list[list[int]],
-    previous: list[list[int]],
-    previous_vehicles: int,
-    admitted: bool = True,
+    snapshot: Snapshot, routes: list[list[int]], previous: list[list[int]], previous_vehicles: int
 ) -> tuple[list[list[int]], bool]:
     """``routes`` if feasible; else repaired; else the greedy continuation of ``previous``; else the admitted plan.
 
@@ -231,16 +226,16 @@ def make_feasible(
     greedy continuation inserts every new request where it fits, farthest
     from the depot first.  In that order a new request can lose the last
     room it had to other new ones; :func:`admitted_plan` inserts them in the
-    order the simulator admitted them (not with ``admitted=False``, for a
-    snapshot with requests the simulator does not know).  Returns the plan
-    and whether it had to be fixed.
+    order the simulator admitted them, unless the snapshot holds requests
+    the simulator did not admit (2MPSO's samples).  Returns the plan and
+    whether it had to be fixed.
     """
     if plan_feasible(snapshot, routes):
         return routes, False
     fixed = repair(snapshot, routes)
     if not plan_feasible(snapshot, fixed):
         fixed = extend_plan(snapshot, previous, previous_vehicles)
-    if admitted and not plan_feasible(snapshot, fixed):
+    if not plan_feasible(snapshot, fixed) and _all_admitted(snapshot):
         fixed = admitted_plan(snapshot)
     return fixed, True
 
@@ -252,9 +247,19 @@ def admitted_plan(snapshot: Snapshot) -> list[list[int]]:
     leaving now can serve it, else where it lengthened the plan least and
     still fitted; so the plan fits and holds every request admission accepted.
     """
-    day = snapshot.day
-    alone = snapshot.time + 2 * day.distances[0] + day.service <= day.day_length + SLACK
+    alone = servable_alone(snapshot)
     routes = [list(r) for r in snapshot.previous]
     for r in snapshot.new.tolist():
         routes = [*routes, [r]] if alone[r] else insert_cheapest(snapshot, routes, [r])
     return routes
+
+
+def _all_admitted(snapshot: Snapshot) -> bool:
+    """Whether the pending requests are the previous plan's and the new ones (none an algorithm added)."""
+    return sum(map(len, snapshot.previous)) + snapshot.new.size == snapshot.pending.size
+
+
+def servable_alone(snapshot: Snapshot) -> np.ndarray:
+    """Per node, whether a vehicle leaving the depot now can serve it alone and be back by the end of the day."""
+    day = snapshot.day
+    return snapshot.time + 2 * day.distances[0] + day.service <= day.day_length + SLACK

@@ -422,11 +422,10 @@ class TwoMPSO(Algorithm):
 
     def _finish(self, snapshot: Snapshot, routes: list[list[int]], centres: list, used: int) -> Plan:
         """Repair if needed, drop the sampled requests, remember the plan and centres for the next slice."""
+        routes, centres = self._repaired(snapshot, routes, centres)
         k = self._known
-        sampled = snapshot.day.n_requests > k
-        routes, centres = self._repaired(snapshot, routes, centres, admitted=not sampled)
         leave_by: dict[int, float] = {}
-        if sampled:  # fewer stops only shorten a route, if the repair placed every request
+        if snapshot.day.n_requests > k:  # fewer stops only shorten a route, if the repair placed every request
             leave_by = _leave_by(snapshot, routes, k)
             routes = [[r for r in route if r <= k] for route in routes]
             self._settled_now = {r for r in self._settled_now if r <= k}
@@ -441,11 +440,9 @@ class TwoMPSO(Algorithm):
         del self._D, self._day, self._snapshot, self._given  # the slice's distance matrix is not kept (one at a time)
         return Plan(routes=[list(map(int, r)) for r in routes], evaluations=used, leave_by=leave_by)
 
-    def _repaired(
-        self, snapshot: Snapshot, routes: list[list[int]], centres: list, admitted: bool = True
-    ) -> tuple[list[list[int]], list]:
+    def _repaired(self, snapshot: Snapshot, routes: list[list[int]], centres: list) -> tuple[list[list[int]], list]:
         """``routes`` made feasible on ``snapshot`` (:func:`make_feasible`), with centres for as many routes."""
-        fixed, repaired = make_feasible(snapshot, routes, self._plan, self._vehicles, admitted)
+        fixed, repaired = make_feasible(snapshot, routes, self._plan, self._vehicles)
         if not repaired:
             return routes, centres
         self.repairs += 1
