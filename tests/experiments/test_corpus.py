@@ -7,7 +7,7 @@ import pytest
 
 from hyperdvrp.algorithms import default_config, make_algorithm
 from hyperdvrp.core import BENCHMARKS, load_instance
-from hyperdvrp.experiments._corpus import CorpusError, default_corpus, load_day, parse_day
+from hyperdvrp.experiments._corpus import CorpusError, corpus, corpus_of, default_corpus, load_day, parse_day
 from hyperdvrp.experiments._runner import RunSpec, execute_run
 from hyperdvrp.experiments._store import config_hash
 
@@ -33,6 +33,25 @@ def test_the_city_days_add_to_the_corpus_without_renaming_a_day():
     city = [load_day(k) for k in now[309:]]
     assert sorted(i.n_requests for i in city) == [500, 500, 500, 1000, 1000, 1000]
     assert {parse_day(k).layout for k in now[309:]} == {"uniform", "clustered", "mixed"}
+
+
+def test_the_city_corpus_is_the_default_one_and_30_more_days_of_a_citys_size():
+    """Its first 315 days are the default corpus's, so a store of those runs only the 30 more."""
+    default, city = [d.key for d in default_corpus()], [d.key for d in corpus("city")]
+    assert len(city) == 345 == len(set(city)) and city[:315] == default
+    more = [load_day(k) for k in city[315:]]
+    assert collections.Counter(i.n_requests for i in more) == {500: 15, 1000: 15}
+    assert collections.Counter(parse_day(k).layout for k in city[315:]) == {"uniform": 10, "clustered": 10, "mixed": 10}
+    assert {parse_day(k).source for k in city[315:]} == {"gen-uniform", "gen-clustered", "gen-mixed"}
+
+
+def test_a_set_of_days_is_named_by_the_smallest_corpus_that_has_them_all():
+    city = [d.key for d in corpus("city")]
+    assert corpus_of(["c50", city[10]]) == "default"
+    assert corpus_of(["c50", city[-1]]) == "city"
+    assert corpus_of(["c50", "day:gen:uniform:n=10:seed=1"]) is None
+    with pytest.raises(CorpusError, match="no corpus is called 'town'; the corpora are default, city"):
+        corpus("town")
 
 
 def test_variant_keeps_locations_and_resamples_times():

@@ -128,3 +128,27 @@ def test_the_loss_table_is_of_a_model_not_of_the_held_out_single_best_baseline()
     r.choices[HELD_OUT_SINGLE_BEST] = {"c50": "a", "c75": "a", "f71": "a"}  # captured 0, yet no model
     assert r.captured(HELD_OUT_SINGLE_BEST) == 0.0 > r.captured("sel")
     assert "Where sel loses most" in render(r)
+
+
+def test_the_gain_is_shown_by_size_against_the_single_best_arm():
+    from hyperdvrp.experiments._portfolio_report import _by_size
+
+    text = "\n".join(_by_size(_report(["b", "b", "a"])))  # wrong on c75 (1100 against a's 1000)
+    # every day is below 100 requests: one column, the single best a's sum 1301 of 1301
+    assert "| < 100 (3 days, 100% of the sum) |" in text and "150-249" not in text
+    assert f"| sel | {100 * (90.1 + 1100 + 200 - 1301) / 1301:+.2f} |" in text
+    assert f"| oracle (every day's best arm) | {100 * (1290.1 - 1301) / 1301:+.2f} |" in text
+
+
+def test_reproduce_names_the_corpus_the_days_come_from():
+    from hyperdvrp.experiments._corpus import corpus
+
+    city_day = corpus("city")[-1]
+    days = [
+        DayScores(parse_day("c50"), {"a": (1.0,), "b": (2.0,)}, {"a": 1.0, "b": 1.0}),
+        DayScores(city_day, {"a": (1.0,), "b": (2.0,)}, {"a": 1.0, "b": 1.0}),
+    ]
+    assert "--corpus city --budget 1000 --store STORE" in render(PortfolioReport(ARMS, "a", days, {}, {}, 1000, "s"))
+    days[1] = DayScores(parse_day("day:gen:uniform:n=10:seed=1"), {"a": (1.0,), "b": (2.0,)}, {"a": 1.0, "b": 1.0})
+    text = render(PortfolioReport(ARMS, "a", days, {}, {}, 1000, "s"))
+    assert "--instances c50,day:gen:uniform:n=10:seed=1 --budget 1000 --store STORE" in text

@@ -182,10 +182,11 @@ def _register_run(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--corpus",
-        choices=("default",),
-        help="run on the corpus of days instead of --instances: the 21 benchmarks, 12 variants of each "
-        "(resampled availability times, cut-offs 0.5-0.9, capacities scaled) and 42 generated days of "
-        "100-1,000 requests, 315 days, one run per day and arm unless --runs says otherwise",
+        choices=("default", "city"),
+        help="run on a corpus of days instead of --instances, one run per day and arm unless --runs says "
+        "otherwise: 'default' is the 21 benchmarks, 12 variants of each (resampled availability times, "
+        "cut-offs 0.5-0.9, capacities scaled) and 42 generated days of 100-1,000 requests, 315 days; 'city' "
+        "is those and 30 more generated days of 500 and 1,000 requests, 345 days",
     )
     _add_where_options(p)
     p.add_argument(
@@ -579,7 +580,7 @@ def _grid_specs(args: argparse.Namespace) -> list:
 def _portfolio_specs(args: argparse.Namespace) -> list:
     """The runs of a portfolio of arms on the corpus (or on --instances: benchmarks or day keys)."""
     from ..experiments._arms import ArmsError, arms_from
-    from ..experiments._corpus import default_corpus, parse_day
+    from ..experiments._corpus import corpus, parse_day
     from ..experiments._portfolio import plan_portfolio
 
     stray = [f"--{k}" for k in ("slices", "cutoff", "advance", "dispatch", "param") if getattr(args, k)]
@@ -587,7 +588,7 @@ def _portfolio_specs(args: argparse.Namespace) -> list:
         raise ArmsError(f"{', '.join(stray)} cannot be given with a portfolio: set them per arm (--arms, --arm)")
     arms = arms_from(args.arms, args.arm)
     if args.corpus:
-        days = default_corpus()
+        days = corpus(args.corpus)
     else:
         names = BENCHMARKS if args.instances.strip().lower() == "all" else _names(args.instances)
         days = [parse_day(name) for name in names]

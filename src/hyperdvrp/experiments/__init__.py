@@ -2,7 +2,17 @@
 
 from ._arms import DEFAULT_ARMS, SETTINGS, Arm, ArmsError, arms_from, parse_arm, read_arms
 from ._branching import Branch, BranchRow, branch_rows, run_branches
-from ._corpus import DAY_PREFIX, CorpusDay, CorpusError, default_corpus, load_day, parse_day
+from ._corpus import (
+    CORPORA,
+    DAY_PREFIX,
+    CorpusDay,
+    CorpusError,
+    city_corpus,
+    corpus,
+    default_corpus,
+    load_day,
+    parse_day,
+)
 from ._dynamism import (
     CUTOFFS,
     DynamismCell,
@@ -107,6 +117,9 @@ __all__ = [
     "ArmsError",
     "build_portfolio",
     "CANDIDATES",
+    "city_corpus",
+    "CORPORA",
+    "corpus",
     "CorpusDay",
     "CorpusError",
     "DAY_PREFIX",

@@ -27,6 +27,7 @@ layout), so a hold-out can leave a benchmark out with all its variants.
 from __future__ import annotations
 
 import zlib
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cache
 
@@ -40,7 +41,10 @@ __all__ = [
     "DAY_PREFIX",
     "LAYOUTS",
     "CorpusDay",
+    "CORPORA",
     "CorpusError",
+    "corpus",
+    "corpus_of",
     "default_corpus",
     "load_day",
     "parse_day",
@@ -181,3 +185,33 @@ def default_corpus(
         keys += generated_keys[(k - 1) * per_round : k * per_round]
     keys += generated_keys[variants * per_round :]
     return [parse_day(key) for key in keys]
+
+
+def city_corpus() -> list[CorpusDay]:
+    """The default corpus and 30 more days of a city's size: 345 days, 36 of 500 or 1,000 requests.
+
+    The default corpus has 6 such days among 315, too few for a choice to learn where the arms
+    built for a city's volume win; the 30 more continue its city days (the same recipe, the next
+    seeds), so the first 315 days are the default corpus's and their stored runs count.
+    """
+    return default_corpus(city=36)
+
+
+#: the corpora ``experiment run --corpus NAME`` runs, by name
+CORPORA = {"default": default_corpus, "city": city_corpus}
+
+
+def corpus(name: str) -> list[CorpusDay]:
+    """The corpus called ``name`` (:data:`CORPORA`)."""
+    if name not in CORPORA:
+        raise CorpusError(f"no corpus is called {shorten(name)!r}; the corpora are {', '.join(CORPORA)}")
+    return CORPORA[name]()
+
+
+def corpus_of(keys: Iterable[str]) -> str | None:
+    """The smallest corpus that has every one of these days, by name; ``None`` if none has them all."""
+    wanted = set(keys)
+    for name, days in sorted(((n, make()) for n, make in CORPORA.items()), key=lambda c: len(c[1])):
+        if wanted <= {d.key for d in days}:
+            return name
+    return None

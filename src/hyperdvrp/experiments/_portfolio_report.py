@@ -42,7 +42,7 @@ from ..selection._choice import SELECTORS, ForestSelector, PairwiseSelector, Rat
 from ..selection._features import MOMENTS
 from ..selection._morning import EXTRA_FEATURES, morning_features
 from ._arms import Arm
-from ._corpus import CorpusDay, load_day, parse_day
+from ._corpus import CorpusDay, corpus_of, load_day, parse_day
 from ._portfolio import DayScores, portfolio_scores
 from ._report import Column, render_table
 from ._store import ResultsStore
@@ -452,6 +452,39 @@ def _selector_rows(r: PortfolioReport) -> list[dict]:
     return rows
 
 
+def _by_size(r: PortfolioReport) -> list[str]:
+    """Each choice's sum against the single best arm's on the days of each size: where the gain is made."""
+    sbs = r.single_best()
+    groups = {label: [d for d in r.days if _group(d.day, "size") == label] for label in _SIZES}
+    base = {label: math.fsum(d.mean(sbs) for d in days) for label, days in groups.items() if days}
+    picks: dict[str, str | dict[str, str]] = {**r.choices, "oracle (every day's best arm)": ORACLE}
+    rows = [
+        {"choice": name}
+        | {
+            label: 100.0 * (math.fsum(d.mean(r._pick(pick, d)) for d in groups[label]) - base[label]) / base[label]
+            for label in base
+        }
+        for name, pick in picks.items()
+    ]
+    total = math.fsum(base.values())
+    cols = (
+        Column("choice", "choice"),
+        *(
+            Column(
+                label, f"{label} ({len(groups[label])} days, {100 * base[label] / total:.0f}% of the sum)", "+.2f", "r"
+            )
+            for label in base
+        ),
+    )
+    return [
+        f"By size: each choice's sum of mean scores on the held-out days of a size against the single best "
+        f"arm's ({sbs}) on them [%]; each heading says what share of the single best's sum those days make:",
+        "",
+        render_table(rows, cols, "md"),
+        "",
+    ]
+
+
 LOSS_COLUMNS = (
     Column("day", "held-out day"),
     Column("requests", "requests", "d", "r"),
@@ -582,6 +615,7 @@ def render(r: PortfolioReport, figures: Sequence[str] = (), extra: Sequence[str]
         "",
         *_verdict(r, room),
         "",
+        *_by_size(r),
         *_losses(r),
         *extra,
     ]
@@ -607,11 +641,14 @@ def _reproduce(r: PortfolioReport) -> list[str]:
     most = max((len(d.scores[r.reference]) for d in r.days), default=1)
     runs = "" if most == 1 else f" --runs {most}"
     arms = f" --arms {r.arms_file}" if r.arms_file else ""
+    keys = [d.day.key for d in r.days]
+    name = corpus_of(keys)
+    days = f"--corpus {name}" if name else f"--instances {','.join(keys)}"
     return [
         "## Reproduce",
         "",
         "```",
-        f"hyperdvrp experiment run{arms} --corpus default{budget}{runs} --store STORE",
+        f"hyperdvrp experiment run{arms} {days}{budget}{runs} --store STORE",
         f"hyperdvrp experiment portfolio{arms}{budget} --store STORE --out {r.out}",
         f"hyperdvrp hh loo{arms}{budget or ' --budget 1000000'} --store STORE",
         f"hyperdvrp hh solve DAY{arms}{budget or ' --budget 1000000'} --store STORE",
