@@ -90,6 +90,7 @@ def test_the_oracles_noise_is_measured_by_picking_on_one_run_and_scoring_on_the_
     # picked on run 1: a, a -> scored on run 2: 12 + 20; picked on run 2: b, a -> scored on run 1: 11 + 20
     assert cross == pytest.approx(100 * (31 - 31.5) / 31)
     assert "is noise even a perfect choice" in render(r)
+    assert "(both ways, averaged) is 1.61% above." in render(r)  # a loss is said as one
 
 
 def test_with_four_runs_the_oracle_is_picked_on_the_mean_of_two_and_scored_on_the_other_two():

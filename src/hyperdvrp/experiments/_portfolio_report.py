@@ -737,8 +737,8 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
                 "",
                 f"How much, on the {n} days with {2 * k} runs of each of {', '.join(multi)}: against the single best "
                 f"of them on these days ({single}), the oracle that picks and scores each day's arm by the mean "
-                f"of its {2 * k} runs is {same:.2f}% below; picking by {runs} and scoring on the other "
-                f"{'one' if k == 1 else k} (both ways, averaged) is {cross:.2f}% below. The difference, "
+                f"of its {2 * k} runs is {_below(same)}; picking by {runs} and scoring on the other "
+                f"{'one' if k == 1 else k} (both ways, averaged) is {_below(cross)}. The difference, "
                 f"{same - cross:.2f} points, is noise even a perfect choice from {runs} cannot capture; the room a "
                 "selector has (each day's best arm in expectation) lies between the two figures.",
             ]
@@ -749,6 +749,11 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
             "noise that no choice can capture; runs of a second seed would measure it.",
         ]
     return out + [""]
+
+
+def _below(pct: float) -> str:
+    """A gain in percent as the page says it: below the baseline, or above it when it is a loss."""
+    return f"{pct:.2f}% below" if pct >= 0 else f"{-pct:.2f}% above"
 
 
 def _oracle_noise(r: PortfolioReport) -> tuple[int, list[str], str, float, float, int] | None:
