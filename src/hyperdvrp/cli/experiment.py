@@ -292,12 +292,12 @@ def _register_portfolio(sub: argparse._SubParsersAction) -> None:
         "portfolio",
         help="the portfolio's report: every arm, the single best, the oracle, the selectors on held-out days",
         description=(
-            "From the runs of a portfolio in the store ('experiment run --arms FILE --corpus default'), write "
-            "portfolio.md into --out: every arm's sum of scores with its resources, the single best arm, the "
-            "oracle, the step-AIC OLS selector (per arm, its ratio to the reference arm) and a random forest, "
-            "both on the same folds holding out every day of one source at a time, their captured share of "
-            "the oracle's gain and accuracy, and where each arm wins by size, dynamism and layout (one figure "
-            "each). Nothing is run."
+            "From the runs of a portfolio in the store ('experiment run --arms FILE --corpus default' or "
+            "'--corpus city'), write portfolio.md into --out: every arm's sum of scores with its resources, the "
+            "single best arm, the oracle, the step-AIC OLS selector (per arm, its ratio to the reference arm), "
+            "random forests and pairwise forests, all on the same folds holding out every day of one source at a "
+            "time, their captured share of the oracle's gain (overall and by size) and accuracy, and where each "
+            "arm wins by size, dynamism and layout (one figure each). Nothing is run."
         ),
     )
     _add_portfolio_source(t)
