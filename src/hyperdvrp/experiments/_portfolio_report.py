@@ -114,13 +114,15 @@ class PortfolioReport:
             return self.best(d)
         return pick if isinstance(pick, str) else pick[d.day.key]
 
-    def measure(self, pick: str | dict[str, str], kind: str = "sum") -> float:
+    def measure(self, pick: str | dict[str, str], kind: str = "sum", days: Sequence[DayScores] | None = None) -> float:
         """A choice's total: ``sum`` of its mean scores, or the ``mean`` over days of its score over the day's best.
 
-        ``pick`` is an arm (every day), :data:`ORACLE`, or ``{day: arm}``.  The sum weighs
-        days by their scores (a long day decides it); the mean weighs every day alike.
+        ``pick`` is an arm (every day), :data:`ORACLE`, or ``{day: arm}``; ``days`` a subset of the
+        report's days (default: all).  The sum weighs days by their scores (a long day decides it);
+        the mean weighs every day alike.
         """
-        values = [d.mean(self._pick(pick, d)) / (d.mean(self.best(d)) if kind == "mean" else 1.0) for d in self.days]
+        days = self.days if days is None else days
+        values = [d.mean(self._pick(pick, d)) / (d.mean(self.best(d)) if kind == "mean" else 1.0) for d in days]
         return math.fsum(values) if kind == "sum" else statistics.fmean(values)
 
     def single_best(self, kind: str = "sum") -> str:
@@ -452,18 +454,23 @@ def _selector_rows(r: PortfolioReport) -> list[dict]:
     return rows
 
 
+def _by_size_groups(r: PortfolioReport) -> dict[str, list[DayScores]]:
+    """The report's days by size band, in band order, the empty bands left out."""
+    groups: dict[str, list[DayScores]] = {label: [] for label in _SIZES}
+    for d in r.days:
+        groups[_group(d.day, "size")].append(d)
+    return {label: days for label, days in groups.items() if days}
+
+
 def _by_size(r: PortfolioReport) -> list[str]:
     """Each choice's sum against the single best arm's on the days of each size: where the gain is made."""
     sbs = r.single_best()
-    groups = {label: [d for d in r.days if _group(d.day, "size") == label] for label in _SIZES}
-    base = {label: math.fsum(d.mean(sbs) for d in days) for label, days in groups.items() if days}
+    groups = _by_size_groups(r)
+    base = {label: r.measure(sbs, days=days) for label, days in groups.items()}
     picks: dict[str, str | dict[str, str]] = {**r.choices, "oracle (every day's best arm)": ORACLE}
     rows = [
         {"choice": name}
-        | {
-            label: 100.0 * (math.fsum(d.mean(r._pick(pick, d)) for d in groups[label]) - base[label]) / base[label]
-            for label in base
-        }
+        | {label: 100.0 * (r.measure(pick, days=days) - base[label]) / base[label] for label, days in groups.items()}
         for name, pick in picks.items()
     ]
     total = math.fsum(base.values())
@@ -544,17 +551,10 @@ def _wins_table(r: PortfolioReport, by: str) -> str:
 
 def _wall_table(r: PortfolioReport) -> str:
     cols = (Column("group", "size"), *(Column(a, a, ".2f", "r") for a in r.names), Column("days", "days", "d", "r"))
-    rows = []
-    for label in _SIZES:
-        days = [d for d in r.days if _group(d.day, "size") == label]
-        if days:
-            rows.append(
-                {
-                    "group": label,
-                    **{a: statistics.fmean(d.wall_time[a] for d in days) for a in r.names},
-                    "days": len(days),
-                }
-            )
+    rows = [
+        {"group": label, **{a: statistics.fmean(d.wall_time[a] for d in days) for a in r.names}, "days": len(days)}
+        for label, days in _by_size_groups(r).items()
+    ]
     return render_table(rows, cols, "md")
 
 
