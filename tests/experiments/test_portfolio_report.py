@@ -84,8 +84,8 @@ def test_the_oracles_noise_is_measured_by_picking_on_one_run_and_scoring_on_the_
         DayScores(parse_day("f71"), {"a": (5.0,), "b": (1.0, 2.0)}, {"a": 1.0, "b": 1.0}),  # one run of a: left out
     ]
     r = PortfolioReport(ARMS, "a", days, {}, {}, 1000, "store")
-    n, arms, single, same, cross, k = _oracle_noise(r)
-    assert (n, arms, single, k) == (2, ["a", "b"], "a", 1)  # a: 11 + 20 = 31, b: 10 + 22 = 32
+    n, arms, single, same, cross, k, most = _oracle_noise(r)
+    assert (n, arms, single, k, most) == (2, ["a", "b"], "a", 1, 2)  # a: 11 + 20 = 31, b: 10 + 22 = 32
     assert same == pytest.approx(100 * (31 - 30) / 31)  # the oracle on the mean of two runs: 10 + 20
     # picked on run 1: a, a -> scored on run 2: 12 + 20; picked on run 2: b, a -> scored on run 1: 11 + 20
     assert cross == pytest.approx(100 * (31 - 31.5) / 31)
@@ -101,13 +101,29 @@ def test_with_four_runs_the_oracle_is_picked_on_the_mean_of_two_and_scored_on_th
         DayScores(parse_day("c75"), {"a": (20.0, 20.0, 20.0, 20.0), "b": (23.0, 23.0, 19.0, 19.0)}, {"a": 1, "b": 1}),
     ]
     r = PortfolioReport(ARMS, "a", days, {}, {}, 1000, "store")
-    n, arms, single, same, cross, k = _oracle_noise(r)
-    assert (n, single, k) == (2, "a", 2)  # a: 12 + 20 = 32, b: 12.5 + 21 = 33.5
+    n, arms, single, same, cross, k, most = _oracle_noise(r)
+    assert (n, single, k, most) == (2, "a", 2, 4)  # a: 12 + 20 = 32, b: 12.5 + 21 = 33.5
     assert same == pytest.approx(0.0)  # a is each day's best on the mean of four
     # on runs 1-2 b (10 < 11) and a (20 < 23): scored on runs 3-4, 15 + 20; on runs 3-4 a and b: 11 + 23
     assert cross == pytest.approx(100 * (32 - (35 + 34) / 2) / 32)
     assert "the mean of 2 runs" in render(r) and "on the 2 days with 4 runs of each of a, b" in render(r)
     assert "--corpus default --budget 1000 --runs 4 --store STORE" in render(r)
+
+
+def test_with_three_runs_the_noise_check_says_it_uses_the_first_two():
+    from hyperdvrp.experiments._portfolio_report import _oracle_noise
+
+    days = [
+        DayScores(parse_day("c50"), {"a": (10.0, 12.0, 50.0), "b": (11.0, 9.0, 50.0)}, {"a": 1.0, "b": 1.0}),
+        DayScores(parse_day("c75"), {"a": (20.0, 20.0), "b": (21.0, 23.0)}, {"a": 1.0, "b": 1.0}),
+    ]
+    r = PortfolioReport(ARMS, "a", days, {}, {}, 1000, "store")
+    noise = _oracle_noise(r)
+    assert (noise.k, noise.most) == (1, 3)
+    # the third runs (50) are left out: the same figures as with the first two alone
+    assert noise.same == pytest.approx(100 * (31 - 30) / 31) and noise.cross == pytest.approx(100 * (31 - 31.5) / 31)
+    text = render(r)
+    assert "on the 2 days with 2 runs or more of each of a, b" in text and "the mean of its first 2 runs" in text
 
 
 def test_the_largest_losses_are_listed_with_their_share_of_the_oracles_gain():

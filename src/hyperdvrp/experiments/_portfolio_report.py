@@ -33,6 +33,7 @@ from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -731,13 +732,15 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
         ]
         held = _oracle_noise(r)
         if held is not None:
-            n, multi, single, same, cross, k = held
+            n, multi, single, same, cross, k, most = held
             runs = "one run" if k == 1 else f"the mean of {k} runs"
+            more = most > 2 * k
             out += [
                 "",
-                f"How much, on the {n} days with {2 * k} runs of each of {', '.join(multi)}: against the single best "
-                f"of them on these days ({single}), the oracle that picks and scores each day's arm by the mean "
-                f"of its {2 * k} runs is {_below(same)}; picking by {runs} and scoring on the other "
+                f"How much, on the {n} days with {2 * k} runs{' or more' if more else ''} of each of "
+                f"{', '.join(multi)}: against the single best of them on these days ({single}), the oracle that "
+                f"picks and scores each day's arm by the mean of its {'first ' if more else ''}{2 * k} runs is "
+                f"{_below(same)}; picking by {runs} and scoring on the other "
                 f"{'one' if k == 1 else k} (both ways, averaged) is {_below(cross)}. The difference, "
                 f"{same - cross:.2f} points, is noise even a perfect choice from {runs} cannot capture; the room a "
                 "selector has (each day's best arm in expectation) lies between the two figures.",
@@ -756,14 +759,23 @@ def _below(pct: float) -> str:
     return f"{pct:.2f}% below" if pct >= 0 else f"{-pct:.2f}% above"
 
 
-def _oracle_noise(r: PortfolioReport) -> tuple[int, list[str], str, float, float, int] | None:
+class OracleNoise(NamedTuple):
+    """What :func:`_oracle_noise` measures."""
+
+    days: int
+    arms: list[str]
+    single: str  # the single best of ``arms`` on these days
+    same: float  # the oracle's gain [%], each day's arm picked and scored on the mean of its first 2k runs
+    cross: float  # picked on the mean of one half of them, scored on the other (both ways, averaged)
+    k: int
+    most: int  # the most runs an arm has on one of these days (more than 2k: the rest are left out)
+
+
+def _oracle_noise(r: PortfolioReport) -> OracleNoise | None:
     """The oracle's gain over the single best arm, picked on the runs it is scored on, and picked on other runs.
 
     Over the arms with two runs on some day (an arm run once everywhere is left out) and the days on which
-    each of them has at least ``2k`` runs, ``k`` as large as every such day allows: the days, the arms, the
-    single best of them, the gain in percent when each day's arm is picked and scored by the mean of its
-    first ``2k`` runs, and when it is picked by the mean of one half of them and scored on the other (both
-    ways, averaged), and ``k``; ``None`` without such days.
+    each of them has at least ``2k`` runs, ``k`` as large as every such day allows; ``None`` without such days.
     """
     arms = [a for a in r.names if any(len(d.scores[a]) >= 2 for d in r.days)]
     days = [d for d in r.days if all(len(d.scores[a]) >= 2 for a in arms)]
@@ -786,7 +798,8 @@ def _oracle_noise(r: PortfolioReport) -> tuple[int, list[str], str, float, float
         picks = [best(d, half) for d in days]
         crossed.append(math.fsum(mean(d, a, 1 - half) for d, a in zip(days, picks, strict=True)))
     cross = statistics.fmean(crossed)
-    return len(days), arms, single, 100.0 * (base - same) / base, 100.0 * (base - cross) / base, k
+    most = max(len(d.scores[a]) for d in days for a in arms)
+    return OracleNoise(len(days), arms, single, 100.0 * (base - same) / base, 100.0 * (base - cross) / base, k, most)
 
 
 def _noise(r: PortfolioReport) -> tuple[float, int] | None:
