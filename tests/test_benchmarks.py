@@ -16,6 +16,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 import _days  # noqa: E402
 import _docs  # noqa: E402
 import bound  # noqa: E402
+import portfolio_learning_curve as lc  # noqa: E402
 import scale  # noqa: E402
 import speed  # noqa: E402
 
@@ -200,3 +201,34 @@ def test_the_benchmark_runs_are_set_against_their_smallest_bound_and_averaged_ov
     assert lines[4].split(" | ")[4] == "**+7.5%**"  # 2MPSO ours mean: (15 + 0) / 2
     assert lines[4].split(" | ")[7].rstrip(" |") == "**+12.5%**"  # MEMSO ours mean: (0 + 25) / 2
     assert "1 or 2 runs per benchmark" in lines[-1]
+
+
+def test_a_shrunk_fold_never_trains_on_the_held_out_source():
+    groups = np.array(["a"] * 13 + ["b"] * 12 + ["c"] * 4 + ["d"] * 1)
+    rng = np.random.default_rng(0)
+    rows = lc._training_rows(groups, "a", 0.5, "days", rng)
+    kept = {str(s): int(np.sum(groups[rows] == s)) for s in set(groups[rows])}
+    assert kept == {"b": 6, "c": 2, "d": 1}  # every other source, half its days, at least one
+    assert len(set(rows)) == len(rows) and list(rows) == sorted(rows)
+    rows = lc._training_rows(groups, "a", 0.34, "sources", rng)
+    assert {str(s) for s in groups[rows]} < {"b", "c", "d"} and len(set(groups[rows])) == 1
+    assert all(np.sum(groups[rows] == s) == np.sum(groups == s) for s in set(groups[rows]))  # whole sources
+    assert list(lc._training_rows(groups, "a", 1.0, "days", rng)) == list(range(13, 30))
+
+
+def test_the_whole_training_side_gives_the_reports_held_out_choices():
+    from hyperdvrp.experiments._portfolio_report import CANDIDATES, Training
+    from hyperdvrp.selection import ForestSelector, grouped_choices
+
+    rng = np.random.default_rng(3)
+    days = [f"d{i}" for i in range(20)]
+    features = {d: dict(zip(CANDIDATES, rng.normal(size=len(CANDIDATES)), strict=True)) for d in days}
+    means = {d: {"x": 100.0, "y": 100.0 + 10 * features[d]["nc"] + rng.normal(), "z": 103.0} for d in days}
+    groups = {d: "abcd"[i % 4] for i, d in enumerate(days)}
+    t = Training([], features, means, groups)
+    names = ["x", "y", "z"]
+    report = grouped_choices(features, means, groups, names, "x", CANDIDATES, [ForestSelector(n_estimators=300)])
+    shrunk, size = lc.choices(t, names, "forest", 1.0, "days", rng, draw=0)
+    assert shrunk == report["random forest"]
+    assert size == 15
+    assert set(shrunk.values()) > {"x"}  # the choice follows the feature, not one arm everywhere
