@@ -24,13 +24,12 @@ from __future__ import annotations
 
 import argparse
 import statistics
-from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 from _docs import markdown_table, replace_section
 
-from hyperdvrp.experiments._arms import Arm, arms_from
+from hyperdvrp.experiments._arms import arms_from
 from hyperdvrp.experiments._corpus import load_day
 from hyperdvrp.experiments._portfolio_report import (
     CANDIDATES,
@@ -40,7 +39,7 @@ from hyperdvrp.experiments._portfolio_report import (
     store_days,
     training,
 )
-from hyperdvrp.selection import SELECTORS
+from hyperdvrp.selection._choice import SELECTORS, ratio_arrays
 
 
 def _training_rows(groups: np.ndarray, held_out: str, fraction: float, by: str, rng: np.random.Generator) -> np.ndarray:
@@ -63,12 +62,7 @@ def choices(
 
     A forest's ``random_state`` is the ``draw``, so that at fraction 1 the draws show the forests' own spread.
     """
-    reference = names[0]
-    days = list(t.means)
-    X = np.array([[float(t.features[d][c]) for c in CANDIDATES] for d in days])
-    Y = np.array([[t.means[d][a] / t.means[d][reference] for a in names] for d in days])
-    w = np.array([t.means[d][reference] for d in days])
-    g = np.array([t.groups[d] for d in days])
+    days, X, Y, g, w = ratio_arrays(t.features, t.means, t.groups, names, names[0], CANDIDATES)
     out, sizes = {}, []
     for source in sorted(set(g)):
         test = np.flatnonzero(g == source)
@@ -106,11 +100,10 @@ HEADER = (
 
 
 def curve(
-    t: Training, arms: Sequence[Arm], selector: str, fractions: list[float], by: list[str], repeats: int, seed: int
+    report: PortfolioReport, t: Training, selector: str, fractions: list[float], by: list[str], repeats: int, seed: int
 ) -> list[list[str]]:
     """The rows of one selector's table: all training days, then each way of shrinking them at each fraction."""
-    names = [a.name for a in arms]
-    report = PortfolioReport(tuple(arms), names[0], t.scores, t.features, {}, None, "")
+    names = report.names
     rows = []
     for how, fraction in [("all", 1.0)] + [(how, f) for how in by for f in fractions]:
         rng = np.random.default_rng([seed, round(1000 * fraction), how == "sources"])
@@ -155,7 +148,7 @@ def main() -> None:
     print(head, flush=True)
     fractions = [float(f) for f in args.fractions.split(",")]
     for selector in args.selectors.split(","):
-        rows = curve(t, arms, selector, fractions, args.by.split(","), args.repeats, args.seed)
+        rows = curve(report, t, selector, fractions, args.by.split(","), args.repeats, args.seed)
         if args.doc:
             table = markdown_table(HEADER, rows)
             replace_section(args.doc, f"learning-curve {selector}", f"{SELECTORS[selector]().name}; {head}.\n\n{table}")

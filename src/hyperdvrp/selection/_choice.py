@@ -32,7 +32,15 @@ import numpy as np
 from ..core._errors import HyperdvrpError
 from ._stepwise import _design, step_aic
 
-__all__ = ["Selector", "RatioSelector", "ForestSelector", "PairwiseSelector", "grouped_choices", "SELECTORS"]
+__all__ = [
+    "Selector",
+    "RatioSelector",
+    "ForestSelector",
+    "PairwiseSelector",
+    "grouped_choices",
+    "ratio_arrays",
+    "SELECTORS",
+]
 
 
 class Selector(Protocol):
@@ -252,6 +260,40 @@ class PairwiseSelector(_Forests):
 SELECTORS = {"ols": RatioSelector, "forest": ForestSelector, "pairwise": PairwiseSelector}
 
 
+def ratio_arrays(
+    features: Mapping[str, Mapping[str, float]],
+    scores: Mapping[str, Mapping[str, float]],
+    groups: Mapping[str, str],
+    arms: Sequence[str],
+    reference: str,
+    candidates: Sequence[str],
+) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """What a grouped hold-out fits on: the days with features and a source, and their arrays.
+
+    Returns the days, their features (one row each, ``candidates`` in order),
+    every arm's score over ``reference``'s, their sources, and the
+    reference's score (the weight of a day).
+
+    Raises
+    ------
+    HyperdvrpError
+        When ``reference`` is not an arm, the days come from fewer than two
+        sources, or a ratio is not finite.
+    """
+    if reference not in arms:
+        raise HyperdvrpError(f"the reference arm {reference!r} is not one of the arms ({', '.join(arms)})")
+    days = [d for d in scores if d in features and d in groups]
+    if len({groups[d] for d in days}) < 2:
+        raise HyperdvrpError("a grouped hold-out needs days of at least two sources")
+    X = np.array([[float(features[d][c]) for c in candidates] for d in days], dtype=float)
+    Y = np.array([[scores[d][a] / scores[d][reference] for a in arms] for d in days], dtype=float)
+    if not np.isfinite(Y).all():
+        raise HyperdvrpError("every score must be a finite positive number")
+    g = np.array([groups[d] for d in days])
+    w = np.array([scores[d][reference] for d in days], dtype=float)
+    return days, X, Y, g, w
+
+
 def grouped_choices(
     features: Mapping[str, Mapping[str, float]],
     scores: Mapping[str, Mapping[str, float]],
@@ -271,17 +313,7 @@ def grouped_choices(
     """
     from sklearn.model_selection import LeaveOneGroupOut
 
-    if reference not in arms:
-        raise HyperdvrpError(f"the reference arm {reference!r} is not one of the arms ({', '.join(arms)})")
-    days = [d for d in scores if d in features and d in groups]
-    if len({groups[d] for d in days}) < 2:
-        raise HyperdvrpError("a grouped hold-out needs days of at least two sources")
-    X = np.array([[float(features[d][c]) for c in candidates] for d in days], dtype=float)
-    Y = np.array([[scores[d][a] / scores[d][reference] for a in arms] for d in days], dtype=float)
-    if not np.isfinite(Y).all():
-        raise HyperdvrpError("every score must be a finite positive number")
-    g = np.array([groups[d] for d in days])
-    w = np.array([scores[d][reference] for d in days], dtype=float)
+    days, X, Y, g, w = ratio_arrays(features, scores, groups, arms, reference, candidates)
     out: dict[str, dict[str, str]] = {s.name: {} for s in selectors}
     for train, test in LeaveOneGroupOut().split(X, Y, g):
         for sel in selectors:
