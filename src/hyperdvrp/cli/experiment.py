@@ -27,7 +27,19 @@ from .common import Outputs, budget_arg, positive_int_arg, seed_arg, slices_arg,
 if TYPE_CHECKING:
     from ..experiments._runner import ExperimentReport
 
-__all__ = ["register", "run", "summary", "table3", "portfolio", "inday", "branch", "parse_runs", "grid_params"]
+__all__ = [
+    "register",
+    "run",
+    "summary",
+    "table3",
+    "portfolio",
+    "inday",
+    "branch",
+    "export",
+    "import_archive",
+    "parse_runs",
+    "grid_params",
+]
 
 
 def parse_runs(text: str) -> int | dict[str, int]:
@@ -86,6 +98,62 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _register_table3(sub)
     _register_portfolio(sub)
     _register_inday(sub)
+    _register_archive(sub)
+
+
+def _register_archive(sub: argparse._SubParsersAction) -> None:
+    """experiment export and import: a store's runs as a small file to keep, and back."""
+    e = sub.add_parser(
+        "export",
+        help="write the store's runs, without their routes, to an archive to keep",
+        description=(
+            "Write every run of the store to FILE, one JSON line a run, sorted by key: its key, settings, "
+            "total distance, rejected requests, resources, version, host and times, not its routes (most of a "
+            "store's bytes). Gzipped when FILE ends in .gz, without a time stamp, so the same runs give the same "
+            "bytes. 'experiment import' puts them into a store, where they count as done for 'experiment run' "
+            "and are read by every report."
+        ),
+    )
+    e.add_argument("--store", default=DEFAULT_STORE, metavar="PATH", help=f"results store (default: {DEFAULT_STORE})")
+    e.add_argument("--out", required=True, metavar="FILE", help="the archive to write (FILE.jsonl or FILE.jsonl.gz)")
+    e.set_defaults(func=export)
+    i = sub.add_parser(
+        "import",
+        help="add the runs of an archive ('experiment export') to a store",
+        description=(
+            "Add the runs of an archive written by 'experiment export' (gzipped or not) to the store, created if "
+            "missing; runs it holds already are left as they are. The whole file is checked first (every field, "
+            "and each run's configuration hash against its settings) and stored in one transaction, so a bad "
+            "line, named with its number, leaves the store as it was. The imported runs have no routes: "
+            "'experiment run' skips them and the reports read them."
+        ),
+    )
+    i.add_argument("archive", metavar="FILE", help="an archive of runs (FILE.jsonl or FILE.jsonl.gz)")
+    i.add_argument(
+        "--store", default=DEFAULT_STORE, metavar="PATH", help=f"results store to add to (default: {DEFAULT_STORE})"
+    )
+    i.set_defaults(func=import_archive)
+
+
+def export(args: argparse.Namespace) -> int:
+    """Write the store's runs to the archive and say how many."""
+    from ..experiments._archive import export_runs
+
+    if not check_store(args.store):
+        raise StoreError(f"{printable(args.store)}: no such results store")
+    runs, bad = export_runs(args.store, args.out)
+    skipped = f"; {bad} unreadable rows left out" if bad else ""
+    print(f"wrote {runs} runs of {printable(args.store)} to {printable(args.out)} (without routes{skipped})")
+    return 0
+
+
+def import_archive(args: argparse.Namespace) -> int:
+    """Add an archive's runs to the store and say how many were new."""
+    from ..experiments._archive import import_runs
+
+    stored, present = import_runs(args.archive, args.store)
+    print(f"imported {stored} runs into {printable(args.store)}; {present} were there already")
+    return 0
 
 
 def _add_where_options(p: argparse.ArgumentParser) -> None:

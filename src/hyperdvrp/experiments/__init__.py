@@ -1,5 +1,6 @@
-"""The experiments: the results store, the runner, the hyper-heuristic at work, reports, Table 3 and dynamism."""
+"""The experiments: the results store and its archives, the runner, the hyper-heuristic, reports, Table 3, dynamism."""
 
+from ._archive import ArchiveError, export_runs, import_runs, read_archive
 from ._arms import DEFAULT_ARMS, SETTINGS, Arm, ArmsError, arms_from, parse_arm, read_arms
 from ._branching import Branch, BranchRow, branch_rows, run_branches
 from ._corpus import (
@@ -101,6 +102,10 @@ from ._table3_render import (
 )
 
 __all__ = [
+    "ArchiveError",
+    "export_runs",
+    "import_runs",
+    "read_archive",
     "Branch",
     "BranchRow",
     "InDay",

@@ -41,6 +41,14 @@ The configuration hash covers what a run was asked to do (simulation
 settings and algorithm parameters), not the code that did it: the package
 version is recorded per row, but a new version does not re-run stored keys.
 Use a new store to compare versions.
+
+Runs without routes
+-------------------
+A run imported from an archive (:mod:`._archive`) keeps every value but its
+routes: its ``schedule`` is ``{"routes": null, "rejected": [...]}`` and its
+record's ``routes`` is ``None`` even when read with ``schedules=True``.  It
+counts as done for a resumed experiment and for every report, which read the
+total distance and the rejected requests only.
 """
 
 from __future__ import annotations
@@ -53,7 +61,7 @@ import os
 import secrets
 import sqlite3
 import tempfile
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
@@ -101,7 +109,7 @@ CREATE TABLE runs (
     vehicles       INTEGER NOT NULL,
     evaluations    INTEGER NOT NULL,
     wall_time_s    REAL    NOT NULL,
-    schedule       TEXT    NOT NULL,  -- JSON list of routes, or {"routes": [...], "rejected": [...]}
+    schedule       TEXT    NOT NULL,  -- JSON list of routes, or {"routes": [...] or null, "rejected": [...]}
     version        TEXT    NOT NULL,  -- hyperdvrp version that ran it
     started_at     TEXT    NOT NULL,  -- ISO 8601, UTC
     finished_at    TEXT    NOT NULL,
@@ -401,18 +409,25 @@ class ResultsStore:
         """
         if record.routes is None:
             raise ValueError("a record without its schedule cannot be stored")
-        values = _values(record)
+        return self._insert([record], f"store the run {record.instance} {record.algorithm} seed {record.seed}") == 1
+
+    def add_without_routes(self, records: Sequence[RunRecord]) -> int:
+        """Store runs whose routes were not kept (an archive's), in one transaction; how many were new.
+
+        A key already stored is left as it is, as by :meth:`add`; either every
+        new run is stored or, if :class:`StoreWriteError` is raised, none is.
+        """
+        return self._insert([dataclasses.replace(r, routes=None) for r in records], f"import {len(records)} runs")
+
+    def _insert(self, records: Sequence[RunRecord], doing: str) -> int:
+        sql = f"INSERT OR IGNORE INTO runs ({', '.join(_COLUMNS)}) VALUES ({', '.join('?' * len(_COLUMNS))})"
         try:
-            cur = self._conn.execute(
-                f"INSERT OR IGNORE INTO runs ({', '.join(_COLUMNS)}) VALUES ({', '.join('?' * len(_COLUMNS))})",
-                values,
-            )
+            with self._conn:  # one transaction: committed whole or rolled back
+                self._conn.execute("BEGIN")
+                return sum(self._conn.execute(sql, _values(r)).rowcount for r in records)
         except sqlite3.Error as exc:
-            err = _sqlite_error(
-                self.path, exc, f"store the run {record.instance} {record.algorithm} seed {record.seed}"
-            )
+            err = _sqlite_error(self.path, exc, doing)
             raise (err if isinstance(err, StoreWriteError) else StoreWriteError(str(err))) from None
-        return cur.rowcount == 1
 
     def import_side_file(self) -> tuple[int, int]:
         """Move the runs kept in this store's side files into the store: ``(stored, already there)``.
@@ -565,11 +580,13 @@ def _record(d: dict[str, Any], schedules: bool) -> RunRecord:
         except (TypeError, ValueError):
             raise _BadRow("schedule is not JSON") from None
         rejected = []
-        if isinstance(routes, dict):  # a day with rejections: {"routes": [...], "rejected": [...]}
+        kept = True
+        if isinstance(routes, dict):  # {"routes": [...], "rejected": [...]}, or "routes": null when not kept
+            kept = routes.get("routes") is not None
             routes, rejected = routes.get("routes"), routes.get("rejected")
             if not isinstance(rejected, list):
                 raise _BadRow("schedule's rejected is not a list")
-        if not isinstance(routes, list):
+        if kept and not isinstance(routes, list):
             raise _BadRow("schedule is not a list of routes")
     return RunRecord(
         instance=d["instance"],
@@ -603,7 +620,11 @@ def _values(record: RunRecord) -> tuple:
         record.vehicles,
         record.evaluations,
         record.wall_time_s,
-        json.dumps({"routes": record.routes, "rejected": record.rejected} if record.rejected else record.routes),
+        json.dumps(
+            {"routes": record.routes, "rejected": record.rejected or []}
+            if record.rejected or record.routes is None
+            else record.routes
+        ),
         record.version,
         record.started_at,
         record.finished_at,

@@ -1,0 +1,151 @@
+"""Archives of runs: a store's runs without their routes, written reproducibly, imported whole or not at all."""
+
+from __future__ import annotations
+
+import gzip
+import json
+from dataclasses import replace
+
+import pytest
+
+from helpers import one_line_error, record, run_cli, snapshot
+from hyperdvrp.experiments import (
+    ArchiveError,
+    ResultsStore,
+    execute_run,
+    export_runs,
+    import_runs,
+    plan_grid,
+    read_archive,
+)
+from hyperdvrp.experiments._archive import FIELDS
+
+REJECTED = [{"request": 7, "time": 12.5, "reason": "no vehicle can serve it"}]
+
+
+def _store(path, records):
+    with ResultsStore(path) as db:
+        for rec in records:
+            db.add(rec)
+    return path
+
+
+@pytest.fixture
+def runs():
+    (spec,) = plan_grid(["c50"], ["greedy"], 1, seed_start=3)
+    real = execute_run(spec)
+    assert real.routes  # a real run's routes, left out of the archive
+    return [real, record(seed=2, total=612.5), replace(record(seed=1, total=640.0), rejected=REJECTED)]
+
+
+def test_a_round_trip_keeps_every_value_but_the_routes(tmp_path, runs):
+    src = _store(tmp_path / "a.sqlite", runs)
+    assert export_runs(src, tmp_path / "runs.jsonl.gz") == (3, 0)
+    assert import_runs(tmp_path / "runs.jsonl.gz", tmp_path / "b.sqlite") == (3, 0)
+    with ResultsStore(src, create=False) as a, ResultsStore(tmp_path / "b.sqlite", create=False) as b:
+        before, after = a.runs(schedules=True), b.runs(schedules=True)
+        assert b.keys() == a.keys() and not b.bad_rows
+    assert after == [replace(r, routes=None) for r in before]
+    assert [r.rejected for r in after] == [[], REJECTED, []]  # key order: greedy, then memso seeds 1 and 2
+    assert after[0].total_distance == runs[0].total_distance and after[0].evaluations == runs[0].evaluations
+
+
+def test_the_same_runs_give_the_same_bytes_in_key_order(tmp_path, runs):
+    one = _store(tmp_path / "a.sqlite", runs)
+    two = _store(tmp_path / "b.sqlite", runs[::-1])
+    export_runs(one, tmp_path / "1.jsonl.gz")
+    export_runs(two, tmp_path / "2.jsonl.gz")
+    assert (tmp_path / "1.jsonl.gz").read_bytes() == (tmp_path / "2.jsonl.gz").read_bytes()
+    lines = gzip.decompress((tmp_path / "1.jsonl.gz").read_bytes()).decode().splitlines()
+    assert [json.loads(x)["seed"] for x in lines] == [3, 1, 2]  # greedy before memso, then by seed
+    assert all(set(json.loads(x)) == set(FIELDS) and "routes" not in json.loads(x) for x in lines)
+    export_runs(one, tmp_path / "plain.jsonl")  # not .gz: plain text, read the same
+    assert read_archive(tmp_path / "plain.jsonl") == read_archive(tmp_path / "1.jsonl.gz")
+
+
+def test_an_import_counts_what_was_there_and_run_resumes_after_it(tmp_path, runs, capsys):
+    export_runs(_store(tmp_path / "a.sqlite", runs), tmp_path / "runs.jsonl.gz")
+    _store(tmp_path / "b.sqlite", runs[:1])
+    assert import_runs(tmp_path / "runs.jsonl.gz", tmp_path / "b.sqlite") == (2, 1)
+    with ResultsStore(tmp_path / "b.sqlite", create=False) as b:
+        assert next(r for r in b.runs(schedules=True) if r.algorithm == "greedy").routes == runs[0].routes
+    rc, out, _ = run_cli(capsys, ["experiment", "import", str(tmp_path / "runs.jsonl.gz"), "--store",
+                                  str(tmp_path / "c.sqlite")])
+    assert rc == 0 and "imported 3 runs" in out and "0 were there already" in out
+    rc, out, _ = run_cli(capsys, ["experiment", "run", "--instances", "c50", "--algorithms", "greedy", "--runs", "1",
+                                  "--seed-start", "3", "--store", str(tmp_path / "c.sqlite"), "--no-progress"])
+    assert rc == 0 and "0 runs stored, 1 already in the store" in out
+
+
+def test_the_store_reads_a_run_without_routes_and_add_still_refuses_one(tmp_path):
+    with ResultsStore(tmp_path / "s.sqlite") as db:
+        assert db.add_without_routes([record(), record()]) == 1
+        with pytest.raises(ValueError, match="schedule"):
+            db.add(replace(record(seed=2), routes=None))
+        (back,) = db.runs(schedules=True)
+    assert back.routes is None and back.rejected == [] and back.total_distance == 600.0
+
+
+def _archive(tmp_path, lines, gz=True):
+    path = tmp_path / ("bad.jsonl.gz" if gz else "bad.jsonl")
+    data = "".join(line + "\n" for line in lines).encode()
+    path.write_bytes(gzip.compress(data) if gz else data)
+    return path
+
+
+def _line(**change):
+    d = {k: v for k, v in vars(record()).items() if k != "routes"} | {"rejected": []}
+    d.update(change)
+    return json.dumps({k: v for k, v in d.items() if v is not ...})
+
+
+@pytest.mark.parametrize(
+    ("line", "message"),
+    [
+        ("[1, 2]", "line 2: not a JSON object"),
+        ("{oops", "line 2: not a JSON object"),
+        (_line(host=...), "line 2: the field 'host' is missing"),
+        (_line(routes=[]), "line 2: 'routes' is not a field of a run"),
+        (_line(seed=-1), "line 2: seed is not a non-negative integer"),
+        (_line(total_distance=float("nan")), "line 2: total_distance is not a non-negative number"),
+        (_line(simulation={"slices": 25}), "line 2: simulation has no budget"),
+        (_line(rejected=[{"time": 1.0}]), "line 2: rejected is not a list of requests"),
+        (_line(params={"particles": 40}), "line 2: config_hash '"),
+        (_line(), "line 2: the same run as line 1 (c50 memso "),
+    ],
+)
+def test_a_bad_line_is_named_and_nothing_is_imported(tmp_path, capsys, line, message):
+    store = _store(tmp_path / "s.sqlite", [record(instance="c75")])
+    before = snapshot(store)
+    path = _archive(tmp_path, [_line(), line])
+    rc, _, err = run_cli(capsys, ["experiment", "import", str(path), "--store", str(store)])
+    assert message in one_line_error(rc, err) and str(path) in err
+    assert snapshot(store) == before
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        (b"", "holds no runs"),
+        (gzip.compress(b'{"a": 1}\n')[:-6], "damaged or cut short"),
+        (b"\xff\xfe\x00", "not UTF-8"),
+    ],
+)
+def test_a_file_that_is_no_archive_is_one_sentence(tmp_path, data, message):
+    path = tmp_path / "x.jsonl.gz"
+    path.write_bytes(data)
+    with pytest.raises(ArchiveError, match=message):
+        read_archive(path)
+
+
+def test_export_errors_are_one_line_and_leave_the_old_archive(tmp_path, capsys, runs):
+    rc, _, err = run_cli(capsys, ["experiment", "export", "--store", str(tmp_path / "none.sqlite"), "--out",
+                                  str(tmp_path / "a.jsonl.gz")])
+    assert "no such results store" in one_line_error(rc, err)
+    store = _store(tmp_path / "s.sqlite", runs)
+    rc, _, err = run_cli(capsys, ["experiment", "export", "--store", str(store), "--out",
+                                  str(tmp_path / "missing" / "a.jsonl.gz")])
+    assert "cannot write the archive" in one_line_error(rc, err)
+    rc, out, _ = run_cli(capsys, ["experiment", "export", "--store", str(store), "--out", str(tmp_path / "a.jsonl.gz")])
+    assert rc == 0 and "wrote 3 runs" in out
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
