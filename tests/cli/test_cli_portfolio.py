@@ -1,9 +1,11 @@
 """The portfolio commands: hh loo/solve --arms and experiment portfolio, on stores of made-up runs."""
 
 import json
+from pathlib import Path
 
-from helpers import fill, one_line_error, run_cli
+from helpers import fill, one_line_error, record, run_cli
 from hyperdvrp.core import BENCHMARKS
+from hyperdvrp.experiments import ResultsStore, read_archive
 
 PAIR = '[arms.2mpso]\nalgorithm = "2mpso"\n\n[arms.memso]\nalgorithm = "memso"\n'
 
@@ -43,6 +45,27 @@ def test_portfolio_report_and_solve(tmp_path, capsys):
     # the store's runs are at 10^6: at 2000 no day has runs of every arm
     line = one_line_error(rc, err)
     assert "0 days have runs of every arm" in line
+
+
+def test_the_runs_beside_a_page_make_the_same_page(tmp_path, capsys, monkeypatch):
+    """runs.jsonl.gz holds the page's runs and no other; imported into an empty store it writes the same page."""
+    store = fill(tmp_path / "s.sqlite", BENCHMARKS)
+    with ResultsStore(store) as db:
+        db.add(record(algorithm="greedy"))  # not an arm: left out of the page and of its runs
+    arms = tmp_path / "pair.toml"
+    arms.write_text(PAIR)
+    argv = ["experiment", "portfolio", "--arms", str(arms), "--reference", "memso", "--out", "docs"]
+    for where in ("a", "b"):
+        (tmp_path / where).mkdir()
+    monkeypatch.chdir(tmp_path / "a")
+    assert run_cli(capsys, [*argv, "--store", str(store)])[0] == 0
+    assert len(read_archive("docs/runs.jsonl.gz")) == 21 * 2 * 3
+    assert "experiment import docs/runs.jsonl.gz" in Path("docs/portfolio.md").read_text()
+    monkeypatch.chdir(tmp_path / "b")
+    assert run_cli(capsys, ["experiment", "import", "../a/docs/runs.jsonl.gz", "--store", "again.sqlite"])[0] == 0
+    assert run_cli(capsys, [*argv, "--store", "again.sqlite"])[0] == 0
+    for name in ("portfolio.md", "runs.jsonl.gz"):
+        assert (tmp_path / "b" / "docs" / name).read_bytes() == (tmp_path / "a" / "docs" / name).read_bytes(), name
 
 
 def test_hh_solve_runs_the_chosen_arm(tmp_path, capsys):

@@ -365,7 +365,8 @@ def _register_portfolio(sub: argparse._SubParsersAction) -> None:
             "single best arm, the oracle, the step-AIC OLS selector (per arm, its ratio to the reference arm), "
             "random forests and pairwise forests, all on the same folds holding out every day of one source at a "
             "time, their captured share of the oracle's gain (overall and by size) and accuracy, and where each "
-            "arm wins by size, dynamism and layout (one figure each). Nothing is run."
+            "arm wins by size, dynamism and layout (one figure each), and runs.jsonl.gz beside it: the runs it is "
+            "made from, without their routes ('experiment import' puts them into a store). Nothing is run."
         ),
     )
     _add_portfolio_source(t)

@@ -19,6 +19,7 @@ import json
 import math
 import os
 import zlib
+from collections.abc import Collection
 from pathlib import Path
 from typing import Any
 
@@ -38,15 +39,21 @@ class ArchiveError(HyperdvrpError):
     """An archive that cannot be read or written, with the file and line at fault."""
 
 
-def export_runs(store: str | Path, path: str | Path) -> tuple[int, int]:
-    """Write every readable run of ``store`` to ``path`` (gzipped when it ends in ``.gz``); ``(runs, bad rows)``.
+def export_runs(
+    store: str | Path, path: str | Path, cells: Collection[tuple[str, str, str]] | None = None
+) -> tuple[int, int]:
+    """Write the readable runs of ``store`` to ``path`` (gzipped when it ends in ``.gz``); ``(runs, bad rows)``.
 
-    The file is written beside ``path`` and moved into place, so an
-    interrupted export leaves the previous archive whole.
+    ``cells`` keeps only the runs of these ``(instance, algorithm,
+    config_hash)`` (every seed of each).  The file is written beside ``path``
+    and moved into place, so an interrupted export leaves the previous
+    archive whole.
     """
     with ResultsStore(store, create=False) as db:
         records = db.runs(schedules=True)  # in key order
         bad = len(db.bad_rows)
+    if cells is not None:
+        records = [r for r in records if (r.instance, r.algorithm, r.config_hash) in cells]
     text = "".join(json.dumps({k: getattr(r, k) for k in FIELDS}, sort_keys=True) + "\n" for r in records)
     data = text.encode("utf-8")
     target = Path(path)

@@ -31,13 +31,20 @@ from ._corpus import CorpusDay, load_day
 from ._runner import ExperimentError, RunSpec, _runs_for
 from ._store import ResultsStore, config_hash
 
-__all__ = ["DayScores", "plan_portfolio", "portfolio_scores"]
+__all__ = ["DayScores", "plan_portfolio", "portfolio_cells", "portfolio_scores"]
 
 
 def _cell(day: CorpusDay, arm: Arm, budget: int | None) -> tuple[SimulationConfig, dict, str]:
     config = arm.config(cutoff=day.cutoff if day.family == "variant" else None, budget=budget)
     params = arm.full_params()
     return config, params, config_hash(config.to_dict(), params)
+
+
+def portfolio_cells(
+    days: Sequence[CorpusDay], arms: Sequence[Arm], budget: int | None = None
+) -> set[tuple[str, str, str]]:
+    """The ``(instance, algorithm, config_hash)`` under which the runs of ``arms`` on ``days`` are stored."""
+    return {(day.key, arm.algorithm, _cell(day, arm, budget)[2]) for day in days for arm in arms}
 
 
 def plan_portfolio(

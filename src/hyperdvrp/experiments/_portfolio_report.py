@@ -42,9 +42,10 @@ from ..plotting._wins import plot_wins
 from ..selection._choice import SELECTORS, ForestSelector, PairwiseSelector, RatioSelector, grouped_choices
 from ..selection._features import MOMENTS
 from ..selection._morning import EXTRA_FEATURES, morning_features
+from ._archive import export_runs
 from ._arms import Arm
 from ._corpus import CorpusDay, corpus_of, load_day, parse_day
-from ._portfolio import DayScores, portfolio_scores
+from ._portfolio import DayScores, portfolio_cells, portfolio_scores
 from ._report import Column, render_table
 from ._store import ResultsStore
 
@@ -68,6 +69,8 @@ ORACLE = "(oracle)"
 HELD_OUT_SINGLE_BEST = "held-out single best"
 #: the arms file a page's Reproduce lines name unless told another (None there: the paper's pair, no file)
 ARMS_FILE = "benchmarks/portfolio.toml"
+#: the archive of the runs a page is made from, written beside it (``experiment import`` reads it)
+RUNS = "runs.jsonl.gz"
 #: Welch's test level for "significantly different"
 ALPHA = 0.05
 
@@ -650,12 +653,16 @@ def _reproduce(r: PortfolioReport) -> list[str]:
         "",
         "```",
         f"hyperdvrp experiment run{arms} {days}{budget}{runs} --store STORE",
+        f"hyperdvrp experiment import {r.out}/{RUNS} --store STORE  # or instead: this page's runs",
         f"hyperdvrp experiment portfolio{arms}{budget} --store STORE --out {r.out}",
         f"hyperdvrp hh loo{arms}{budget or ' --budget 1000000'} --store STORE",
         f"hyperdvrp hh solve DAY{arms}{budget or ' --budget 1000000'} --store STORE",
         "```",
         "",
-        "Without --budget the PSOs run at the paper's 10^6 evaluations. An arms file names one table per arm: "
+        f"`{RUNS}` beside this page holds the runs it is made from, every value but their routes "
+        "(`experiment export`): imported, they make the same page without a run, and 'experiment run' adds "
+        "only the runs they lack. Without --budget the PSOs run at the paper's 10^6 evaluations. An arms file "
+        "names one table per arm: "
         '`[arms.NAME]` with `algorithm = "..."`, any simulation setting (budget, slices, cutoff, advance, '
         "dispatch) and any parameter of the algorithm (`hyperdvrp algorithms`); on the command line "
         "`--arm NAME=ALGORITHM:KEY=VALUE,...`. A corpus day is stored under a key it is rebuilt from: a "
@@ -834,4 +841,5 @@ def write(
         (out / "portfolio.md").write_text(render(r, list(FIGURES.values()), extra), encoding="utf-8")
     except OSError as exc:
         raise HyperdvrpError(f"cannot write into {out}: {exc.strerror or exc}") from None
-    return [*written, out / "portfolio.md"]
+    export_runs(r.store, out / RUNS, portfolio_cells([d.day for d in r.days], r.arms, r.budget))
+    return [*written, out / "portfolio.md", out / RUNS]
