@@ -33,9 +33,11 @@ def test_round_trip_of_a_real_run(tmp_path):
     with ResultsStore(path, create=False) as store:  # committed: visible after reopening
         (back,) = store.runs(schedules=True)
         (light,) = store.runs()
+        (scored,) = store.runs(rejections=True)  # what scores need: the rejections, not the routes
         assert store.keys() == {RunKey("c50", "greedy", spec.config_hash, 7)}
     assert back == rec
     assert light.routes is None and replace(light, routes=rec.routes, rejected=rec.rejected) == rec
+    assert scored.routes is None and scored.rejected == rec.rejected and replace(scored, routes=rec.routes) == rec
     assert Schedule.from_list(back.routes).total_distance == pytest.approx(rec.total_distance)
     assert back.budget == spec.config.budget
 

@@ -50,7 +50,7 @@ def export_runs(
     archive whole.
     """
     with ResultsStore(store, create=False) as db:
-        records = db.runs(schedules=True)  # in key order
+        records = db.runs(rejections=True)  # in key order
         bad = len(db.bad_rows)
     if cells is not None:
         records = [r for r in records if (r.instance, r.algorithm, r.config_hash) in cells]

@@ -137,7 +137,9 @@ def branch_rows(
     """The labelled decisions stored for ``days``: those whose every branch and first member's run are stored."""
     first = inday.members[0]
     with ResultsStore(store, create=False) as db:
-        records = [r for r in db.runs(schedules=True) if r.seed == seed and r.algorithm in (ALGORITHM, first.algorithm)]
+        records = [
+            r for r in db.runs(rejections=True) if r.seed == seed and r.algorithm in (ALGORITHM, first.algorithm)
+        ]
     by_key = {(r.instance, r.algorithm, r.config_hash): r for r in records}
     rows = []
     for day in days:

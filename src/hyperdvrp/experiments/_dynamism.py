@@ -49,7 +49,7 @@ def dynamism_cells(store: str | Path, budget: int | None = None) -> list[Dynamis
     """Every (instance, algorithm, cut-off) cell of ``store``, in store order."""
     groups: dict[tuple[str, str, float], list[tuple[float, int]]] = defaultdict(list)
     with ResultsStore(store, create=False) as db:
-        for run in db.runs(budget=budget, schedules=True):
+        for run in db.runs(budget=budget, rejections=True):
             key = (run.instance, run.algorithm, float(run.simulation["cutoff"]))
             groups[key].append((run.total_distance, len(run.rejected or ())))
     return [

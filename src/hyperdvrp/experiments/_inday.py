@@ -226,7 +226,7 @@ class InDayScore:
 def in_day_scores(store: str | Path, days: Sequence[CorpusDay], inday: InDay, seed: int = 1) -> dict[str, InDayScore]:
     """The stored in-day runs of ``inday`` on ``days``, by day key."""
     with ResultsStore(store, create=False) as db:
-        records = [r for r in db.runs(schedules=True) if r.algorithm == ALGORITHM and r.seed == seed]
+        records = [r for r in db.runs(rejections=True) if r.algorithm == ALGORITHM and r.seed == seed]
     by_key = {(r.instance, r.config_hash): r for r in records}
     out = {}
     for day in days:

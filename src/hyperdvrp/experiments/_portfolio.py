@@ -117,7 +117,7 @@ def portfolio_scores(
     ``runs=None`` takes every stored seed from ``seed_start`` on.
     """
     with ResultsStore(store, create=False) as db:
-        records = {r.key: r for r in db.runs(schedules=True)}
+        records = {r.key: r for r in db.runs(rejections=True)}
     by_cell: dict[tuple[str, str, str], list] = {}
     for key, rec in records.items():
         if key.seed >= seed_start and (runs is None or key.seed < seed_start + runs):

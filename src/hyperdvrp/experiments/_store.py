@@ -482,20 +482,24 @@ class ResultsStore:
         budget: int | None = None,
         *,
         schedules: bool = False,
+        rejections: bool = False,
     ) -> list[RunRecord]:
         """Stored runs matching every filter given, ordered by key.
 
-        Schedules are left out (``routes=None``) unless ``schedules`` is true:
-        they are most of a row's bytes and statistics never need them.  A
-        row that cannot be read is skipped and listed in :attr:`bad_rows`.
+        Schedules are left out (``routes=None``, ``rejected=None``) unless
+        ``schedules`` is true: they are most of a row's bytes and statistics
+        never need them.  ``rejections`` reads the rejected requests but not
+        the routes, for scores, without holding every route at once.  A row
+        that cannot be read is skipped and listed in :attr:`bad_rows`.
         """
-        cols = ["id"] + [c if c != "schedule" or schedules else "NULL" for c in _COLUMNS]
+        parse = schedules or rejections
+        cols = ["id"] + [c if c != "schedule" or parse else "NULL" for c in _COLUMNS]
         out = []
         self.bad_rows = []
         for row in self._select(", ".join(cols), instance, algorithm, config_hash, budget):
             run_id, d = row[0], dict(zip(_COLUMNS, row[1:]))
             try:
-                out.append(_record(d, schedules))
+                out.append(_record(d, parse, keep_routes=schedules))
             except _BadRow as exc:
                 self.bad_rows.append((run_id, str(exc)))
         return out
@@ -553,8 +557,11 @@ def _is_finite_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
-def _record(d: dict[str, Any], schedules: bool) -> RunRecord:
-    """A :class:`RunRecord` from a row (a mapping of ``_COLUMNS``); :class:`_BadRow` if it cannot be one."""
+def _record(d: dict[str, Any], schedules: bool, keep_routes: bool = True) -> RunRecord:
+    """A :class:`RunRecord` from a row (a mapping of ``_COLUMNS``); :class:`_BadRow` if it cannot be one.
+
+    ``schedules`` parses the schedule; ``keep_routes=False`` then keeps only its rejected requests.
+    """
     try:
         config = json.loads(d["config"])
     except (TypeError, ValueError):
@@ -599,7 +606,7 @@ def _record(d: dict[str, Any], schedules: bool) -> RunRecord:
         vehicles=d["vehicles"],
         evaluations=d["evaluations"],
         wall_time_s=float(d["wall_time_s"]),
-        routes=routes,
+        routes=routes if keep_routes else None,
         version=d["version"],
         started_at=d["started_at"],
         finished_at=d["finished_at"],
