@@ -149,3 +149,20 @@ def test_export_errors_are_one_line_and_leave_the_old_archive(tmp_path, capsys, 
     rc, out, _ = run_cli(capsys, ["experiment", "export", "--store", str(store), "--out", str(tmp_path / "a.jsonl.gz")])
     assert rc == 0 and "wrote 3 runs" in out
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+def test_the_shipped_city_runs_are_the_first_run_of_every_city_cell():
+    # benchmarks/results/portfolio_city_runs.jsonl.gz keeps the city portfolio's seed-1 runs for
+    # the learning curves; a change of an algorithm's defaults would leave them under a stale
+    # configuration, which 'experiment run' would make again instead of going on after them
+    from pathlib import Path
+
+    from hyperdvrp.experiments import city_corpus, portfolio_cells, read_arms
+
+    root = Path(__file__).parents[2]
+    shipped = read_archive(root / "benchmarks" / "results" / "portfolio_city_runs.jsonl.gz")
+    cells = portfolio_cells(city_corpus(), read_arms(root / "benchmarks" / "portfolio_city.toml"))
+    assert len(cells) == 345 * 5
+    assert sorted((r.instance, r.algorithm, r.config_hash) for r in shipped) == sorted(cells)
+    assert {r.seed for r in shipped} == {1}
+    assert all(r.total_distance > 0 and r.routes is None for r in shipped)

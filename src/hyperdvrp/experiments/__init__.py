@@ -37,7 +37,7 @@ from ._hyperheuristic import (
     training_data,
 )
 from ._inday import InDay, InDayComparison, compare_in_day, held_out_days, in_day_scores, run_in_day
-from ._portfolio import DayScores, plan_portfolio, portfolio_scores
+from ._portfolio import DayScores, plan_portfolio, portfolio_cells, portfolio_scores
 from ._portfolio_report import CANDIDATES, PortfolioReport, Training, fit_choice, store_days, training
 from ._portfolio_report import build as build_portfolio
 from ._portfolio_report import write as write_portfolio
@@ -137,6 +137,7 @@ __all__ = [
     "parse_day",
     "plan_portfolio",
     "PortfolioReport",
+    "portfolio_cells",
     "portfolio_scores",
     "read_arms",
     "SETTINGS",
