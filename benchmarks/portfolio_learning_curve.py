@@ -130,6 +130,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3, help="draws per fraction; default: %(default)s")
     ap.add_argument("--seed", type=int, default=0, help="seed of the draws; default: %(default)s")
     ap.add_argument("--below", type=int, metavar="N", help="only the stored days of fewer than N requests")
+    ap.add_argument("--runs", type=int, metavar="N", help="only the first N runs of each day and arm; default: all")
     ap.add_argument("--doc", type=Path, help="write each table into section 'learning-curve SELECTOR' of this page")
     args = ap.parse_args()
 
@@ -137,7 +138,7 @@ def main() -> None:
     days = store_days(args.store)
     if args.below is not None:
         days = [d for d in days if load_day(d.key).n_requests < args.below]
-    t = training(args.store, arms, budget=args.budget, days=days)
+    t = training(args.store, arms, budget=args.budget, days=days, runs=args.runs)
     report = PortfolioReport(tuple(arms), arms[0].name, t.scores, t.features, {}, args.budget, args.store)
     runs = sorted({len(s) for d in t.scores for s in d.scores.values()})
     head = (

@@ -50,3 +50,18 @@ def test_a_rejected_request_costs_a_round_trip(tmp_path):
     trip = 2 * float(np.hypot(x[1] - x[0], y[1] - y[0]))
     assert scores[1].scores["g"][0] == pytest.approx(100.0 + trip)
     assert scores[0].scores["g"][0] == 100.0
+
+
+def test_training_on_the_first_runs_leaves_the_later_seeds_out(tmp_path):
+    from hyperdvrp.experiments._portfolio_report import training
+
+    path = tmp_path / "s.sqlite"
+    with ResultsStore(path) as db:
+        for spec in plan_portfolio(DAYS, ARMS, 2):
+            rec = record(spec.instance, spec.algorithm, spec.seed, total=100.0 * spec.seed)
+            db.add(replace(rec, config_hash=spec.config_hash, simulation=spec.config.to_dict(), params=spec.params))
+    first = training(path, ARMS, days=DAYS, min_sources=0, runs=1)
+    every = training(path, ARMS, days=DAYS, min_sources=0)
+    assert first.means[DAYS[0].key] == {"g": 100.0, "ge": 100.0}
+    assert every.means[DAYS[0].key] == {"g": 150.0, "ge": 150.0}
+    assert first.features == every.features

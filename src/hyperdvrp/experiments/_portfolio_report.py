@@ -232,8 +232,12 @@ def training(
     days: Sequence[CorpusDay] | None = None,
     n_refs: int = 50,
     min_sources: int = 3,
+    runs: int | None = None,
 ) -> Training:
     """The stored days of ``store`` (or ``days``) on which every arm has runs, with their features.
+
+    ``runs`` takes the first that many seeds of each arm and day (``None``: every stored seed), so a
+    figure made on fewer runs than the store has grown to can be made again.
 
     Raises
     ------
@@ -241,7 +245,7 @@ def training(
         When they come from fewer than ``min_sources`` sources.
     """
     days = store_days(store) if days is None else list(days)
-    scores = portfolio_scores(store, days, arms, budget=budget)
+    scores = portfolio_scores(store, days, arms, budget=budget, runs=runs)
     names = [a.name for a in arms]
     sources = {d.day.source for d in scores}
     if len(sources) < min_sources:
