@@ -24,12 +24,11 @@ def test_runs_are_planned_day_by_day_and_round_by_round():
     assert {s.config.cutoff for s in specs if s.instance == DAYS[1].key} == {0.9}
 
 
-def _store(tmp_path, rejected=None):
+def _store(tmp_path, rejected=None, runs=1, total=lambda spec: 100.0 if spec.config.dispatch == "late" else 90.0):
     path = tmp_path / "s.sqlite"
     with ResultsStore(path) as db:
-        for spec in plan_portfolio(DAYS, ARMS, 1):
-            total = 100.0 if spec.config.dispatch == "late" else 90.0
-            rec = record(spec.instance, spec.algorithm, spec.seed, total=total)
+        for spec in plan_portfolio(DAYS, ARMS, runs):
+            rec = record(spec.instance, spec.algorithm, spec.seed, total=total(spec))
             rec = replace(rec, config_hash=spec.config_hash, simulation=spec.config.to_dict(), params=spec.params,
                           routes=[], rejected=rejected if spec.instance == DAYS[1].key else [])
             db.add(rec)
@@ -55,11 +54,7 @@ def test_a_rejected_request_costs_a_round_trip(tmp_path):
 def test_training_on_the_first_runs_leaves_the_later_seeds_out(tmp_path):
     from hyperdvrp.experiments._portfolio_report import training
 
-    path = tmp_path / "s.sqlite"
-    with ResultsStore(path) as db:
-        for spec in plan_portfolio(DAYS, ARMS, 2):
-            rec = record(spec.instance, spec.algorithm, spec.seed, total=100.0 * spec.seed)
-            db.add(replace(rec, config_hash=spec.config_hash, simulation=spec.config.to_dict(), params=spec.params))
+    path = _store(tmp_path, runs=2, total=lambda spec: 100.0 * spec.seed)
     first = training(path, ARMS, days=DAYS, min_sources=0, runs=1)
     every = training(path, ARMS, days=DAYS, min_sources=0)
     assert first.means[DAYS[0].key] == {"g": 100.0, "ge": 100.0}
