@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+import os
 import signal
 import socket
 import subprocess
@@ -203,11 +204,12 @@ def _count(path: Path) -> int:
         return 0
 
 
-#: the command line, with Python's own Ctrl-C handler put back first: a test runner that ignores
-#: SIGINT (pytest started in the background) hands that on, and a Python started with SIGINT
-#: ignored never raises KeyboardInterrupt, so the SIGINT below would be lost
+#: the command line, with Python's own Ctrl-C handler and the default SIGTERM put back first: a
+#: test runner that ignores SIGINT (pytest started in the background) hands that on, and a Python
+#: started with SIGINT ignored never raises KeyboardInterrupt, so the SIGINT below would be lost
 _CLI = (
     "import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+    "signal.signal(signal.SIGTERM, signal.SIG_DFL); "
     "from hyperdvrp.cli import main; sys.exit(main(sys.argv[1:]))"
 )
 #: a seed-sensitive grid: 2MPSO at 2,000 evaluations on every benchmark
@@ -244,8 +246,9 @@ def _wait_for_more_than(proc: subprocess.Popen, store: Path, n: int, timeout: fl
 
 
 def test_interrupted_and_killed_experiments_resume_with_every_run_once(tmp_path):
-    """Ctrl-C, then SIGKILL, then a resume on 2 workers: every run stored once, and the runs of
-    each session are the ones their seed gives (the first and last stored, rerun here)."""
+    """Ctrl-C, SIGTERM to the process group, then SIGKILL, then a resume on 2 workers: every run
+    stored once, and the runs of each session are the ones their seed gives (the first and last
+    stored, rerun here)."""
     store = tmp_path / "r.sqlite"
     runs = 2
     total = len(BENCHMARKS) * runs
@@ -258,12 +261,21 @@ def test_interrupted_and_killed_experiments_resume_with_every_run_once(tmp_path)
     after_interrupt = _count(store)
     assert 1 <= after_interrupt < total
 
-    proc = _start(store, runs)  # SIGKILL: no chance to clean up
+    proc = _start(store, runs, workers=2)  # a service manager's stop: SIGTERM to every process
     _wait_for_more_than(proc, store, after_interrupt)
+    os.killpg(proc.pid, signal.SIGTERM)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 143, err
+    assert "interrupted" in err and "run the same command again to resume" in err and "died" not in err
+    after_term = _count(store)
+    assert after_interrupt < after_term < total
+
+    proc = _start(store, runs)  # SIGKILL: no chance to clean up
+    _wait_for_more_than(proc, store, after_term)
     proc.send_signal(signal.SIGKILL)
     proc.communicate(timeout=30)
     after_kill = _count(store)
-    assert after_interrupt < after_kill < total
+    assert after_term < after_kill < total
 
     proc = _start(store, runs, workers=2)  # resume to the end
     out, err = proc.communicate(timeout=300)

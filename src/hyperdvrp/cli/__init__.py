@@ -9,7 +9,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+import threading
+from types import FrameType
 
 from ..core._errors import HyperdvrpError, printable
 
@@ -48,6 +51,37 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _run(args: argparse.Namespace) -> int:
+    """Run the command, SIGTERM stopping it as Ctrl-C does, with status 143 instead of 130.
+
+    A service manager or a batch system stops a job with SIGTERM, on which
+    Python dies at once by default, saying nothing of what was done.  The
+    handler goes in only where nobody else has one, and comes out afterwards.
+    """
+    if (
+        threading.current_thread() is not threading.main_thread()
+        or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL
+    ):
+        return int(args.func(args) or 0)
+    received: list[int] = []
+
+    def terminate(signum: int, frame: FrameType | None) -> None:
+        received.append(signum)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, terminate)
+    try:
+        code = int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        if not received:
+            raise
+        print("hyperdvrp: interrupted", file=sys.stderr)
+        code = 130
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    return 143 if received and code == 130 else code
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
@@ -55,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
         if not getattr(args, "func", None):
             parser.print_help()
             return 0
-        return int(args.func(args) or 0)
+        return _run(args)
     except HyperdvrpError as exc:
         print(f"hyperdvrp: error: {printable(exc)}", file=sys.stderr)  # one line, no escapes reach the terminal
         return 2

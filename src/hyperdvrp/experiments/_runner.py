@@ -21,9 +21,11 @@ Design choices
   may hold an SQLite connection, neither of which survives a fork safely.
 * Runs are submitted round by round (every cell's run 0, then every cell's
   run 1, ...), so an experiment stopped half-way has a balanced table.
-* Workers ignore ``SIGINT`` and exit when the parent dies, so Ctrl-C
-  reaches the parent alone (which cancels the queue and stops the workers)
-  and a ``SIGKILL`` of the parent leaves no orphans computing for nobody.
+* Workers ignore ``SIGINT`` and ``SIGTERM`` and exit when the parent dies,
+  so Ctrl-C, or a service manager's SIGTERM to the process group, reaches
+  the parent alone (which cancels the queue and kills the workers: a run cut
+  short is worth nothing) and a ``SIGKILL`` of the parent leaves no orphans
+  computing for nobody.
 """
 
 from __future__ import annotations
@@ -370,12 +372,15 @@ def _watch_parent(parent: int) -> None:
 
 
 def _init_worker() -> None:
-    """Leave Ctrl-C to the parent, and die with it.
+    """Leave Ctrl-C and SIGTERM to the parent, and die with it.
 
-    A pool worker blocked on its task queue would otherwise wait forever
-    once the parent is killed (it holds a copy of the queue's write end).
+    A worker killed by a signal to the whole group would break the pool
+    before the parent could stop it in order.  A pool worker blocked on its
+    task queue would wait forever once the parent is killed (it holds a copy
+    of the queue's write end).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
 
 
@@ -417,15 +422,15 @@ class _LocalPool:
         if exc_type is None:
             self._executor.shutdown(wait=True)
             return
-        # interrupted: drop the queue and stop the runs in progress rather than wait for them
-        terminate = getattr(self._executor, "terminate_workers", None)  # Python >= 3.14
-        if terminate is not None:
-            terminate()
+        # interrupted: drop the queue and kill the runs in progress (they ignore SIGTERM) rather than wait
+        kill = getattr(self._executor, "kill_workers", None)  # Python >= 3.14
+        if kill is not None:
+            kill()
             return
         processes = list((self._executor._processes or {}).values())
         self._executor.shutdown(wait=False, cancel_futures=True)
         for process in processes:
-            process.terminate()
+            process.kill()
 
 
 def _check_address(address: str, *, inproc: bool = True) -> tuple[str, int] | None:
