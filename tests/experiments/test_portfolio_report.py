@@ -126,6 +126,38 @@ def test_with_three_runs_the_noise_check_says_it_uses_the_first_two():
     assert "on the 2 days with 2 runs or more of each of a, b" in text and "the mean of its first 2 runs" in text
 
 
+def test_with_three_runs_the_oracle_is_bracketed_by_every_number_of_runs_it_picks_on():
+    from hyperdvrp.experiments._portfolio_report import _room_by_runs
+
+    days = [
+        DayScores(parse_day("c50"), {"a": (10.0, 12.0, 14.0), "b": (11.0, 9.0, 16.0)}, {"a": 1.0, "b": 1.0}),
+        DayScores(parse_day("c75"), {"a": (20.0, 20.0, 20.0), "b": (23.0, 17.0, 20.0)}, {"a": 1.0, "b": 1.0}),
+    ]
+    r = PortfolioReport(ARMS, "a", days, {}, {"sel": {"c50": "b", "c75": "a"}}, 1000, "store")
+    room = _room_by_runs(r)
+    assert (room.days, room.arms, room.single, room.runs) == (2, ["a", "b"], "a", 3)  # a and b: 32 each
+    # j = 1: picked on run 1 (a, a), 2 (b, b), 3 (a, a tie to the first arm): 30, 26, 34 on those runs,
+    # 33, 35, 31 on the other two; j = 2: on runs 1-2 (b, a), 1-3 (a, a), 2-3 (b, b): 30, 32, 31
+    # on those, 36, 32, 34 on the third; j = 3: a ties b on both days, no gain
+    assert room.same == pytest.approx([6.25, 3.125, 0.0])
+    assert room.cross == pytest.approx([-3.125, -6.25])
+    text = render(r)
+    assert "on the 2 days with 3 runs of each of a, b" in text
+    assert "| 1 | 6.25 | -3.12 |\n| 2 | 3.12 | -6.25 |\n| 3 | 0.00 | - |" in text
+    assert "lies between the last figures, -6.25% and 0.00%." in text
+    assert "captures" not in text  # no upper figure to take a share of
+
+
+def test_the_best_selector_is_said_as_a_share_of_the_bracketed_room():
+    days = [
+        DayScores(parse_day("c50"), {"a": (10.0, 10.0, 10.0), "b": (8.0, 9.0, 7.0)}, {"a": 1.0, "b": 1.0}),
+        DayScores(parse_day("c75"), {"a": (20.0, 20.0, 20.0), "b": (23.0, 23.0, 23.0)}, {"a": 1.0, "b": 1.0}),
+    ]
+    r = PortfolioReport(ARMS, "a", days, {}, {"sel": {"c50": "b", "c75": "a"}}, 1000, "store")
+    # b is the best of c50 on every run: same and cross are both 2 of 30 (6.67%), and sel takes it all
+    assert "captures 100% to 100% of that room; the goal's 1% is 15% to 15% of it." in render(r)
+
+
 def test_the_largest_losses_are_listed_with_their_share_of_the_oracles_gain():
     r = _report(["b", "b", "a"])  # wrong on c75 only: 1100 against 1000
     assert [(d.day.key, loss) for d, loss in r.losses("sel")] == [("c75", pytest.approx(100.0))]

@@ -26,6 +26,7 @@ Measures
 
 from __future__ import annotations
 
+import itertools
 import math
 import statistics
 import warnings
@@ -755,6 +756,7 @@ def _closing(r: PortfolioReport, room: dict[str, float]) -> list[str]:
                 f"{'one' if k == 1 else k} (both ways, averaged) is {_below(cross)}. The difference, "
                 f"{same - cross:.2f} points, is noise even a perfect choice from {runs} cannot capture; the room a "
                 "selector has (each day's best arm in expectation) lies between the two figures.",
+                *_room_lines(r),
             ]
     else:
         out += [
@@ -811,6 +813,94 @@ def _oracle_noise(r: PortfolioReport) -> OracleNoise | None:
     cross = statistics.fmean(crossed)
     most = max(len(d.scores[a]) for d in days for a in arms)
     return OracleNoise(len(days), arms, single, 100.0 * (base - same) / base, 100.0 * (base - cross) / base, k, most)
+
+
+class RoomByRuns(NamedTuple):
+    """What :func:`_room_by_runs` measures: the oracle's gain [%] by the number of runs it picks on."""
+
+    days: int
+    arms: list[str]
+    single: str  # the single best of ``arms`` on these days, by the mean of their first ``runs`` runs
+    runs: int
+    same: list[float]  # j = 1..runs: each day's arm picked and scored on the mean of j of the runs
+    cross: list[float]  # j = 1..runs-1: picked on the mean of j runs, scored on the mean of the others
+
+
+def _room_by_runs(r: PortfolioReport, least: int = 3) -> RoomByRuns | None:
+    """How the oracle's gain over the single best arm moves with the runs it knows, from both sides.
+
+    Picked and scored on the same ``j`` runs, the gain overstates the room a choice has (each day's
+    best arm in expectation): it is partly the luckiest arm.  Picked on ``j`` runs and scored on the
+    others, it understates it: the pick is partly wrong.  Both are averaged over every ``j`` of the
+    ``runs`` runs, on the days where each arm run more than once has at least ``least`` runs, ``runs``
+    as many as every such day has; ``None`` without such days.
+    """
+    arms = [a for a in r.names if any(len(d.scores[a]) >= 2 for d in r.days)]
+    days = [d for d in r.days if all(len(d.scores[a]) >= least for a in arms)]
+    if len(arms) < 2 or not days:
+        return None
+    runs = min(len(d.scores[a]) for d in days for a in arms)
+    mean = {(id(d), a): statistics.fmean(d.scores[a][:runs]) for d in days for a in arms}
+    single = min(arms, key=lambda a: math.fsum(mean[id(d), a] for d in days))
+    base = math.fsum(mean[id(d), single] for d in days)
+    same, cross = [], []
+    for j in range(1, runs + 1):
+        subsets = list(itertools.combinations(range(runs), j))
+        picked, scored = [], []
+        for subset in subsets:
+            rest = [i for i in range(runs) if i not in subset]
+            on, off = 0.0, 0.0
+            for d in days:
+                by = {a: statistics.fmean(d.scores[a][i] for i in subset) for a in arms}
+                pick = min(arms, key=by.__getitem__)
+                on += by[pick]
+                off += statistics.fmean(d.scores[pick][i] for i in rest) if rest else 0.0
+            picked.append(on)
+            scored.append(off)
+        same.append(100.0 * (base - statistics.fmean(picked)) / base)
+        if j < runs:
+            cross.append(100.0 * (base - statistics.fmean(scored)) / base)
+    return RoomByRuns(len(days), arms, single, runs, same, cross)
+
+
+def _room_lines(r: PortfolioReport) -> list[str]:
+    """The table of :func:`_room_by_runs`, and what the best selector captures of the room it brackets."""
+    room = _room_by_runs(r)
+    if room is None:
+        return []
+    rows = [
+        f"| {j} | {room.same[j - 1]:.2f} | " + (f"{room.cross[j - 1]:.2f} |" if j < room.runs else "- |")
+        for j in range(1, room.runs + 1)
+    ]
+    low, high = room.cross[-1], room.same[-1]
+    out = [
+        "",
+        f"How the oracle's margin moves with the runs it knows, on the {room.days} days with {room.runs} runs "
+        f"of each of {', '.join(room.arms)}: each day's arm picked on the mean of j of the {room.runs} runs "
+        f"(every such j runs, averaged), against the single best of them on these days ({room.single}, by "
+        f"the mean of its {room.runs} runs) [% below]:",
+        "",
+        "| runs picked on (j) | scored on the same runs | scored on the other runs |",
+        "|---:|---:|---:|",
+        *rows,
+        "",
+        "The first column overstates the room (the luckiest arm of a day is partly taken for its best), "
+        "the second understates it (a pick from j runs is partly wrong). Each day's best arm in expectation "
+        f"lies between the last figures, {low:.2f}% and {high:.2f}%.",
+    ]
+    selectors = [n for n in r.choices if n != HELD_OUT_SINGLE_BEST]
+    if selectors and high > 0 and room.days == len(r.days) and len(room.arms) == len(r.names):
+        best = min(selectors, key=lambda n: r.vs_single_best(r.choices[n], "sum"))
+        gain = -r.vs_single_best(r.choices[best], "sum")
+
+        def share(x: float) -> str:
+            return f"{x / high:.0%}" + (f" to {x / low:.0%}" if low > 0 else " or more")
+
+        out[-1] += (
+            f" The best selector by the sum ({best}, {gain:.2f}% below the single best) captures {share(gain)} "
+            f"of that room; the goal's 1% is {share(1.0)} of it."
+        )
+    return out
 
 
 def _noise(r: PortfolioReport) -> tuple[float, int] | None:
