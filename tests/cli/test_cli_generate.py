@@ -37,6 +37,17 @@ def test_the_first_command_works_with_the_defaults(capsys, tmp_path: Path, monke
     assert rc == 0 and "total distance" in stdout.lower()
 
 
+def test_the_depot_and_the_demands_are_options_and_named(capsys, tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    rc, stdout, _ = _generate(capsys, "--n", "60", "--depot", "eccentric", "--demands", "unit", "--capacity", "6")
+    assert rc == 0 and "uniform-n60-s0-eccentric-unit: 60 requests" in stdout and "capacity 6," in stdout
+    day = read_instance(tmp_path / "uniform-n60-s0-eccentric-unit.vrp")
+    api = generate_day(60, depot="eccentric", demands="unit", capacity=6)
+    assert all(np.array_equal(getattr(day, f), getattr(api, f)) for f in ("coords", "demand", "service", "available"))
+    text = (tmp_path / "uniform-n60-s0-eccentric-unit.vrp").read_text()
+    assert "--layout uniform --depot eccentric --demands unit --seed 0 --capacity 6" in text
+
+
 def test_an_existing_instance_is_replaced_and_said(capsys, tmp_path: Path) -> None:
     out = tmp_path / "day.vrp"
     assert _generate(capsys, "--n", "20", "-o", str(out))[0] == 0
@@ -61,6 +72,8 @@ def test_help_explains_every_option(capsys) -> None:
     for option in (
         "--n",
         "--layout",
+        "--depot",
+        "--demands",
         "--seed",
         "--capacity",
         "--day-length",
@@ -86,6 +99,7 @@ def test_help_explains_every_option(capsys) -> None:
         (["--n", "5", "--seed", "-3"], "seed"),
         (["--from", "toy.vrp", "--n", "5"], "--n cannot go with --from"),
         (["--from", "toy.vrp", "--layout", "mixed", "--capacity", "3"], "--layout, --capacity cannot go with --from"),
+        (["--from", "toy.vrp", "--depot", "random", "--demands", "unit"], "--depot, --demands cannot go with --from"),
         (["--from", "missing.vrp"], "missing.vrp: no such file"),
         (["--from", "toy.vrp", "-o", "toy.vrp"], "is an input of this command"),
         (["--n", "5", "-o", "notes.txt"], "exists and is not a Kilby-format instance"),

@@ -112,9 +112,47 @@ def test_the_defaults_reproduce_the_benchmarks_tightness() -> None:
     assert day.n_requests == 1000 and (~known_at_start(day)[1:]).sum() == 500
 
 
+def test_the_default_depot_and_demands_draw_the_days_they_drew_before_there_were_others() -> None:
+    """Stored runs are found by day key: a day without a depot or demands named must not move."""
+    day = generate_day(4, layout="mixed", seed=11)
+    assert day.coords.tolist() == [[500, 500], [128, 797], [499, 590], [602, 712], [28, 485]]
+    assert day.demand.tolist() == [0, 6, 17, 38, 22] and day.available.tolist() == [0, 1437, 1806, 2182, 2878]
+    assert (day.capacity, day.day_length, day.service[1]) == (208, 3808, 108)
+
+
+def test_the_depot_is_central_eccentric_or_random() -> None:
+    central, eccentric, random = (generate_day(300, seed=5, depot=d) for d in ("central", "eccentric", "random"))
+    assert central.coords[0].tolist() == [500, 500] and eccentric.coords[0].tolist() == [0, 0]
+    depot = random.coords[0]
+    assert depot.tolist() not in ([500, 500], [0, 0]) and ((depot >= 0) & (depot <= 1000)).all()
+    assert np.array_equal(central.coords[1:], eccentric.coords[1:])  # the same customers, drawn first
+    # the day and the service time follow the distance to the farthest customer: longer from a corner
+    assert eccentric.day_length > 1.5 * central.day_length and eccentric.service[1] > 1.5 * central.service[1]
+    assert eccentric.name == "uniform-n300-s5-eccentric" and central.name == "uniform-n300-s5"
+
+
+def test_the_demand_distributions_are_uchoa_et_al_s() -> None:
+    unit = generate_day(400, seed=1, demands="unit", capacity=7)
+    assert (unit.demand[1:] == 1).all() and unit.capacity == 7  # the capacity counts stops
+    sl = generate_day(2000, seed=1, demands="small-large", capacity=5).demand[1:]
+    small = sl <= 10
+    assert ((sl >= 1) & (sl <= 10) | (sl >= 50) & (sl <= 100)).all() and 0.65 <= small.mean() <= 0.97
+    q = generate_day(2000, layout="clustered", seed=2, demands="quadrant")
+    xy, d = q.coords[1:], q.demand[1:]
+    even = (xy[:, 0] >= 500) == (xy[:, 1] >= 500)
+    assert (d[even] >= 51).all() and (d[even] <= 100).all() and (d[~even] >= 1).all() and (d[~even] <= 50).all()
+
+
+def test_the_capacity_is_never_below_the_largest_demand() -> None:
+    day = generate_day(200, seed=3, demands="small-large", capacity=1)  # 1 mean demand holds no large one
+    assert day.capacity == day.demand.max() > round(day.demand[1:].mean())
+
+
 @pytest.mark.parametrize(
     ("kwargs", "words"),
     [
+        ({"n": 10, "depot": "north"}, "unknown depot 'north'; the depots are central, eccentric, random"),
+        ({"n": 10, "demands": "2-9"}, "unknown demand distribution '2-9'; the demand distributions are 1-40, unit"),
         ({"n": 0}, "number of requests"),
         ({"n": 10**9}, "visit limit"),
         ({"n": 10, "layout": "grid"}, "unknown layout"),

@@ -45,12 +45,38 @@ def test_the_city_corpus_is_the_default_one_and_30_more_days_of_a_citys_size():
     assert {parse_day(k).source for k in city[315:]} == {"gen-uniform", "gen-clustered", "gen-mixed"}
 
 
+def test_the_wide_corpus_is_the_city_one_and_six_days_of_33_more_sources():
+    """Every layout, depot and demand distribution but the defaults; day j of each source before day j + 1."""
+    city, wide = [d.key for d in corpus("city")], corpus("wide")
+    assert len(wide) == 543 == len({d.key for d in wide}) and [d.key for d in wide[:345]] == city
+    more = wide[345:]
+    sources = collections.Counter(d.source for d in more)
+    assert len(sources) == 33 and set(sources.values()) == {6} and not set(sources) & {d.source for d in wide[:345]}
+    assert {d.source for d in more[:33]} == set(sources)  # a run stopped early has every source
+    assert "gen-mixed-eccentric-quadrant" in sources and "gen-uniform-central-unit" in sources
+    built = [load_day(d.key) for d in more]
+    assert collections.Counter(i.n_requests for i in built) == {100: 66, 150: 66, 200: 66}
+    assert len({tuple(i.coords[1:].ravel()) for i in built}) == 198  # no two days share their customers
+    day = load_day("day:gen:mixed:n=150:seed=1001:dynamism=0.7:capacity=5:depot=eccentric:demands=quadrant")
+    assert day.coords[0].tolist() == [0, 0] and day.demand[1:].min() >= 1 and day.demand[1:].max() <= 100
+    assert corpus_of([more[0].key]) == "wide"
+
+
+def test_the_cli_offers_every_corpus():
+    from hyperdvrp.cli import build_parser
+    from hyperdvrp.experiments._corpus import CORPORA
+
+    run = build_parser()._subparsers._group_actions[0].choices["experiment"]._subparsers._group_actions[0]
+    corpus_option = next(a for a in run.choices["run"]._actions if a.dest == "corpus")
+    assert tuple(corpus_option.choices) == tuple(CORPORA)
+
+
 def test_a_set_of_days_is_named_by_the_smallest_corpus_that_has_them_all():
     city = [d.key for d in corpus("city")]
     assert corpus_of(["c50", city[10]]) == "default"
     assert corpus_of(["c50", city[-1]]) == "city"
     assert corpus_of(["c50", "day:gen:uniform:n=10:seed=1"]) is None
-    with pytest.raises(CorpusError, match="no corpus is called 'town'; the corpora are default, city"):
+    with pytest.raises(CorpusError, match="no corpus is called 'town'; the corpora are default, city, wide"):
         corpus("town")
 
 
@@ -96,12 +122,26 @@ def test_every_generated_day_builds_with_its_key():
         "day:gen:spiral:n=10:seed=1",
         "day:gen:uniform:n=10",
         "day:gen:uniform:n=10:seed",
+        "day:gen:uniform:n=10:seed=1:depot=north",
+        "day:gen:uniform:n=10:seed=1:demands=2-9",
     ],
 )
 def test_bad_keys_are_one_sentence(key):
     with pytest.raises(CorpusError) as exc:
         parse_day(key)
     assert "\n" not in str(exc.value)
+
+
+@pytest.mark.parametrize(
+    ("key", "words"),
+    [
+        ("day:gen:uniform:n=10:seed=1:depots=random", "a gen day has no field 'depots'; its fields are n, seed,"),
+        ("day:variant:c50:seed=1:cutoff=0.5:capacity=1:n=3", "a variant day has no field 'n'; its fields are seed,"),
+    ],
+)
+def test_a_field_a_day_does_not_have_is_refused_not_ignored(key, words):
+    with pytest.raises(CorpusError, match=words):
+        parse_day(key)
 
 
 def test_runner_runs_a_day_key_with_its_cutoff():

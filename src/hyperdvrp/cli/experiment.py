@@ -250,11 +250,13 @@ def _register_run(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--corpus",
-        choices=("default", "city"),
+        choices=("default", "city", "wide"),
         help="run on a corpus of days instead of --instances, one run per day and arm unless --runs says "
         "otherwise: 'default' is the 21 benchmarks, 12 variants of each (resampled availability times, "
         "cut-offs 0.5-0.9, capacities scaled) and 42 generated days of 100-1,000 requests, 315 days; 'city' "
-        "is those and 30 more generated days of 500 and 1,000 requests, 345 days",
+        "is those and 30 more generated days of 500 and 1,000 requests, 345 days; 'wide' is those and 6 "
+        "generated days of 100-200 requests of each of 33 more sources (every layout, depot and demand "
+        "distribution of 'instances generate' but the defaults), 543 days of 57 sources",
     )
     _add_where_options(p)
     p.add_argument(
@@ -360,13 +362,14 @@ def _register_portfolio(sub: argparse._SubParsersAction) -> None:
         "portfolio",
         help="the portfolio's report: every arm, the single best, the oracle, the selectors on held-out days",
         description=(
-            "From the runs of a portfolio in the store ('experiment run --arms FILE --corpus default' or "
-            "'--corpus city'), write portfolio.md into --out: every arm's sum of scores with its resources, the "
-            "single best arm, the oracle, the step-AIC OLS selector (per arm, its ratio to the reference arm), "
-            "random forests and pairwise forests, all on the same folds holding out every day of one source at a "
-            "time, their captured share of the oracle's gain (overall and by size) and accuracy, and where each "
-            "arm wins by size, dynamism and layout (one figure each), and runs.jsonl.gz beside it: the runs it is "
-            "made from, without their routes ('experiment import' puts them into a store). Nothing is run."
+            "From the runs of a portfolio in the store ('experiment run --arms FILE --corpus default', '--corpus "
+            "city' or '--corpus wide'), write portfolio.md into --out: every arm's sum of scores with its "
+            "resources, the single best arm, the oracle, the step-AIC OLS selector (per arm, its ratio to the "
+            "reference arm), random forests and pairwise forests, all on the same folds holding out every day of "
+            "one source at a time, their captured share of the oracle's gain (overall and by size) and accuracy, "
+            "and where each arm wins by size, dynamism and layout (one figure each), and runs.jsonl.gz beside it:"
+            " the runs it is made from, without their routes ('experiment import' puts them into a store). "
+            "Nothing is run."
         ),
     )
     _add_portfolio_source(t)

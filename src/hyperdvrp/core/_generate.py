@@ -2,15 +2,22 @@
 
 The recipe (its sources and figures are in ``docs/generator.md``):
 
-* **locations** on the integer grid ``[0, 1000]^2`` with the depot at its centre
-  (500, 500), laid out as Uchoa et al. (2017) lay out the X instances, after
-  Solomon's R/C/RC: ``uniform`` draws every customer uniformly; ``clustered``
-  draws 3 to 8 seeds uniformly and every other customer with a density
-  proportional to ``sum_s exp(-d(x, s)/40)``; ``mixed`` makes half the
-  customers clustered and half uniform;
-* **demands** integers uniform in 1..40; the capacity is ``capacity`` times the
-  mean demand, rounded: a vehicle holds about ``capacity`` requests (the 21
-  benchmarks: 7.7 to 20.3, median 10.6);
+* **locations** on the integer grid ``[0, 1000]^2``, laid out as Uchoa et al.
+  (2017) lay out the X instances, after Solomon's R/C/RC: ``uniform`` draws
+  every customer uniformly; ``clustered`` draws 3 to 8 seeds uniformly and
+  every other customer with a density proportional to
+  ``sum_s exp(-d(x, s)/40)``; ``mixed`` makes half the customers clustered and
+  half uniform;
+* **the depot**, as Uchoa et al. place it: ``central`` at (500, 500) (the
+  default), ``eccentric`` at the corner (0, 0), ``random`` uniform on the grid;
+* **demands**: ``1-40`` integers uniform in 1..40 (the default); or three of
+  Uchoa et al.'s distributions: ``unit`` (every demand 1: capacity counts
+  stops), ``small-large`` (a share uniform in 70-95% of them in 1..10, the
+  others in 50..100) and ``quadrant`` (51..100 in the quadrants of the grid's
+  centre where ``x`` and ``y`` are both above it or both below, 1..50 in the
+  other two); the capacity is ``capacity`` times the mean demand, rounded,
+  never below the largest demand: a vehicle holds about ``capacity`` requests
+  (the 21 benchmarks: 7.7 to 20.3, median 10.6);
 * **the day**: ``T = floor(day_length * R)``, ``R`` the distance from the
   depot to its farthest request; every one of the 21 benchmarks has exactly
   ``T = floor(8 R)``;
@@ -51,6 +58,8 @@ from ._limits import check_seed
 __all__ = [
     "GenerateError",
     "LAYOUTS",
+    "DEPOTS",
+    "DEMANDS",
     "DEFAULT_CAPACITY",
     "DEFAULT_DAY_LENGTH",
     "DEFAULT_DYNAMISM",
@@ -60,6 +69,10 @@ __all__ = [
 
 #: the layouts of the customers: Solomon's R, C and RC, as Uchoa et al. draw them
 LAYOUTS = ("uniform", "clustered", "mixed")
+#: where the depot is: the grid's centre, its corner (0, 0), or uniform on it (Uchoa et al.'s C, E, R)
+DEPOTS = ("central", "eccentric", "random")
+#: the demand distributions: ours (uniform 1..40), then Uchoa et al.'s U, SL and Q
+DEMANDS = ("1-40", "unit", "small-large", "quadrant")
 #: vehicle capacity in mean demands: a vehicle holds about 10 requests (benchmarks' median 10.6)
 DEFAULT_CAPACITY = 10.0
 #: day length in distances from the depot to its farthest request (every benchmark: exactly 8)
@@ -136,6 +149,40 @@ def _locations(rng: np.random.Generator, n: int, layout: str) -> np.ndarray:
     )
 
 
+def _demands(rng: np.random.Generator, points: np.ndarray, kind: str) -> np.ndarray:
+    """Integer demands of the customers at ``points``, drawn as :data:`DEMANDS` says (the module's docstring)."""
+    n = len(points)
+    if kind == "1-40":
+        return rng.integers(1, MAX_DEMAND + 1, size=n).astype(np.float64)
+    if kind == "unit":
+        return np.ones(n)
+    if kind == "small-large":
+        small = rng.random(n) < rng.uniform(0.70, 0.95)
+        return np.where(small, rng.integers(1, 11, size=n), rng.integers(50, 101, size=n)).astype(np.float64)
+    centre = GRID / 2
+    large = (points[:, 0] >= centre) == (points[:, 1] >= centre)
+    return np.where(large, rng.integers(51, 101, size=n), rng.integers(1, 51, size=n)).astype(np.float64)
+
+
+def _depot(rng: np.random.Generator, where: str) -> np.ndarray:
+    if where == "central":
+        return np.array([GRID / 2, GRID / 2])
+    if where == "eccentric":
+        return np.zeros(2)
+    return _uniform_points(rng, 1)[0]
+
+
+def _choice(value: Any, what: str, choices: tuple[str, ...]) -> str:
+    if value not in choices:
+        raise GenerateError(f"unknown {what} {shorten(str(value))!r}; the {what}s are {', '.join(choices)}")
+    return str(value)
+
+
+def _suffix(depot: str, demands: str) -> str:
+    """What a default name adds for a depot or demands other than the defaults."""
+    return (f"-{depot}" if depot != DEPOTS[0] else "") + (f"-{demands}" if demands != DEMANDS[0] else "")
+
+
 def _availability(rng: np.random.Generator, n: int, day: float, dynamism: float) -> np.ndarray:
     """Integer availability times: ``round(dynamism * n)`` in ``1..floor(T/2)``, the rest after the cut-off."""
     half = math.floor(day * CUTOFF)
@@ -182,6 +229,8 @@ def generate_day(
     capacity: float = DEFAULT_CAPACITY,
     day_length: float = DEFAULT_DAY_LENGTH,
     dynamism: float = DEFAULT_DYNAMISM,
+    depot: str = "central",
+    demands: str = "1-40",
     name: str | None = None,
 ) -> Instance:
     """A dynamic day of ``n`` requests made by the benchmarks' recipe (the module's docstring).
@@ -201,8 +250,13 @@ def generate_day(
     dynamism
         Share of the requests revealed during the day (before the cut-off ``0.5 T``):
         exactly ``round(dynamism * n)`` of them.
+    depot
+        ``central``, ``eccentric`` (the grid's corner) or ``random`` (Uchoa et al.'s C, E, R).
+    demands
+        ``1-40``, ``unit``, ``small-large`` or ``quadrant`` (:data:`DEMANDS`).
     name
-        Instance name; default ``<layout>-n<n>-s<seed>``.
+        Instance name; default ``<layout>-n<n>-s<seed>``, then ``-<depot>`` and ``-<demands>`` where
+        they are not the defaults.
 
     Raises
     ------
@@ -210,15 +264,17 @@ def generate_day(
         For a parameter that makes no day.
     """
     n = _count(n)
-    if layout not in LAYOUTS:
-        raise GenerateError(f"unknown layout {shorten(layout)!r}; the layouts are {', '.join(LAYOUTS)}")
+    layout = _choice(layout, "layout", LAYOUTS)
+    depot = _choice(depot, "depot", DEPOTS)
+    demands = _choice(demands, "demand distribution", DEMANDS)
     seed = check_seed(seed)
     capacity = _ratio(capacity, "capacity", low=0.0)
     day_length = _ratio(day_length, "day length", low=0.0)
     dynamism = _ratio(dynamism, "dynamism", low=0.0, high=1.0, open_low=False)
     rng = np.random.default_rng(seed)
-    coords = np.concatenate(([[GRID / 2, GRID / 2]], _locations(rng, n, layout)))
-    demand = np.concatenate(([0.0], rng.integers(1, MAX_DEMAND + 1, size=n).astype(np.float64)))
+    points = _locations(rng, n, layout)
+    demand = np.concatenate(([0.0], _demands(rng, points, demands)))
+    coords = np.concatenate(([_depot(rng, depot)], points))  # drawn last: the default days stay as they were
     radius = _radius(coords)
     if radius == 0:  # every customer drawn on the depot
         radius = 1.0
@@ -226,12 +282,12 @@ def generate_day(
     service = np.full(n + 1, float(round(SERVICE_PER_RADIUS * radius)))
     service[0] = 0.0
     available = np.concatenate(([0.0], _availability(rng, n, day, dynamism)))
-    q = float(max(1, round(capacity * float(demand[1:].mean()))))
+    q = float(max(1, round(capacity * float(demand[1:].mean())), demand.max()))
     problem = unservable_problem(coords, service, day, demand, q)
     if problem:
         raise GenerateError(f"generate: {problem}; give a larger --capacity or --day-length")
     return Instance(
-        name=name if name is not None else f"{layout}-n{n}-s{seed}",
+        name=name if name is not None else f"{layout}-n{n}-s{seed}" + _suffix(depot, demands),
         capacity=q,
         day_length=day,
         coords=coords,

@@ -8,6 +8,7 @@ results store records as the run's instance::
     c100                                          a shipped benchmark
     day:variant:c100:seed=3:cutoff=0.7:capacity=1.5
     day:gen:clustered:n=200:seed=4:dynamism=0.5:capacity=10
+    day:gen:mixed:n=150:seed=1001:dynamism=0.7:capacity=5:depot=eccentric:demands=quadrant
 
 * A **variant** keeps the benchmark's locations, demands and service times,
   draws every request's availability time uniformly over the day (the
@@ -16,12 +17,14 @@ results store records as the run's instance::
   largest demand) and moves the cut-off.
 * A **generated** day (``uniform``, ``clustered`` or ``mixed`` locations,
   Solomon's R, C and RC) is :func:`hyperdvrp.core.generate_day`'s, with the
-  key's size, seed, degree of dynamism and capacity (in mean demands).
+  key's size, seed, degree of dynamism and capacity (in mean demands), and
+  its depot and demand distribution where the key names them.
 
 Because a day is rebuilt from its key, the store alone says what every run
 was, on any machine, and Dask workers need no shared files.  Every day
 records its *source* (the benchmark a variant comes from, or the generator's
-layout), so a hold-out can leave a benchmark out with all its variants.
+layout, depot and demands), so a hold-out can leave a benchmark out with all
+its variants.
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ from functools import cache
 import numpy as np
 
 from ..core._errors import HyperdvrpError, shorten
-from ..core._generate import DEFAULT_CAPACITY, DEFAULT_DYNAMISM, LAYOUTS, generate_day
+from ..core._generate import DEFAULT_CAPACITY, DEFAULT_DYNAMISM, DEMANDS, DEPOTS, LAYOUTS, generate_day
 from ..core._instance import BENCHMARKS, Instance, load_key
 
 __all__ = [
@@ -72,14 +75,33 @@ class CorpusDay:
     layout: str  # "benchmark" for the benchmarks and their variants, else the generator's layout
 
 
-def _fields(key: str, parts: list[str]) -> dict[str, str]:
+#: the fields a day key of each kind may have
+_FIELDS = {
+    "variant": ("seed", "cutoff", "capacity"),
+    "gen": ("n", "seed", "dynamism", "capacity", "depot", "demands"),
+}
+
+
+def _fields(key: str, parts: list[str], kind: str) -> dict[str, str]:
     out = {}
     for part in parts:
         name, eq, value = part.partition("=")
         if not eq:
             raise CorpusError(f"day key {shorten(key)!r}: expected NAME=VALUE, got {shorten(part)!r}")
+        if name not in _FIELDS[kind]:
+            raise CorpusError(
+                f"day key {shorten(key)!r}: a {kind} day has no field {shorten(name)!r}; "
+                f"its fields are {', '.join(_FIELDS[kind])}"
+            )
         out[name] = value
     return out
+
+
+def _generated_source(layout: str, depot: str, demands: str) -> str:
+    """A generated day's source: its layout, and its depot and demands unless they are the defaults."""
+    if (depot, demands) == (DEPOTS[0], DEMANDS[0]):
+        return f"gen-{layout}"
+    return f"gen-{layout}-{depot}-{demands}"
 
 
 def parse_day(key: str) -> CorpusDay:
@@ -91,18 +113,21 @@ def parse_day(key: str) -> CorpusDay:
     kind, *rest = key[len(DAY_PREFIX) :].split(":")
     try:
         if kind == "variant" and rest and rest[0] in BENCHMARKS:
-            f = _fields(key, rest[1:])
+            f = _fields(key, rest[1:], kind)
             int(f["seed"]), float(f["capacity"])
             return CorpusDay(key, rest[0], "variant", float(f["cutoff"]), "benchmark")
         if kind == "gen" and rest and rest[0] in LAYOUTS:
-            f = _fields(key, rest[1:])
+            f = _fields(key, rest[1:], kind)
             int(f["n"]), int(f["seed"]), float(f.get("dynamism", 0)), float(f.get("capacity", 0))
-            return CorpusDay(key, f"gen-{rest[0]}", "generated", 0.5, rest[0])
+            depot, demands = f.get("depot", DEPOTS[0]), f.get("demands", DEMANDS[0])
+            if depot in DEPOTS and demands in DEMANDS:
+                return CorpusDay(key, _generated_source(rest[0], depot, demands), "generated", 0.5, rest[0])
     except (KeyError, ValueError):
         pass
     raise CorpusError(
         f"day key {shorten(key)!r}: expected {DAY_PREFIX}variant:BENCHMARK:seed=K:cutoff=X:capacity=S or "
-        f"{DAY_PREFIX}gen:LAYOUT:n=N:seed=K[:dynamism=D:capacity=C]"
+        f"{DAY_PREFIX}gen:LAYOUT:n=N:seed=K[:dynamism=D:capacity=C:depot=DEPOT:demands=DEMANDS] (layouts "
+        f"{', '.join(LAYOUTS)}; depots {', '.join(DEPOTS)}; demands {', '.join(DEMANDS)})"
     )
 
 
@@ -134,7 +159,8 @@ def load_day(key: str) -> Instance:
     if not key.startswith(DAY_PREFIX):
         return load_key(key)
     day = parse_day(key)
-    f = _fields(key, key[len(DAY_PREFIX) :].split(":")[2:])
+    kind = "variant" if day.family == "variant" else "gen"
+    f = _fields(key, key[len(DAY_PREFIX) :].split(":")[2:], kind)
     if day.family == "variant":
         return _variant(key, day.source, int(f["seed"]), float(f["capacity"]))
     return generate_day(
@@ -143,6 +169,8 @@ def load_day(key: str) -> Instance:
         seed=int(f["seed"]),
         capacity=float(f.get("capacity", DEFAULT_CAPACITY)),
         dynamism=float(f.get("dynamism", DEFAULT_DYNAMISM)),
+        depot=f.get("depot", DEPOTS[0]),
+        demands=f.get("demands", DEMANDS[0]),
         name=key,
     )
 
@@ -197,8 +225,41 @@ def city_corpus() -> list[CorpusDay]:
     return default_corpus(city=36)
 
 
+def wide_corpus(per_source: int = 6) -> list[CorpusDay]:
+    """The city corpus and ``per_source`` generated days of each of 33 more sources: 543 days of 57 sources.
+
+    A new source is a layout with a depot and a demand distribution of Uchoa et al.'s X instances
+    other than the default pair (central, 1-40): 3 layouts x 3 depots x 4 demands, less the 3
+    sources the city corpus has.  The selectors learn more from more sources than from more days
+    of a source (``docs/portfolio_city/learning_curve.md``), so each has a few days, of 100 to 200
+    requests, where the arms' choice pays most: day ``j`` of a source has ``(100, 150, 200)[j mod 3]``
+    requests, the capacity of 5, 10 or 20 mean demands (``j // 2 mod 3``) and the degree of
+    dynamism 0.3-0.9 (``j mod 4``).  Day ``j`` of every source comes before day ``j + 1`` of any, and
+    the seeds (from 1000) are every day's own, so no two days share their customers.
+    """
+    sources = [
+        (layout, depot, demands)
+        for depot in DEPOTS
+        for demands in DEMANDS
+        for layout in LAYOUTS
+        if (depot, demands) != (DEPOTS[0], DEMANDS[0])
+    ]
+    keys: list[str] = []
+    for j in range(per_source):
+        n = (100, 150, 200)[j % 3]
+        capacity = _GEN_CAPACITIES[(j // 2) % len(_GEN_CAPACITIES)]
+        dynamism = _DYNAMISMS[j % len(_DYNAMISMS)]
+        for layout, depot, demands in sources:
+            seed = 1000 + len(keys)
+            keys.append(
+                f"{DAY_PREFIX}gen:{layout}:n={n}:seed={seed}:dynamism={dynamism:g}:capacity={capacity:g}"
+                f":depot={depot}:demands={demands}"
+            )
+    return city_corpus() + [parse_day(key) for key in keys]
+
+
 #: the corpora ``experiment run --corpus NAME`` runs, by name
-CORPORA = {"default": default_corpus, "city": city_corpus}
+CORPORA = {"default": default_corpus, "city": city_corpus, "wide": wide_corpus}
 
 
 def corpus(name: str) -> list[CorpusDay]:
