@@ -119,6 +119,17 @@ def curve(
     return rows
 
 
+def _positive(text: str) -> int:
+    """A positive integer option, or argparse's one-line error."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--arms", required=True, metavar="FILE.toml", help="the portfolio's arms file")
@@ -127,10 +138,12 @@ def main() -> None:
     ap.add_argument("--selectors", default="forest,pairwise", help=f"of {', '.join(SELECTORS)}; default: %(default)s")
     ap.add_argument("--fractions", default="0.25,0.5,0.75", help="training fractions below 1; default: %(default)s")
     ap.add_argument("--by", default="days,sources", help="how the training side shrinks: days, sources or both")
-    ap.add_argument("--repeats", type=int, default=3, help="draws per fraction; default: %(default)s")
+    ap.add_argument("--repeats", type=_positive, default=3, help="draws per fraction; default: %(default)s")
     ap.add_argument("--seed", type=int, default=0, help="seed of the draws; default: %(default)s")
-    ap.add_argument("--below", type=int, metavar="N", help="only the stored days of fewer than N requests")
-    ap.add_argument("--runs", type=int, metavar="N", help="only the first N runs of each day and arm; default: all")
+    ap.add_argument("--below", type=_positive, metavar="N", help="only the stored days of fewer than N requests")
+    ap.add_argument(
+        "--runs", type=_positive, metavar="N", help="only the first N runs of each day and arm; default: all"
+    )
     ap.add_argument("--doc", type=Path, help="write each table into section 'learning-curve SELECTOR' of this page")
     args = ap.parse_args()
 
