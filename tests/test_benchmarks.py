@@ -17,6 +17,7 @@ import _days  # noqa: E402
 import _docs  # noqa: E402
 import bound  # noqa: E402
 import portfolio_learning_curve as lc  # noqa: E402
+import portfolio_more_sources as more  # noqa: E402
 import scale  # noqa: E402
 import speed  # noqa: E402
 
@@ -232,3 +233,22 @@ def test_the_whole_training_side_gives_the_reports_held_out_choices():
     assert shrunk == report["random forest"]
     assert size == 15
     assert set(shrunk.values()) > {"x"}  # the choice follows the feature, not one arm everywhere
+
+
+def test_more_sources_fits_on_the_allowed_days_of_the_other_sources_only():
+    from hyperdvrp.experiments._portfolio_report import CANDIDATES, Training
+    from hyperdvrp.selection import ForestSelector, grouped_choices
+
+    rng = np.random.default_rng(4)
+    days = [f"d{i}" for i in range(24)]
+    features = {d: dict(zip(CANDIDATES, rng.normal(size=len(CANDIDATES)), strict=True)) for d in days}
+    # on the first 12 days y is always worse than x; on the others always better
+    means = {d: {"x": 100.0, "y": 110.0 if i < 12 else 90.0} for i, d in enumerate(days)}
+    groups = {d: "abcd"[i % 4] for i, d in enumerate(days)}
+    t = Training([], features, means, groups)
+    names = ["x", "y"]
+    every = more.held_out(t, names, "forest", set(days), draw=0)
+    report = grouped_choices(features, means, groups, names, "x", CANDIDATES, [ForestSelector(n_estimators=300)])
+    assert every == report["random forest"] and set(every.values()) == {"x", "y"}
+    # fitted on the first 12 days alone, no fold has seen y win: x everywhere, the later days too
+    assert set(more.held_out(t, names, "forest", set(days[:12]), draw=0).values()) == {"x"}
