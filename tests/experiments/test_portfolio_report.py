@@ -145,6 +145,8 @@ def test_with_three_runs_the_oracle_is_bracketed_by_every_number_of_runs_it_pick
     assert "on the 2 days with 3 runs of each of a, b" in text
     assert "| 1 | 6.25 | -3.12 |\n| 2 | 3.12 | -6.25 |\n| 3 | 0.00 | - |" in text
     assert "lies between the last figures, -6.25% and 0.00%." in text
+    # G + c / j through (2, 3.125) and (3, 0): 3 * 0 - 2 * 3.125; through (1, -3.125) and (2, -6.25): -9.375
+    assert "the first points to -6.25%, the second to -9.38%." in text
     assert "captures" not in text  # no upper figure to take a share of
 
 

@@ -888,6 +888,13 @@ def _room_lines(r: PortfolioReport) -> list[str]:
         "the second understates it (a pick from j runs is partly wrong). Each day's best arm in expectation "
         f"lies between the last figures, {low:.2f}% and {high:.2f}%.",
     ]
+    if room.runs >= 3:
+        over = _in_inverse_runs(room.runs - 1, room.same[-2], room.runs, room.same[-1])
+        under = _in_inverse_runs(room.runs - 2, room.cross[-2], room.runs - 1, room.cross[-1])
+        out[-1] += (
+            f" Extrapolated to infinitely many runs as G + c / j (a mean of j runs has 1/j of a run's variance) "
+            f"from each column's last two figures, the first points to {over:.2f}%, the second to {under:.2f}%."
+        )
     selectors = [n for n in r.choices if n != HELD_OUT_SINGLE_BEST]
     if selectors and high > 0 and room.days == len(r.days) and len(room.arms) == len(r.names):
         best = min(selectors, key=lambda n: r.vs_single_best(r.choices[n], "sum"))
@@ -901,6 +908,11 @@ def _room_lines(r: PortfolioReport) -> list[str]:
             f"of that room; the goal's 1% is {share(1.0)} of it."
         )
     return out
+
+
+def _in_inverse_runs(j1: int, v1: float, j2: int, v2: float) -> float:
+    """``G`` of ``v = G + c / j`` through ``(j1, v1)`` and ``(j2, v2)``: where the figures head as ``j`` grows."""
+    return (j2 * v2 - j1 * v1) / (j2 - j1)
 
 
 def _noise(r: PortfolioReport) -> tuple[float, int] | None:
