@@ -9,8 +9,8 @@ the other sources of the ``--more`` corpus, which has the base's and more.  The 
 are scored either way, so the difference is what the added sources teach about days the selector
 already had to choose; the ``--more`` corpus's days, chosen by the second fit, are its report's
 figures.  Each fit is drawn ``--repeats`` times, draw ``k`` with the forests' ``random_state=k``, so
-the spread is the forests' own.  With ``--doc FILE`` the table goes into the section
-``more-sources`` of that page.
+the spread is the forests' own.  With ``--doc FILE`` each selector's table goes into the section
+``more-sources SELECTOR`` of that page.
 """
 
 from __future__ import annotations
@@ -96,7 +96,7 @@ def main() -> None:
     ap.add_argument(
         "--runs", type=_positive, metavar="N", help="only the first N runs of each day and arm; default: all"
     )
-    ap.add_argument("--doc", type=Path, help="write the table into section 'more-sources' of this page")
+    ap.add_argument("--doc", type=Path, help="write each table into section 'more-sources SELECTOR' of this page")
     args = ap.parse_args()
 
     arms = tuple(arms_from(args.arms, []))
@@ -111,12 +111,12 @@ def main() -> None:
         f"{_report(t, arms, set(t.means), args.budget, args.store).vs_single_best(ORACLE):+.2f}%"
     )
     print(head, flush=True)
-    table = []
     for selector in args.selectors.split(","):
-        table += rows(t, arms, base, selector, args.repeats, args.budget, args.store, (args.base, args.more))
-    if args.doc:
-        replace_section(args.doc, "more-sources", f"{head}.\n\n{markdown_table(HEADER, table, 'lllrrrr')}")
-        print(f"wrote {args.doc}")
+        table = rows(t, arms, base, selector, args.repeats, args.budget, args.store, (args.base, args.more))
+        if args.doc:
+            body = f"{head}; {args.repeats} draws.\n\n{markdown_table(HEADER, table, 'lllrrrr')}"
+            replace_section(args.doc, f"more-sources {selector}", body)
+            print(f"wrote {args.doc}")
 
 
 if __name__ == "__main__":
