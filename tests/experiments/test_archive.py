@@ -151,22 +151,21 @@ def test_export_errors_are_one_line_and_leave_the_old_archive(tmp_path, capsys, 
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
 
 
-def test_the_shipped_city_runs_are_the_first_runs_of_every_city_cell():
-    # benchmarks/results/portfolio_city_runs.jsonl.gz keeps the city portfolio's runs made so far,
-    # every cell's seed 1 (the learning curves') and later seeds in the order experiment run makes
-    # them; a change of an algorithm's defaults would leave them under a stale configuration, which
-    # 'experiment run' would make again instead of going on after them
+def test_the_city_page_ships_every_run_it_is_made_from():
+    # docs/portfolio_city/runs.jsonl.gz holds the page's three runs of every day and arm; a change of an
+    # algorithm's defaults would leave them under a stale configuration, which 'experiment run' would make
+    # again instead of finding them
     from pathlib import Path
 
     from hyperdvrp.experiments import city_corpus, portfolio_cells, read_arms
 
     root = Path(__file__).parents[2]
-    shipped = read_archive(root / "benchmarks" / "results" / "portfolio_city_runs.jsonl.gz")
+    shipped = read_archive(root / "docs" / "portfolio_city" / "runs.jsonl.gz")
     cells = portfolio_cells(city_corpus(), read_arms(root / "benchmarks" / "portfolio_city.toml"))
-    assert len(cells) == 345 * 5
+    assert len(cells) == 345 * 5 and len(shipped) == 3 * len(cells)
     seeds: dict[tuple[str, str, str], list[int]] = {}
     for r in shipped:
         seeds.setdefault((r.instance, r.algorithm, r.config_hash), []).append(r.seed)
     assert set(seeds) == cells
-    assert all(sorted(s) == list(range(1, len(s) + 1)) and len(s) <= 3 for s in seeds.values())
+    assert all(sorted(s) == [1, 2, 3] for s in seeds.values())
     assert all(r.total_distance > 0 and r.routes is None for r in shipped)

@@ -157,7 +157,11 @@ def test_the_best_selector_is_said_as_a_share_of_the_bracketed_room():
     ]
     r = PortfolioReport(ARMS, "a", days, {}, {"sel": {"c50": "b", "c75": "a"}}, 1000, "store")
     # b is the best of c50 on every run: same and cross are both 2 of 30 (6.67%), and sel takes it all
-    assert "captures 100% to 100% of that room; the goal's 1% is 15% to 15% of it." in render(r)
+    said = (
+        "captures 100% to 100% of that room, 100% of the extrapolated 6.67%; the goal's 1% is 15% to 15% of it, "
+        "15% of the extrapolated."
+    )
+    assert said in render(r)
 
 
 def test_the_largest_losses_are_listed_with_their_share_of_the_oracles_gain():

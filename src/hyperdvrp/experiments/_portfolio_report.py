@@ -673,7 +673,8 @@ def _reproduce(r: PortfolioReport) -> list[str]:
         "`--arm NAME=ALGORITHM:KEY=VALUE,...`. A corpus day is stored under a key it is rebuilt from: a "
         "benchmark's name, `day:variant:BENCHMARK:seed=K:cutoff=X:capacity=S` (the benchmark's locations, "
         "availability times drawn anew with seed K, cut-off X, capacity times S) or "
-        "`day:gen:LAYOUT:n=N:seed=K:dynamism=D:capacity=C` (`hyperdvrp.core.generate_day`).",
+        "`day:gen:LAYOUT:n=N:seed=K:dynamism=D:capacity=C`, with `:depot=DEPOT:demands=DEMANDS` where they are "
+        "not the defaults (`hyperdvrp.core.generate_day`).",
         "",
     ]
 
@@ -888,9 +889,11 @@ def _room_lines(r: PortfolioReport) -> list[str]:
         "the second understates it (a pick from j runs is partly wrong). Each day's best arm in expectation "
         f"lies between the last figures, {low:.2f}% and {high:.2f}%.",
     ]
+    expected = None
     if room.runs >= 3:
         over = _in_inverse_runs(room.runs - 1, room.same[-2], room.runs, room.same[-1])
         under = _in_inverse_runs(room.runs - 2, room.cross[-2], room.runs - 1, room.cross[-1])
+        expected = (over + under) / 2
         out[-1] += (
             f" Extrapolated to infinitely many runs as G + c / j (a mean of j runs has 1/j of a run's variance) "
             f"from each column's last two figures, the first points to {over:.2f}%, the second to {under:.2f}%."
@@ -903,9 +906,14 @@ def _room_lines(r: PortfolioReport) -> list[str]:
         def share(x: float) -> str:
             return f"{x / high:.0%}" + (f" to {x / low:.0%}" if low > 0 else " or more")
 
+        said = f" of that room; the goal's 1% is {share(1.0)} of it"
+        if expected is not None and expected > 0:
+            said = (
+                f" of that room, {gain / expected:.0%} of the extrapolated {expected:.2f}%; the goal's 1% is "
+                f"{share(1.0)} of it, {1.0 / expected:.0%} of the extrapolated"
+            )
         out[-1] += (
-            f" The best selector by the sum ({best}, {gain:.2f}% below the single best) captures {share(gain)} "
-            f"of that room; the goal's 1% is {share(1.0)} of it."
+            f" The best selector by the sum ({best}, {gain:.2f}% below the single best) captures {share(gain)}{said}."
         )
     return out
 
