@@ -130,20 +130,26 @@ def _positive(text: str) -> int:
     return value
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def portfolio_parser(description: str) -> argparse.ArgumentParser:
+    """The options every script on a portfolio's selectors has: the arms, the store, the runs, the selectors."""
+    ap = argparse.ArgumentParser(description=description)
     ap.add_argument("--arms", required=True, metavar="FILE.toml", help="the portfolio's arms file")
     ap.add_argument("--store", required=True, metavar="PATH", help="the results store of the portfolio's runs")
     ap.add_argument("--budget", type=int, help="the budget the runs were made with, for arms that set none")
     ap.add_argument("--selectors", default="forest,pairwise", help=f"of {', '.join(SELECTORS)}; default: %(default)s")
+    ap.add_argument(
+        "--runs", type=_positive, metavar="N", help="only the first N runs of each day and arm; default: all"
+    )
+    return ap
+
+
+def main() -> None:
+    ap = portfolio_parser(__doc__.splitlines()[0])
     ap.add_argument("--fractions", default="0.25,0.5,0.75", help="training fractions below 1; default: %(default)s")
     ap.add_argument("--by", default="days,sources", help="how the training side shrinks: days, sources or both")
     ap.add_argument("--repeats", type=_positive, default=3, help="draws per fraction; default: %(default)s")
     ap.add_argument("--seed", type=int, default=0, help="seed of the draws; default: %(default)s")
     ap.add_argument("--below", type=_positive, metavar="N", help="only the stored days of fewer than N requests")
-    ap.add_argument(
-        "--runs", type=_positive, metavar="N", help="only the first N runs of each day and arm; default: all"
-    )
     ap.add_argument("--doc", type=Path, help="write each table into section 'learning-curve SELECTOR' of this page")
     args = ap.parse_args()
 

@@ -15,12 +15,11 @@ the spread is the forests' own.  With ``--doc FILE`` each selector's table goes 
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
 from _docs import markdown_table, replace_section
-from portfolio_learning_curve import _figures, _positive, _spread
+from portfolio_learning_curve import _figures, _positive, _spread, portfolio_parser
 
 from hyperdvrp.experiments._arms import arms_from
 from hyperdvrp.experiments._corpus import corpus
@@ -85,17 +84,10 @@ def rows(t: Training, arms: tuple, base: set[str], selector: str, repeats: int, 
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--arms", required=True, metavar="FILE.toml", help="the portfolio's arms file")
-    ap.add_argument("--store", required=True, metavar="PATH", help="the results store of the portfolio's runs")
-    ap.add_argument("--budget", type=int, help="the budget the runs were made with, for arms that set none")
+    ap = portfolio_parser(__doc__.splitlines()[0])
     ap.add_argument("--base", default="city", help="the corpus whose days are scored; default: %(default)s")
     ap.add_argument("--more", default="wide", help="the corpus with the base's sources and more; default: %(default)s")
-    ap.add_argument("--selectors", default="forest,pairwise", help=f"of {', '.join(SELECTORS)}; default: %(default)s")
     ap.add_argument("--repeats", type=_positive, default=3, help="draws of each fit; default: %(default)s")
-    ap.add_argument(
-        "--runs", type=_positive, metavar="N", help="only the first N runs of each day and arm; default: all"
-    )
     ap.add_argument("--doc", type=Path, help="write each table into section 'more-sources SELECTOR' of this page")
     args = ap.parse_args()
 
