@@ -169,3 +169,18 @@ def test_the_city_page_ships_every_run_it_is_made_from():
     assert set(seeds) == cells
     assert all(sorted(s) == [1, 2, 3] for s in seeds.values())
     assert all(r.total_distance > 0 and r.routes is None for r in shipped)
+
+
+def test_the_wide_page_ships_the_first_run_of_every_new_cell():
+    # docs/portfolio_wide/runs.jsonl.gz holds seed 1 of every arm on the 198 days the wide corpus adds to
+    # the city one, whose runs are beside the city page
+    from pathlib import Path
+
+    from hyperdvrp.experiments import corpus, portfolio_cells, read_arms
+
+    root = Path(__file__).parents[2]
+    shipped = read_archive(root / "docs" / "portfolio_wide" / "runs.jsonl.gz")
+    cells = portfolio_cells(corpus("wide")[345:], read_arms(root / "benchmarks" / "portfolio_city.toml"))
+    assert len(cells) == 198 * 5 == len(shipped)
+    assert {(r.instance, r.algorithm, r.config_hash) for r in shipped} == cells and {r.seed for r in shipped} == {1}
+

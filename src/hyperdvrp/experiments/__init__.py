@@ -13,6 +13,7 @@ from ._corpus import (
     default_corpus,
     load_day,
     parse_day,
+    wide_corpus,
 )
 from ._dynamism import (
     CUTOFFS,
@@ -123,6 +124,7 @@ __all__ = [
     "build_portfolio",
     "CANDIDATES",
     "city_corpus",
+    "wide_corpus",
     "CORPORA",
     "corpus",
     "CorpusDay",

@@ -51,6 +51,7 @@ __all__ = [
     "default_corpus",
     "load_day",
     "parse_day",
+    "wide_corpus",
 ]
 
 DAY_PREFIX = "day:"
