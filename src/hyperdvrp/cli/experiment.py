@@ -20,6 +20,7 @@ from ..algorithms._parameters import ParameterError, parse_params, split_assignm
 from ..core._errors import HyperdvrpError, printable
 from ..core._instance import BENCHMARKS, UnknownInstanceError, instance_key
 from ..core._limits import MAX_SLICES
+from ..experiments._corpus import CORPORA
 from ..experiments._hyperheuristic import MIN_LOO, PAPER_BUDGET
 from ..experiments._store import DEFAULT_STORE, ResultsStore, StoreError, check_store
 from .common import Outputs, budget_arg, positive_int_arg, seed_arg, slices_arg, timeout_arg
@@ -250,7 +251,7 @@ def _register_run(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--corpus",
-        choices=("default", "city", "wide"),
+        choices=tuple(CORPORA),
         help="run on a corpus of days instead of --instances, one run per day and arm unless --runs says "
         "otherwise: 'default' is the 21 benchmarks, 12 variants of each (resampled availability times, "
         "cut-offs 0.5-0.9, capacities scaled) and 42 generated days of 100-1,000 requests, 315 days; 'city' "
