@@ -22,6 +22,12 @@ the square root of the number of requests revealed so far (at a fixed
 number of iterations, HGS's wall time per day grows more slowly with the
 size than 2MPSO's at a fixed budget): a count and not a clock, so the same
 seed gives the same day on any machine.
+
+Anticipation (off by default), as in 2MPSO: before the cut-off a slice
+solves the known requests together with sampled future ones
+(:attr:`HGSParameters.anticipation`, :mod:`._anticipation`); the samples
+never reach the plan, but a new vehicle whose route held some leaves the
+depot in time to serve them (:attr:`Plan.leave_by`).
 """
 
 from __future__ import annotations
@@ -34,8 +40,9 @@ import numpy as np
 
 from ..core._interface import Algorithm, Plan, Snapshot
 from ..core.constants import ROUNDING
+from ._anticipation import drop_samples, with_samples
 from ._param_validation import Interval, check_ranges, param
-from ._routing import extend_plan, make_feasible, route_origin
+from ._routing import extend_plan, make_feasible, plan_feasible, route_origin
 
 
 @dataclass(frozen=True)
@@ -51,6 +58,13 @@ class HGSParameters:
         "if > 0, a slice runs round(per_sqrt * sqrt(revealed requests)) iterations (at least 1, at most "
         "iterations): a deterministic way to give HGS another algorithm's wall time per day; 0: iterations",
         Interval(0),
+    )
+    anticipation: float = param(
+        0.0,
+        "before the cut-off, solve with this many sampled future requests per request the known ones' rate says is "
+        "still to come, and send a new vehicle off in time for its route's samples (0: none, the rolling horizon; "
+        "1: as many as expected)",
+        Interval(0, 2),
     )
 
     def __post_init__(self) -> None:
@@ -91,25 +105,36 @@ class HGS(Algorithm):
         self._vehicles = 0
         self._planned = -1
         self.handovers = 0
+        self.sampled = 0
 
     def optimize(self, snapshot: Snapshot) -> Plan:
+        """Solve the slice from the previous plan, with sampled future requests before the cut-off if asked."""
         if snapshot.handover(self._planned):  # another arm planned the last slice: warm-start from its plan
             self._plan, self._vehicles = [list(r) for r in snapshot.previous], len(snapshot.vehicles)
             self.handovers += 1
-        warm = extend_plan(snapshot, self._plan, self._vehicles)
-        iterations = min(self.slice_iterations(snapshot.day.n_requests), snapshot.budget)
-        if iterations > 0 and snapshot.pending.size:
-            plan, iterations = self._hgs(snapshot, warm, iterations)
+        known = snapshot.day.n_requests
+        sampled = with_samples(snapshot, self.parameters.anticipation, self.rng)
+        self.sampled += sampled.day.n_requests - known
+        warm = extend_plan(sampled, self._plan, self._vehicles)
+        iterations = min(self.slice_iterations(known), snapshot.budget)
+        if iterations > 0 and sampled.pending.size:
+            plan, iterations = self._hgs(sampled, warm, iterations)
         else:
             plan, iterations = warm, 0
+        leave_by: dict[int, float] = {}
+        if sampled is not snapshot:
+            plan, leave_by = drop_samples(sampled, plan, known)
+            if not plan_feasible(snapshot, plan):  # the samples took the room a known request needed
+                plan, leave_by = make_feasible(snapshot, plan, self._plan, self._vehicles)[0], {}
         self._plan, self._vehicles, self._planned = plan, len(snapshot.vehicles), snapshot.slice_index
-        return Plan(routes=plan, evaluations=iterations)
+        return Plan(routes=plan, evaluations=iterations, leave_by=leave_by)
 
     def params(self) -> dict:
-        """The parameters; ``per_sqrt`` only when set, so runs stored before it existed keep their key."""
+        """The parameters; ``per_sqrt`` and ``anticipation`` only when set, so stored runs keep their key."""
         out = super().params()
-        if not out.get("per_sqrt"):
-            out.pop("per_sqrt", None)
+        for name in ("per_sqrt", "anticipation"):
+            if not out.get(name):
+                out.pop(name, None)
         return out
 
     def slice_iterations(self, revealed: int) -> int:

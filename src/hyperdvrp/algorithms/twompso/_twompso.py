@@ -66,7 +66,7 @@ is planned by the greedy continuation alone.
 
 Anticipation (off by default): before the cut-off a slice can plan the
 known requests together with sampled future ones
-(:attr:`TwoMPSOParameters.anticipation`, :mod:`._anticipation`), as
+(:attr:`TwoMPSOParameters.anticipation`, :mod:`.._anticipation`), as
 Okulewicz & Mańdziuk (2015, "A Monte Carlo approach") plan with artificial
 requests; the samples never reach the plan, but a new vehicle whose route
 held some leaves the depot in time to serve them (:attr:`Plan.leave_by`).
@@ -77,17 +77,17 @@ Measurements, the departures from the papers and how the defaults were chosen:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from ...core._interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
 from ...core.constants import MIN_IMPROVEMENT, SLACK
+from .._anticipation import drop_samples, with_samples
 from .._param_validation import Interval, check_ranges, param
 from .._pso import PSOParameters, Swarm
 from .._routing import extend_plan, make_feasible, plan_feasible, route_cost, route_origin, routes_needed
-from ._anticipation import sampled_day
 from ._clustering import _angle_order, _chunk_means, capacitated_clustering
 from ._kernels import _decode, _evaluate_centres, _evaluate_ranks, _route_cache, _zobrist_keys, route_scratch
 from ._local import MOVES_PER_PAIR, granular_neighbours, improve_plan
@@ -272,20 +272,15 @@ class TwoMPSO(Algorithm):
         """Plan one time slice, with sampled future requests before the cut-off if asked.
 
         With :attr:`TwoMPSOParameters.anticipation` above 0 the samples of
-        :func:`~._anticipation.sampled_day` are planned like known requests,
+        :func:`~.._anticipation.sampled_day` are planned like known requests,
         then left out of the plan and of what the next slice carries: their
         routes keep room where requests are expected, and a new vehicle whose
         route holds samples leaves the depot in time to serve them too
         (:attr:`Plan.leave_by`).
         """
         self._known, self._given = snapshot.day.n_requests, snapshot
-        share = self.parameters.anticipation
-        if share > 0:
-            day = sampled_day(snapshot.day, snapshot.time, snapshot.config.cutoff, share, self.rng)
-            if day is not None:
-                self.sampled += day.n_requests - self._known
-                pending = np.concatenate([snapshot.pending, np.arange(self._known + 1, day.n_requests + 1)])
-                snapshot = replace(snapshot, day=day, pending=pending)
+        snapshot = with_samples(snapshot, self.parameters.anticipation, self.rng)
+        self.sampled += snapshot.day.n_requests - self._known
         return self._optimize(snapshot)
 
     def _optimize(self, snapshot: Snapshot) -> Plan:
@@ -426,8 +421,7 @@ class TwoMPSO(Algorithm):
         k = self._known
         leave_by: dict[int, float] = {}
         if snapshot.day.n_requests > k:  # fewer stops only shorten a route, if the repair placed every request
-            leave_by = _leave_by(snapshot, routes, k)
-            routes = [[r for r in route if r <= k] for route in routes]
+            routes, leave_by = drop_samples(snapshot, routes, k)
             self._settled_now = {r for r in self._settled_now if r <= k}
             if not plan_feasible(self._given, routes):  # the samples took the room a known request needed
                 routes, centres = self._repaired(self._given, routes, centres)
@@ -670,14 +664,3 @@ class TwoMPSO(Algorithm):
             if fx < f0[0] - MIN_IMPROVEMENT:
                 out[j] = nodes[np.argsort(x)].tolist()
         return out, used
-
-
-def _leave_by(snapshot: Snapshot, routes: list[list[int]], known: int) -> dict[int, float]:
-    """The latest departure of each new route holding known and sampled requests at which all of them fit in the day."""
-    T = float(snapshot.day.day_length)
-    out = {}
-    for i in range(len(snapshot.vehicles), len(routes)):
-        route = routes[i]
-        if any(r > known for r in route) and any(r <= known for r in route):
-            out[i] = T - route_cost(snapshot, i, route) - float(snapshot.day.service[route].sum())
-    return out

@@ -1,4 +1,4 @@
-"""2MPSO's sampled future requests: how many, where, and that none reaches a plan."""
+"""Sampled future requests (2MPSO's and HGS's): how many, where, and that none reaches a plan."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 from helpers import simulate_algorithm
 from hyperdvrp.algorithms import default_config, make_algorithm
 from hyperdvrp.algorithms._routing import route_cost
-from hyperdvrp.algorithms.twompso._anticipation import expected_arrivals, sampled_day
+from hyperdvrp.algorithms._anticipation import expected_arrivals, sampled_day
 from hyperdvrp.core import KnownDay, generate_day, load_instance, simulate, validate
 from hyperdvrp.core._distances import distance_matrix
 from hyperdvrp.core.constants import SLACK
@@ -70,15 +70,21 @@ def test_the_same_generator_gives_the_same_samples_and_no_sample_is_none():
     assert sampled_day(day, 49.9, 0.5, 0.01, np.random.default_rng(4)) is None  # rounds to none
 
 
-def test_2mpso_plans_with_samples_before_the_cutoff_only_and_returns_known_requests():
+#: algorithm -> (budget, parameters) of a quick day on c50
+SAMPLING = {"2mpso": (20_000, {}), "hgs": (2_500, {"iterations": 100})}
+
+
+@pytest.mark.parametrize("name", SAMPLING)
+def test_plans_hold_samples_before_the_cutoff_only_and_return_known_requests(name):
     """Every plan holds exactly the pending requests (no sample), the day is valid, sampling stops at the cut-off.
 
     A new route that held samples asks its vehicle to leave in time for them: before late dispatch would send it.
     """
     seen: list[tuple[float, int]] = []
     inst = load_instance("c50")
-    cfg = default_config("2mpso", budget=20_000)
-    algo = make_algorithm("2mpso", anticipation=1.0)
+    budget, params = SAMPLING[name]
+    cfg = default_config(name, budget=budget)
+    algo = make_algorithm(name, anticipation=1.0, **params)
     optimize = algo.optimize
 
     earlier = 0
@@ -106,8 +112,9 @@ def test_2mpso_plans_with_samples_before_the_cutoff_only_and_returns_known_reque
     cut = cfg.cutoff * inst.day_length
     assert [t < cut for t, _ in seen] == [n > 0 for _, n in seen]  # every slice before the cut-off, none after
     assert earlier > 0  # a route with samples leaves early enough to serve them
-    _, _, plain, plain_result = simulate_algorithm("2mpso", "c50", 20_000, 1)
+    _, _, plain, plain_result = simulate_algorithm(name, "c50", budget, 1, **params)
     assert plain.sampled == 0 and plain_result.schedule != result.schedule
+    assert "anticipation" not in plain.params() and algo.params()["anticipation"] == 1.0  # stored runs keep their key
 
 
 def test_the_sampled_day_is_the_one_matrix_more_the_docs_state():

@@ -2,7 +2,8 @@
 
 Okulewicz & Mańdziuk (2015, "A Monte Carlo approach") let 2MPSO plan with
 artificial requests made from the known ones, to account for those not yet
-known.  Here a slice before the cut-off plans the known requests together with
+known; 2MPSO and HGS both can (their ``anticipation`` parameter).  Here a
+slice before the cut-off plans the known requests together with
 ``share × expected`` sampled ones: the expected number follows from the
 rate at which the known requests arrived, each sample copies the demand and
 service time of a random known request and lies near it (a Gaussian step
@@ -15,13 +16,15 @@ function of the :class:`KnownDay`, the time, the cut-off and the generator.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
-from ...core._distances import distance_matrix
-from ...core._interface import KnownDay
+from ..core._distances import distance_matrix
+from ..core._interface import KnownDay, Snapshot
+from ._routing import route_cost
 
-__all__ = ["JITTER_NEIGHBOURS", "expected_arrivals", "sampled_day"]
+__all__ = ["JITTER_NEIGHBOURS", "drop_samples", "expected_arrivals", "sampled_day", "with_samples"]
 
 #: a sample lies about as far from its known request as that one's this-many-th nearest known request
 JITTER_NEIGHBOURS = 5
@@ -74,3 +77,28 @@ def sampled_day(day: KnownDay, time: float, cutoff: float, share: float, rng: np
         reveal_time=np.concatenate([day.reveal_time, np.full(n, time)]),
         distances=distance_matrix(coords),
     )
+
+
+def with_samples(snapshot: Snapshot, share: float, rng: np.random.Generator) -> Snapshot:
+    """``snapshot`` whose day holds :func:`sampled_day`'s samples, pending like the known requests; else itself."""
+    day = sampled_day(snapshot.day, snapshot.time, snapshot.config.cutoff, share, rng) if share > 0 else None
+    if day is None:
+        return snapshot
+    pending = np.concatenate([snapshot.pending, np.arange(snapshot.day.n_requests + 1, day.n_requests + 1)])
+    return replace(snapshot, day=day, pending=pending)
+
+
+def drop_samples(sampled: Snapshot, routes: list[list[int]], known: int) -> tuple[list[list[int]], dict[int, float]]:
+    """The routes without the samples (requests above ``known``), and each new route's latest departure for them.
+
+    A new route that holds known and sampled requests leaves the depot by the
+    time at which all of them still fit in the day (:attr:`Plan.leave_by`), so
+    the vehicle is on the road when the requests it kept room for arrive.
+    """
+    T = float(sampled.day.day_length)
+    leave_by = {}
+    for i in range(len(sampled.vehicles), len(routes)):
+        route = routes[i]
+        if any(r > known for r in route) and any(r <= known for r in route):
+            leave_by[i] = T - route_cost(sampled, i, route) - float(sampled.day.service[route].sum())
+    return [[r for r in route if r <= known] for route in routes], leave_by
