@@ -9,8 +9,8 @@ import pytest
 
 from helpers import simulate_algorithm
 from hyperdvrp.algorithms import default_config, make_algorithm
-from hyperdvrp.algorithms._routing import route_cost
 from hyperdvrp.algorithms._anticipation import expected_arrivals, sampled_day
+from hyperdvrp.algorithms._routing import route_cost
 from hyperdvrp.core import KnownDay, generate_day, load_instance, simulate, validate
 from hyperdvrp.core._distances import distance_matrix
 from hyperdvrp.core.constants import SLACK

@@ -59,7 +59,7 @@ def test_the_wide_corpus_is_the_city_one_and_six_days_of_33_more_sources():
     assert len({tuple(i.coords[1:].ravel()) for i in built}) == 198  # no two days share their customers
     day = load_day("day:gen:mixed:n=150:seed=1001:dynamism=0.7:capacity=5:depot=eccentric:demands=quadrant")
     assert day.coords[0].tolist() == [0, 0] and day.demand[1:].min() >= 1 and day.demand[1:].max() <= 100
-    assert corpus_of([more[0].key]) == "wide"
+    assert corpus_of([d.key for d in wide]) == "wide" and corpus_of([more[0].key]) is None
 
 
 def test_the_cli_offers_every_corpus():
@@ -71,10 +71,12 @@ def test_the_cli_offers_every_corpus():
     assert tuple(corpus_option.choices) == tuple(CORPORA)
 
 
-def test_a_set_of_days_is_named_by_the_smallest_corpus_that_has_them_all():
+def test_a_set_of_days_is_named_by_the_corpus_it_is_and_not_by_one_it_is_part_of():
     city = [d.key for d in corpus("city")]
-    assert corpus_of(["c50", city[10]]) == "default"
-    assert corpus_of(["c50", city[-1]]) == "city"
+    assert corpus_of(reversed(city)) == "city"
+    assert corpus_of(city[:315]) == "default"
+    assert corpus_of(["c50", city[10]]) is None  # a page made of two days is reproduced by naming them
+    assert corpus_of(city[:-1]) is None
     assert corpus_of(["c50", "day:gen:uniform:n=10:seed=1"]) is None
     with pytest.raises(CorpusError, match="no corpus is called 'town'; the corpora are default, city, wide"):
         corpus("town")

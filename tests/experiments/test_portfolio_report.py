@@ -107,7 +107,7 @@ def test_with_four_runs_the_oracle_is_picked_on_the_mean_of_two_and_scored_on_th
     # on runs 1-2 b (10 < 11) and a (20 < 23): scored on runs 3-4, 15 + 20; on runs 3-4 a and b: 11 + 23
     assert cross == pytest.approx(100 * (32 - (35 + 34) / 2) / 32)
     assert "the mean of 2 runs" in render(r) and "on the 2 days with 4 runs of each of a, b" in render(r)
-    assert "--corpus default --budget 1000 --runs 4 --store STORE" in render(r)
+    assert "--instances c50,c75 --budget 1000 --runs 4 --store STORE" in render(r)
 
 
 def test_with_three_runs_the_noise_check_says_it_uses_the_first_two():
@@ -195,15 +195,17 @@ def test_the_gain_is_shown_by_size_against_the_single_best_arm():
     assert f"| oracle (every day's best arm) | {100 * (1290.1 - 1301) / 1301:+.2f} |" in text
 
 
-def test_reproduce_names_the_corpus_the_days_come_from():
+def test_reproduce_names_the_corpus_the_days_are_or_else_the_days():
+    """A page of a part of a corpus (its days with runs of every arm) names those days, not the whole corpus."""
     from hyperdvrp.experiments._corpus import corpus
+    from hyperdvrp.experiments._portfolio_report import _reproduce
 
-    city_day = corpus("city")[-1]
-    days = [
-        DayScores(parse_day("c50"), {"a": (1.0,), "b": (2.0,)}, {"a": 1.0, "b": 1.0}),
-        DayScores(city_day, {"a": (1.0,), "b": (2.0,)}, {"a": 1.0, "b": 1.0}),
-    ]
-    assert "--corpus city --budget 1000 --store STORE" in render(PortfolioReport(ARMS, "a", days, {}, {}, 1000, "s"))
-    days[1] = DayScores(parse_day("day:gen:uniform:n=10:seed=1"), {"a": (1.0,), "b": (2.0,)}, {"a": 1.0, "b": 1.0})
-    text = render(PortfolioReport(ARMS, "a", days, {}, {}, 1000, "s"))
-    assert "--instances c50,day:gen:uniform:n=10:seed=1 --budget 1000 --store STORE" in text
+    def line(days):
+        scores = [DayScores(d, {"a": (1.0,), "b": (2.0,)}, {"a": 1.0, "b": 1.0}) for d in days]
+        return _reproduce(PortfolioReport(ARMS, "a", scores, {}, {}, 1000, "s"))[3]
+
+    city = corpus("city")
+    assert line(city).endswith(" --corpus city --budget 1000 --store STORE")
+    assert line(city[-2:]).endswith(f" --instances {city[-2].key},{city[-1].key} --budget 1000 --store STORE")
+    text = line([parse_day("c50"), parse_day("day:gen:uniform:n=10:seed=1")])
+    assert text.endswith(" --instances c50,day:gen:uniform:n=10:seed=1 --budget 1000 --store STORE")

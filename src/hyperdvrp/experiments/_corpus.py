@@ -271,9 +271,6 @@ def corpus(name: str) -> list[CorpusDay]:
 
 
 def corpus_of(keys: Iterable[str]) -> str | None:
-    """The smallest corpus that has every one of these days, by name; ``None`` if none has them all."""
+    """The corpus whose days are exactly these, by name; ``None`` if none is (a part of one is not the corpus)."""
     wanted = set(keys)
-    for name, days in sorted(((n, make()) for n, make in CORPORA.items()), key=lambda c: len(c[1])):
-        if wanted <= {d.key for d in days}:
-            return name
-    return None
+    return next((name for name, make in CORPORA.items() if wanted == {d.key for d in make()}), None)
