@@ -82,9 +82,11 @@ def _probe_hgs(monkeypatch, counter: Counter) -> None:
 #: name -> installs counters on the functions whose calls are the algorithm's evaluations
 PROBES: dict[str, Callable] = {"greedy": _probe_none, "2mpso": _probe_2mpso, "memso": _probe_memso, "hgs": _probe_hgs}
 #: case -> (algorithm, parameters): the registry at its defaults, and 2MPSO and HGS with sampled future requests
+#: (2MPSO also at the rate of the day's own arrivals, read from the known requests' reveal times)
 CASES: dict[str, tuple[str, dict]] = {name: (name, {}) for name in sorted(ALGORITHMS)} | {
     "2mpso-anticipation": ("2mpso", {"anticipation": 1.0}),
     "hgs-anticipation": ("hgs", {"anticipation": 1.0}),
+    "2mpso-observed-rate": ("2mpso", {"anticipation": 1.0, "morning_weight": 0.0}),
 }
 
 

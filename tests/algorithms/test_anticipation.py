@@ -40,6 +40,20 @@ def test_expected_arrivals_follow_the_known_rate_up_to_the_cutoff():
     assert expected_arrivals(day, 0.0, 0.0) == 0.0
 
 
+def test_the_morning_weight_blends_the_convention_with_the_days_own_arrivals():
+    """30 known in the morning and 10 revealed by t = 25, of T = 100 with the cut-off at 50."""
+    day = _two_clusters()
+    reveal = day.reveal_time.copy()
+    reveal[-10:] = 20.0
+    day = KnownDay(day.capacity, day.day_length, day.coords, day.demand, day.service, reveal, day.distances)
+    assert expected_arrivals(day, 25.0, 0.5) == pytest.approx(40 * 25 / 75)  # the convention counts all 40 alike
+    assert expected_arrivals(day, 25.0, 0.5, 1.0) == expected_arrivals(day, 25.0, 0.5)
+    assert expected_arrivals(day, 25.0, 0.5, 0.0) == pytest.approx(10 / 25 * 25)  # 10 in 25: 10 more in 25
+    assert expected_arrivals(day, 25.0, 0.5, 0.5) == pytest.approx((10 + 15) / (25 + 25) * 25)
+    assert expected_arrivals(day, 0.0, 0.5, 0.0) == 0.0  # nothing seen yet: no estimate, no samples
+    assert expected_arrivals(day, 50.0, 0.5, 0.0) == 0.0
+
+
 def test_the_samples_follow_the_known_requests_and_leave_them_as_they_were():
     day = _two_clusters()
     out = sampled_day(day, 10.0, 0.5, 1.0, np.random.default_rng(1))
@@ -115,6 +129,10 @@ def test_plans_hold_samples_before_the_cutoff_only_and_return_known_requests(nam
     _, _, plain, plain_result = simulate_algorithm(name, "c50", budget, 1, **params)
     assert plain.sampled == 0 and plain_result.schedule != result.schedule
     assert "anticipation" not in plain.params() and algo.params()["anticipation"] == 1.0  # stored runs keep their key
+    assert "morning_weight" not in algo.params()
+    observed = make_algorithm(name, anticipation=1.0, morning_weight=0.0, **params)
+    assert observed.params()["morning_weight"] == 0.0
+    assert simulate(inst, observed, cfg, seed=1).schedule != result.schedule
 
 
 def test_the_sampled_day_is_the_one_matrix_more_the_docs_state():

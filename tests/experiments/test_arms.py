@@ -150,7 +150,9 @@ def test_cli_runs_a_portfolio_and_resumes(tmp_path, capsys):
     assert rc == 0 and "0 runs stored, 4 already in the store" in out
 
 
-@pytest.mark.parametrize("name", ["portfolio.toml", "portfolio_1e6.toml", "portfolio_city.toml"])
+@pytest.mark.parametrize(
+    "name", ["portfolio.toml", "portfolio_1e6.toml", "portfolio_city.toml", "portfolio_large_days.toml"]
+)
 def test_the_shipped_portfolios_parse_and_leave_the_budget_to_the_command(name):
     from pathlib import Path
 

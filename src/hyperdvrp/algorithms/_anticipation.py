@@ -32,17 +32,27 @@ JITTER_NEIGHBOURS = 5
 _ROWS = 256
 
 
-def expected_arrivals(day: KnownDay, time: float, cutoff: float) -> float:
+def expected_arrivals(day: KnownDay, time: float, cutoff: float, morning_weight: float = 1.0) -> float:
     """How many requests should still be revealed after ``time``.
 
-    By the benchmarks' convention the requests known at ``time`` arrived
-    during ``[cutoff·T, T]`` (those known in the morning) and ``[0, time]``;
-    at their rate, ``[time, cutoff·T]`` brings the rest.  None after the cut-off.
+    By the benchmarks' convention the requests known in the morning arrived
+    during ``[cutoff·T, T]`` of the day before, and the others during
+    ``[0, time]``; at their rate, ``[time, cutoff·T]`` brings the rest.  None
+    after the cut-off.  ``morning_weight`` is how much the morning's requests
+    and their stretch of time count in that rate against the day's own
+    arrivals: 1 is the convention; 0 the day's own arrivals only, which
+    makes no estimate (none) before a slice has passed.  A real day need not
+    keep the convention: a generated day with dynamism ``d`` knows ``(1 - d)``
+    of its requests in the morning, so at ``t = 0`` and ``cutoff = 0.5`` the
+    convention expects ``(1 - d) / d`` times the requests still to come.
     """
     T = float(day.day_length)
     if day.n_requests == 0 or time >= cutoff * T:
         return 0.0
-    return day.n_requests * (cutoff * T - time) / ((1.0 - cutoff) * T + time)
+    morning = int(np.count_nonzero(day.reveal_time[1:] == 0.0))
+    arrived = morning_weight * morning + (day.n_requests - morning)
+    span = morning_weight * (1.0 - cutoff) * T + time
+    return arrived * (cutoff * T - time) / span if span > 0 else 0.0
 
 
 def _neighbour_distance(D: np.ndarray, nodes: np.ndarray, rank: int) -> np.ndarray:
@@ -54,12 +64,14 @@ def _neighbour_distance(D: np.ndarray, nodes: np.ndarray, rank: int) -> np.ndarr
     return out
 
 
-def sampled_day(day: KnownDay, time: float, cutoff: float, share: float, rng: np.random.Generator) -> KnownDay | None:
+def sampled_day(
+    day: KnownDay, time: float, cutoff: float, share: float, rng: np.random.Generator, morning_weight: float = 1.0
+) -> KnownDay | None:
     """``day`` with ``round(share × expected_arrivals)`` sampled requests after its own, or ``None`` if that is none.
 
     The known requests keep their indices; the samples take ``k+1, k+2, ...``.
     """
-    n = int(round(share * expected_arrivals(day, time, cutoff)))
+    n = int(round(share * expected_arrivals(day, time, cutoff, morning_weight)))
     k = day.n_requests
     if n == 0:
         return None
@@ -79,9 +91,11 @@ def sampled_day(day: KnownDay, time: float, cutoff: float, share: float, rng: np
     )
 
 
-def with_samples(snapshot: Snapshot, share: float, rng: np.random.Generator) -> Snapshot:
+def with_samples(snapshot: Snapshot, share: float, rng: np.random.Generator, morning_weight: float = 1.0) -> Snapshot:
     """``snapshot`` whose day holds :func:`sampled_day`'s samples, pending like the known requests; else itself."""
-    day = sampled_day(snapshot.day, snapshot.time, snapshot.config.cutoff, share, rng) if share > 0 else None
+    day = None
+    if share > 0:
+        day = sampled_day(snapshot.day, snapshot.time, snapshot.config.cutoff, share, rng, morning_weight)
     if day is None:
         return snapshot
     pending = np.concatenate([snapshot.pending, np.arange(snapshot.day.n_requests + 1, day.n_requests + 1)])

@@ -66,6 +66,13 @@ class HGSParameters:
         "1: as many as expected)",
         Interval(0, 2),
     )
+    morning_weight: float = param(
+        1.0,
+        "with anticipation, how much the requests known in the morning count in the arrival rate the samples follow "
+        "against those revealed during the day (1: the benchmarks' convention, that they arrived after the previous "
+        "day's cut-off; 0: the day's own arrivals only)",
+        Interval(0, 1),
+    )
 
     def __post_init__(self) -> None:
         check_ranges(self)
@@ -113,7 +120,7 @@ class HGS(Algorithm):
             self._plan, self._vehicles = [list(r) for r in snapshot.previous], len(snapshot.vehicles)
             self.handovers += 1
         known = snapshot.day.n_requests
-        sampled = with_samples(snapshot, self.parameters.anticipation, self.rng)
+        sampled = with_samples(snapshot, self.parameters.anticipation, self.rng, self.parameters.morning_weight)
         self.sampled += sampled.day.n_requests - known
         warm = extend_plan(sampled, self._plan, self._vehicles)
         iterations = min(self.slice_iterations(known), snapshot.budget)
@@ -130,11 +137,13 @@ class HGS(Algorithm):
         return Plan(routes=plan, evaluations=iterations, leave_by=leave_by)
 
     def params(self) -> dict:
-        """The parameters; ``per_sqrt`` and ``anticipation`` only when set, so stored runs keep their key."""
+        """The parameters; ``per_sqrt``, ``anticipation``, ``morning_weight`` only off their defaults (stored keys)."""
         out = super().params()
         for name in ("per_sqrt", "anticipation"):
             if not out.get(name):
                 out.pop(name, None)
+        if out.get("morning_weight") == 1.0:
+            del out["morning_weight"]
         return out
 
     def slice_iterations(self, revealed: int) -> int:

@@ -167,6 +167,13 @@ class TwoMPSOParameters:
         "1: as many as expected)",
         Interval(0, 2),
     )
+    morning_weight: float = param(
+        1.0,
+        "with anticipation, how much the requests known in the morning count in the arrival rate the samples follow "
+        "against those revealed during the day (1: the benchmarks' convention, that they arrived after the previous "
+        "day's cut-off; 0: the day's own arrivals only)",
+        Interval(0, 1),
+    )
 
     def __post_init__(self) -> None:
         check_ranges(self)
@@ -241,10 +248,12 @@ class TwoMPSO(Algorithm):
         self.sampled = 0
 
     def params(self) -> dict:
-        """The parameters, without ``anticipation`` while it is off, so that runs stored before it keep their hash."""
+        """The parameters, without ``anticipation`` while off, ``morning_weight`` at 1: stored runs keep their hash."""
         out = super().params()
         if out["anticipation"] == 0.0:
             del out["anticipation"]
+        if out["morning_weight"] == 1.0:
+            del out["morning_weight"]
         return out
 
     # -- slices ----------------------------------------------------------------------------
@@ -279,7 +288,7 @@ class TwoMPSO(Algorithm):
         (:attr:`Plan.leave_by`).
         """
         self._known, self._given = snapshot.day.n_requests, snapshot
-        snapshot = with_samples(snapshot, self.parameters.anticipation, self.rng)
+        snapshot = with_samples(snapshot, self.parameters.anticipation, self.rng, self.parameters.morning_weight)
         self.sampled += snapshot.day.n_requests - self._known
         return self._optimize(snapshot)
 
