@@ -15,6 +15,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 
 import _days  # noqa: E402
 import _docs  # noqa: E402
+import arms_by_dynamism as by_dynamism  # noqa: E402
 import bound  # noqa: E402
 import portfolio_learning_curve as lc  # noqa: E402
 import portfolio_more_sources as more  # noqa: E402
@@ -252,3 +253,23 @@ def test_more_sources_fits_on_the_allowed_days_of_the_other_sources_only():
     assert every == report["random forest"] and set(every.values()) == {"x", "y"}
     # fitted on the first 12 days alone, no fold has seen y win: x everywhere, the later days too
     assert set(more.held_out(t, names, "forest", set(days[:12]), draw=0).values()) == {"x"}
+
+
+def test_arms_by_dynamism_sets_each_arm_against_the_reference_per_column():
+    from hyperdvrp.experiments._corpus import parse_day
+    from hyperdvrp.experiments._portfolio import DayScores
+
+    def day(key, x, y):
+        return DayScores(parse_day(key), {"x": (x, x + 2.0), "y": (y,)}, {"x": 1.0, "y": 1.0})
+
+    days = [
+        day("day:gen:uniform:n=20:seed=1:dynamism=0.9:capacity=20", 99.0, 110.0),  # x's mean 100
+        day("day:gen:uniform:n=20:seed=2:dynamism=0.3:capacity=20", 299.0, 270.0),  # x's mean 300
+        day("day:gen:uniform:n=30:seed=3:dynamism=0.3:capacity=20", 99.0, 100.0),
+    ]
+    cols = by_dynamism.columns(days)
+    assert list(cols) == ["dynamism < 0.35", "dynamism >= 0.75", "20 requests", "30 requests", "all"]
+    assert [len(v) for v in cols.values()] == [2, 1, 2, 1, 3]
+    assert by_dynamism.cell(cols["dynamism < 0.35"], "y", "x") == "-7.50 (1 of 2)"  # 370 against 400
+    assert by_dynamism.cell(cols["all"], "y", "x") == "-4.00 (1 of 3)"  # 480 against 500; a tie is not below
+    assert by_dynamism.cell(cols["all"], "x", "x") == "+0.00 (0 of 3)"
