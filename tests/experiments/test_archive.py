@@ -184,3 +184,22 @@ def test_the_wide_page_ships_the_first_run_of_every_new_cell():
     assert len(cells) == 198 * 5 == len(shipped)
     assert {(r.instance, r.algorithm, r.config_hash) for r in shipped} == cells and {r.seed for r in shipped} == {1}
 
+
+
+def test_the_large_days_page_ships_every_run_it_is_made_from():
+    # docs/portfolio_large_days/runs.jsonl.gz holds three runs of every arm of its arms file on the city
+    # corpus's 36 days of 500 and 1,000 requests
+    from pathlib import Path
+
+    from hyperdvrp.experiments import city_corpus, portfolio_cells, read_arms
+    from hyperdvrp.experiments._corpus import load_day
+
+    root = Path(__file__).parents[2]
+    shipped = read_archive(root / "docs" / "portfolio_large_days" / "runs.jsonl.gz")
+    large = [d for d in city_corpus() if d.family == "generated" and load_day(d.key).n_requests >= 500]
+    cells = portfolio_cells(large, read_arms(root / "benchmarks" / "portfolio_large_days.toml"))
+    assert len(large) == 36 and len(cells) == 36 * 8 and len(shipped) == 3 * len(cells)
+    seeds: dict[tuple[str, str, str], list[int]] = {}
+    for r in shipped:
+        seeds.setdefault((r.instance, r.algorithm, r.config_hash), []).append(r.seed)
+    assert set(seeds) == cells and all(sorted(s) == [1, 2, 3] for s in seeds.values())
