@@ -134,7 +134,9 @@ def test_the_choice_during_the_day_runs_resumes_and_is_reported(tmp_path, capsys
     # the page says how it was written, with the arms file and folder as given, the in-day options included
     assert f"experiment portfolio --arms {arms} --members 2mpso,memso --budget 1000 --store STORE " \
         f"--out {docs} --every 10\n" in md
-    assert f"hyperdvrp experiment run --arms {arms} --corpus default --budget 1000 " in md
+    run = next(line for line in md.splitlines() if line.startswith(f"hyperdvrp experiment run --arms {arms} "))
+    days = run.split(" --instances ")[1].split(" --budget 1000 ")[0]  # the 21 benchmarks, a part of a corpus
+    assert sorted(days.split(",")) == sorted(BENCHMARKS)
     assert (docs / "portfolio_in_day.png").read_bytes()[:4] == b"\x89PNG"
     # the stored run is an ordinary run: its schedule valid, its slices' arms kept
     from hyperdvrp.experiments._store import ResultsStore
