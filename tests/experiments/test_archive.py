@@ -151,8 +151,9 @@ def test_export_errors_are_one_line_and_leave_the_old_archive(tmp_path, capsys, 
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
 
 
-def test_the_city_page_ships_every_run_it_is_made_from():
-    # docs/portfolio_city/runs.jsonl.gz holds the page's three runs of every day and arm; a change of an
+@pytest.mark.parametrize("page, arms", [("portfolio_city", 5), ("portfolio_city_observed", 6)])
+def test_the_city_pages_ship_every_run_they_are_made_from(page, arms):
+    # docs/PAGE/runs.jsonl.gz holds the page's three runs of every day and arm; a change of an
     # algorithm's defaults would leave them under a stale configuration, which 'experiment run' would make
     # again instead of finding them
     from pathlib import Path
@@ -160,9 +161,9 @@ def test_the_city_page_ships_every_run_it_is_made_from():
     from hyperdvrp.experiments import city_corpus, portfolio_cells, read_arms
 
     root = Path(__file__).parents[2]
-    shipped = read_archive(root / "docs" / "portfolio_city" / "runs.jsonl.gz")
-    cells = portfolio_cells(city_corpus(), read_arms(root / "benchmarks" / "portfolio_city.toml"))
-    assert len(cells) == 345 * 5 and len(shipped) == 3 * len(cells)
+    shipped = read_archive(root / "docs" / page / "runs.jsonl.gz")
+    cells = portfolio_cells(city_corpus(), read_arms(root / "benchmarks" / f"{page}.toml"))
+    assert len(cells) == 345 * arms and len(shipped) == 3 * len(cells)
     seeds: dict[tuple[str, str, str], list[int]] = {}
     for r in shipped:
         seeds.setdefault((r.instance, r.algorithm, r.config_hash), []).append(r.seed)

@@ -151,7 +151,14 @@ def test_cli_runs_a_portfolio_and_resumes(tmp_path, capsys):
 
 
 @pytest.mark.parametrize(
-    "name", ["portfolio.toml", "portfolio_1e6.toml", "portfolio_city.toml", "portfolio_large_days.toml"]
+    "name",
+    [
+        "portfolio.toml",
+        "portfolio_1e6.toml",
+        "portfolio_city.toml",
+        "portfolio_city_observed.toml",
+        "portfolio_large_days.toml",
+    ],
 )
 def test_the_shipped_portfolios_parse_and_leave_the_budget_to_the_command(name):
     from pathlib import Path
