@@ -17,19 +17,51 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
 from ..core._distances import distance_matrix
 from ..core._interface import KnownDay, Snapshot
+from ._param_validation import Interval, param
 from ._routing import route_cost
 
-__all__ = ["JITTER_NEIGHBOURS", "drop_samples", "expected_arrivals", "sampled_day", "with_samples"]
+__all__ = [
+    "JITTER_NEIGHBOURS",
+    "anticipation_param",
+    "drop_samples",
+    "expected_arrivals",
+    "morning_weight_param",
+    "sampled_day",
+    "with_samples",
+]
 
 #: a sample lies about as far from its known request as that one's this-many-th nearest known request
 JITTER_NEIGHBOURS = 5
 #: rows of the distance matrix read at a time when finding those neighbours
 _ROWS = 256
+
+
+def anticipation_param(none: str) -> Any:
+    """The ``anticipation`` field of an algorithm's parameters; ``none`` says what the algorithm is without samples."""
+    return param(
+        0.0,
+        "before the cut-off, plan with this many sampled future requests per request the known ones' rate says is "
+        f"still to come, and send a new vehicle off in time for its route's samples (0: none, {none}; "
+        "1: as many as expected)",
+        Interval(0, 2),
+    )
+
+
+def morning_weight_param() -> Any:
+    """The ``morning_weight`` field of an algorithm's parameters (:func:`expected_arrivals`)."""
+    return param(
+        1.0,
+        "with anticipation, how much the requests known in the morning count in the arrival rate the samples follow "
+        "against those revealed during the day (1: the benchmarks' convention, that they arrived after the previous "
+        "day's cut-off; 0: the day's own arrivals only)",
+        Interval(0, 1),
+    )
 
 
 def expected_arrivals(day: KnownDay, time: float, cutoff: float, morning_weight: float = 1.0) -> float:

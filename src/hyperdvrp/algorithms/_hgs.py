@@ -40,7 +40,7 @@ import numpy as np
 
 from ..core._interface import Algorithm, Plan, Snapshot
 from ..core.constants import ROUNDING
-from ._anticipation import drop_samples, with_samples
+from ._anticipation import anticipation_param, drop_samples, morning_weight_param, with_samples
 from ._param_validation import Interval, check_ranges, param
 from ._routing import extend_plan, make_feasible, plan_feasible, route_origin
 
@@ -59,20 +59,8 @@ class HGSParameters:
         "iterations): a deterministic way to give HGS another algorithm's wall time per day; 0: iterations",
         Interval(0),
     )
-    anticipation: float = param(
-        0.0,
-        "before the cut-off, solve with this many sampled future requests per request the known ones' rate says is "
-        "still to come, and send a new vehicle off in time for its route's samples (0: none, the rolling horizon; "
-        "1: as many as expected)",
-        Interval(0, 2),
-    )
-    morning_weight: float = param(
-        1.0,
-        "with anticipation, how much the requests known in the morning count in the arrival rate the samples follow "
-        "against those revealed during the day (1: the benchmarks' convention, that they arrived after the previous "
-        "day's cut-off; 0: the day's own arrivals only)",
-        Interval(0, 1),
-    )
+    anticipation: float = anticipation_param("the rolling horizon")
+    morning_weight: float = morning_weight_param()
 
     def __post_init__(self) -> None:
         check_ranges(self)
