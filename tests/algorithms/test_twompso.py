@@ -35,7 +35,8 @@ def test_solve_validates_and_reports():
     r = solve("c50", "2mpso", seed=3, budget=4_000)
     assert r.algorithm == "2mpso"
     assert r.config.slices == 40 and r.config.advance == 0.04 and r.config.dispatch == "late"
-    assert r.params == {k: v for k, v in TwoMPSOParameters().__dict__.items() if k != "anticipation"}
+    off = ("anticipation", "morning_weight")  # left out at their defaults, so stored runs keep their key
+    assert r.params == {k: v for k, v in TwoMPSOParameters().__dict__.items() if k not in off}
     assert validate(load_instance("c50"), r.schedule, r.config) == []
     d = r.to_dict()
     assert d["evaluations"] == r.evaluations <= 4_000
