@@ -28,24 +28,28 @@ from ._routing import route_cost
 
 __all__ = [
     "JITTER_NEIGHBOURS",
+    "SAMPLING_DEFAULTS",
     "anticipation_param",
     "drop_samples",
     "expected_arrivals",
     "morning_weight_param",
     "sampled_day",
     "with_samples",
+    "without_sampling_defaults",
 ]
 
 #: a sample lies about as far from its known request as that one's this-many-th nearest known request
 JITTER_NEIGHBOURS = 5
 #: rows of the distance matrix read at a time when finding those neighbours
 _ROWS = 256
+#: the sampling parameters' defaults, at which an algorithm plans as it did before they existed
+SAMPLING_DEFAULTS = {"anticipation": 0.0, "morning_weight": 1.0}
 
 
 def anticipation_param(none: str) -> Any:
     """The ``anticipation`` field of an algorithm's parameters; ``none`` says what the algorithm is without samples."""
     return param(
-        0.0,
+        SAMPLING_DEFAULTS["anticipation"],
         "before the cut-off, plan with this many sampled future requests per request the known ones' rate says is "
         f"still to come, and send a new vehicle off in time for its route's samples (0: none, {none}; "
         "1: as many as expected)",
@@ -56,12 +60,17 @@ def anticipation_param(none: str) -> Any:
 def morning_weight_param() -> Any:
     """The ``morning_weight`` field of an algorithm's parameters (:func:`expected_arrivals`)."""
     return param(
-        1.0,
+        SAMPLING_DEFAULTS["morning_weight"],
         "with anticipation, how much the requests known in the morning count in the arrival rate the samples follow "
         "against those revealed during the day (1: the benchmarks' convention, that they arrived after the previous "
         "day's cut-off; 0: the day's own arrivals only)",
         Interval(0, 1),
     )
+
+
+def without_sampling_defaults(params: dict) -> dict:
+    """``params`` without the sampling parameters at their defaults, so that runs stored before them keep their key."""
+    return {k: v for k, v in params.items() if k not in SAMPLING_DEFAULTS or v != SAMPLING_DEFAULTS[k]}
 
 
 def expected_arrivals(day: KnownDay, time: float, cutoff: float, morning_weight: float = 1.0) -> float:

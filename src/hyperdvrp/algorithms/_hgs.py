@@ -40,7 +40,13 @@ import numpy as np
 
 from ..core._interface import Algorithm, Plan, Snapshot
 from ..core.constants import ROUNDING
-from ._anticipation import anticipation_param, drop_samples, morning_weight_param, with_samples
+from ._anticipation import (
+    anticipation_param,
+    drop_samples,
+    morning_weight_param,
+    with_samples,
+    without_sampling_defaults,
+)
 from ._param_validation import Interval, check_ranges, param
 from ._routing import extend_plan, make_feasible, plan_feasible, route_origin
 
@@ -126,12 +132,9 @@ class HGS(Algorithm):
 
     def params(self) -> dict:
         """The parameters; ``per_sqrt``, ``anticipation``, ``morning_weight`` only off their defaults (stored keys)."""
-        out = super().params()
-        for name in ("per_sqrt", "anticipation"):
-            if not out.get(name):
-                out.pop(name, None)
-        if out.get("morning_weight") == 1.0:
-            del out["morning_weight"]
+        out = without_sampling_defaults(super().params())
+        if not out.get("per_sqrt"):
+            out.pop("per_sqrt", None)
         return out
 
     def slice_iterations(self, revealed: int) -> int:

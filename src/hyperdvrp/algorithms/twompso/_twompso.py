@@ -84,7 +84,13 @@ from scipy.optimize import linear_sum_assignment
 
 from ...core._interface import Algorithm, KnownDay, Plan, SimulationConfig, Snapshot
 from ...core.constants import MIN_IMPROVEMENT, SLACK
-from .._anticipation import anticipation_param, drop_samples, morning_weight_param, with_samples
+from .._anticipation import (
+    anticipation_param,
+    drop_samples,
+    morning_weight_param,
+    with_samples,
+    without_sampling_defaults,
+)
 from .._param_validation import Interval, check_ranges, param
 from .._pso import PSOParameters, Swarm
 from .._routing import extend_plan, make_feasible, plan_feasible, route_cost, route_origin, routes_needed
@@ -237,12 +243,7 @@ class TwoMPSO(Algorithm):
 
     def params(self) -> dict:
         """The parameters, without ``anticipation`` while off, ``morning_weight`` at 1: stored runs keep their hash."""
-        out = super().params()
-        if out["anticipation"] == 0.0:
-            del out["anticipation"]
-        if out["morning_weight"] == 1.0:
-            del out["morning_weight"]
-        return out
+        return without_sampling_defaults(super().params())
 
     # -- slices ----------------------------------------------------------------------------
 
