@@ -20,5 +20,5 @@ repos:
         entry: mypy
         language: system
         types: [python]
-        files: ^src/
+        files: ^(src|benchmarks)/
         pass_filenames: false

@@ -52,7 +52,7 @@ FIELDS = ("instance", "digest", "n", "seconds", "seed", "distance", "vehicles", 
 def digest(inst: Instance) -> str:
     """A short hash of the day's data: the same day gives the same digest, whatever its file is called."""
     h = hashlib.sha256()
-    h.update(np.float64([inst.capacity, inst.day_length]).tobytes())
+    h.update(np.array([inst.capacity, inst.day_length], dtype=np.float64).tobytes())
     for arr in (inst.coords, inst.demand, inst.service, inst.available):
         h.update(np.ascontiguousarray(arr, dtype=np.float64).tobytes())
     return h.hexdigest()[:16]
@@ -88,7 +88,7 @@ def static_problem(inst: Instance, scale: int):
     np.ceil(D, out=D)
     duration = D.astype(np.int64)
     del D
-    return pyvrp.ProblemData(locations, clients, depots, vehicles, [distance], [duration])
+    return pyvrp.ProblemData(locations, clients, depots, vehicles, [distance], [duration])  # type: ignore[list-item]
 
 
 def solve_static(inst: Instance, seconds: float, seed: int = 1, scale: int = 1000) -> tuple[float, list[list[int]]]:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import statistics
+from typing import Any
 
 from hyperdvrp.algorithms import solve
 from hyperdvrp.experiments import default_corpus
@@ -40,7 +41,7 @@ def main() -> None:
     solve(warm, "hgs", args.seed, params={"iterations": 10})
     for day in (corpus[i] for i in picks):
         inst = load_day(day.key)
-        kw = {"cutoff": day.cutoff} if day.family == "variant" else {}
+        kw: dict[str, Any] = {"cutoff": day.cutoff} if day.family == "variant" else {}
         a = solve(inst, "2mpso", args.seed, budget=args.budget, **kw)
         params = {"iterations": args.iterations, "per_sqrt": args.per_sqrt}
         b = solve(inst, "hgs", args.seed, budget=args.budget, params=params, **kw)
@@ -53,9 +54,9 @@ def main() -> None:
     for lo, hi, label in (*SIZES, (0, 10**9, "all")):
         sel = [r for r in rows if lo <= r[0] < hi]
         if sel:
-            a, b = statistics.fmean(r[1] for r in sel), statistics.fmean(r[2] for r in sel)
+            wa, wb = statistics.fmean(r[1] for r in sel), statistics.fmean(r[2] for r in sel)
             it = statistics.fmean(r[3] for r in sel)
-            print(f"| {label} | {len(sel)} | {a:.2f} | {b:.2f} | {b / a:.2f} | {it:.0f} |")
+            print(f"| {label} | {len(sel)} | {wa:.2f} | {wb:.2f} | {wb / wa:.2f} | {it:.0f} |")
 
 
 if __name__ == "__main__":

@@ -48,7 +48,7 @@ def _training_rows(groups: np.ndarray, held_out: str, fraction: float, by: str, 
     if by == "sources":
         keep = rng.choice(others, size=max(1, round(fraction * len(others))), replace=False)
         return np.flatnonzero(np.isin(groups, keep))
-    rows = []
+    rows: list[np.intp] = []
     for source in others:
         idx = np.flatnonzero(groups == source)
         rows.extend(rng.choice(idx, size=max(1, round(fraction * len(idx))), replace=False))

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import csv
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 
@@ -48,8 +49,8 @@ def _table(algorithm: str, totals: dict[str, list[float]], budget: int, config: 
         vals = np.asarray(totals.get(name, []))
         if vals.size == 0:
             continue
-        pmin = paper[name][f"{key}_min"] if key else float("nan")
-        pavg = paper[name][f"{key}_avg"] if key else float("nan")
+        pmin = cast(float, paper[name][f"{key}_min"]) if key else float("nan")
+        pavg = cast(float, paper[name][f"{key}_avg"]) if key else float("nan")
         mean = vals.mean()
         sd = vals.std(ddof=1) if vals.size > 1 else float("nan")
         n += 1
