@@ -18,6 +18,7 @@ import _docs  # noqa: E402
 import arms_by_dynamism as by_dynamism  # noqa: E402
 import bound  # noqa: E402
 import portfolio_learning_curve as lc  # noqa: E402
+import portfolio_limits as limits  # noqa: E402
 import portfolio_more_sources as more  # noqa: E402
 import scale  # noqa: E402
 import speed  # noqa: E402
@@ -273,3 +274,81 @@ def test_arms_by_dynamism_sets_each_arm_against_the_reference_per_column():
     assert by_dynamism.cell(cols["dynamism < 0.35"], "y", "x") == "-7.50 (1 of 2)"  # 370 against 400
     assert by_dynamism.cell(cols["all"], "y", "x") == "-4.00 (1 of 3)"  # 480 against 500; a tie is not below
     assert by_dynamism.cell(cols["all"], "x", "x") == "+0.00 (0 of 3)"
+
+
+def _limits_training(n_days: int = 24, sources: str = "abcd"):
+    from hyperdvrp.experiments._corpus import parse_day
+    from hyperdvrp.experiments._portfolio import DayScores
+    from hyperdvrp.experiments._portfolio_report import CANDIDATES, Training
+
+    rng = np.random.default_rng(5)
+    keys = [f"day:gen:uniform:n=20:seed={i}:dynamism=0.5:capacity=20" for i in range(n_days)]
+    features = {k: dict(zip(CANDIDATES, rng.normal(size=len(CANDIDATES)), strict=True)) for k in keys}
+    # y beats x where nc > 0, by 10 on the mean of the three runs; the first run alone says the opposite
+    scores = []
+    for k in keys:
+        y = 90.0 if features[k]["nc"] > 0 else 110.0
+        runs = (200.0 - y, 2 * y - 100.0, 2 * y - 100.0)
+        scores.append(DayScores(parse_day(k), {"x": (100.0, 100.0, 100.0), "y": runs}, {}))
+    for d in scores:  # the three runs of y have the mean y
+        assert abs(np.mean(d.scores["y"]) - (90.0 if features[d.day.key]["nc"] > 0 else 110.0)) < 1e-9
+    means = {d.day.key: {a: float(np.mean(s)) for a, s in d.scores.items()} for d in scores}
+    groups = {k: sources[i % len(sources)] for i, k in enumerate(keys)}
+    return Training(scores, features, means, groups)
+
+
+def test_limits_labels_are_the_mean_of_the_first_runs_only():
+    t = _limits_training()
+    k = t.scores[0].day.key
+    y = t.scores[0].scores["y"]
+    assert limits.labels(t, 1)[k] == {"x": 100.0, "y": y[0]}
+    assert limits.labels(t, 2)[k]["y"] == pytest.approx((y[0] + y[1]) / 2)
+    three = limits.labels(t, 3)
+    assert three.keys() == t.means.keys() and all(three[k] == pytest.approx(t.means[k]) for k in three)
+
+
+def test_limits_deals_every_day_into_as_many_folds_as_sources_and_a_draw_is_a_deal():
+    t = _limits_training()
+    folds = limits.day_folds(t, 0)
+    assert set(folds) == set(t.groups) and len(set(folds.values())) == 4
+    assert sorted(list(folds.values()).count(f) for f in set(folds.values())) == [6, 6, 6, 6]
+    assert folds == limits.day_folds(t, 0) and folds != limits.day_folds(t, 1)
+    assert folds != t.groups and any(  # a fold mixes sources: a held-out day's source is trained on
+        len({t.groups[k] for k, f in folds.items() if f == fold}) > 1 for fold in set(folds.values())
+    )
+
+
+def test_limits_on_the_reports_folds_and_all_runs_is_the_reports_choice_and_one_run_misleads_it():
+    from hyperdvrp.experiments._portfolio_report import CANDIDATES
+    from hyperdvrp.selection import ForestSelector, grouped_choices
+
+    t = _limits_training()
+    names = ["x", "y"]
+    report = grouped_choices(t.features, t.means, t.groups, names, "x", CANDIDATES, [ForestSelector()])
+    every = limits.held_out(t, names, "forest", limits.labels(t, 3), t.groups, draw=0)
+    assert every == report["random forest"]
+    right = sum(every[k] == min(names, key=t.means[k].get) for k in every)
+    assert right >= 20  # the mean of three runs teaches the rule
+    first = limits.held_out(t, names, "forest", limits.labels(t, 1), t.groups, draw=0)
+    assert sum(first[k] == min(names, key=t.means[k].get) for k in first) <= 4  # the first run teaches its opposite
+
+
+def test_limits_rows_extrapolate_the_labels_runs_and_deal_days_last():
+    from hyperdvrp.experiments._arms import parse_arm
+    from hyperdvrp.experiments._portfolio_report import PortfolioReport
+
+    t = _limits_training()
+    arms = (parse_arm("x=greedy"), parse_arm("y=greedy"))
+    report = PortfolioReport(arms, "x", t.scores, t.features, {}, None, "store")
+    table = limits.rows(report, t, "forest", repeats=1)
+    assert [r[0] for r in table] == [
+        "infinitely many runs (G + c / j through j = 2, 3)",
+        "mean of 3 runs",
+        "mean of 2 runs",
+        "mean of 1 run",
+        "mean of 3 runs",
+    ]
+    assert [r[1].startswith("of days") for r in table] == [False, False, False, False, True]
+    v2, v3 = float(table[2][2]), float(table[1][2])
+    assert float(table[0][2]) == pytest.approx(3 * v3 - 2 * v2, abs=0.03)
+    assert float(table[1][2]) < -1.0 and float(table[3][2]) > 1.0  # three runs teach the rule; the first its opposite
