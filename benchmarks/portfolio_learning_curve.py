@@ -55,6 +55,23 @@ def _training_rows(groups: np.ndarray, held_out: str, fraction: float, by: str, 
     return np.sort(np.array(rows))
 
 
+def fold_choice(
+    selector: str,
+    draw: int,
+    X: np.ndarray,
+    Y: np.ndarray,
+    w: np.ndarray,
+    train: np.ndarray,
+    test: np.ndarray,
+    names: list[str],
+) -> np.ndarray:
+    """The arms ``selector`` chooses for the rows ``test``, fitted on the rows ``train``; forests seeded ``draw``."""
+    model = SELECTORS[selector]()
+    if hasattr(model, "random_state"):
+        model.random_state = draw
+    return model.fit(X[train], Y[train], names, CANDIDATES, weights=w[train]).predict(X[test])
+
+
 def choices(
     t: Training, names: list[str], selector: str, fraction: float, by: str, rng: np.random.Generator, draw: int
 ) -> tuple[dict[str, str], float]:
@@ -68,10 +85,7 @@ def choices(
         test = np.flatnonzero(g == source)
         train = _training_rows(g, source, fraction, by, rng)
         sizes.append(len(train))
-        model = SELECTORS[selector]()
-        if hasattr(model, "random_state"):
-            model.random_state = draw
-        chosen = model.fit(X[train], Y[train], names, CANDIDATES, weights=w[train]).predict(X[test])
+        chosen = fold_choice(selector, draw, X, Y, w, train, test, names)
         out.update({days[i]: names[int(j)] for i, j in zip(test, chosen, strict=True)})
     return out, statistics.fmean(sizes)
 
@@ -143,6 +157,16 @@ def portfolio_parser(description: str) -> argparse.ArgumentParser:
     return ap
 
 
+def stored_report(args: argparse.Namespace) -> tuple[Training, PortfolioReport]:
+    """The training days of ``args.store`` (fewer than ``args.below`` requests if given) and a report on them."""
+    arms = arms_from(args.arms, [])
+    days = store_days(args.store)
+    if args.below is not None:
+        days = [d for d in days if load_day(d.key).n_requests < args.below]
+    t = training(args.store, arms, budget=args.budget, days=days, runs=args.runs)
+    return t, PortfolioReport(tuple(arms), arms[0].name, t.scores, t.features, {}, args.budget, args.store)
+
+
 def main() -> None:
     ap = portfolio_parser(__doc__.splitlines()[0])
     ap.add_argument("--fractions", default="0.25,0.5,0.75", help="training fractions below 1; default: %(default)s")
@@ -153,12 +177,7 @@ def main() -> None:
     ap.add_argument("--doc", type=Path, help="write each table into section 'learning-curve SELECTOR' of this page")
     args = ap.parse_args()
 
-    arms = arms_from(args.arms, [])
-    days = store_days(args.store)
-    if args.below is not None:
-        days = [d for d in days if load_day(d.key).n_requests < args.below]
-    t = training(args.store, arms, budget=args.budget, days=days, runs=args.runs)
-    report = PortfolioReport(tuple(arms), arms[0].name, t.scores, t.features, {}, args.budget, args.store)
+    t, report = stored_report(args)
     runs = sorted({len(s) for d in t.scores for s in d.scores.values()})
     head = (
         f"{len(t.scores)} days of {len(set(t.groups.values()))} sources, runs per day and arm: "

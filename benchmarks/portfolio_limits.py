@@ -29,18 +29,14 @@ from pathlib import Path
 
 import numpy as np
 from _docs import markdown_table, replace_section
-from portfolio_learning_curve import _figures, _positive, _spread, portfolio_parser
+from portfolio_learning_curve import _figures, _positive, _spread, fold_choice, portfolio_parser, stored_report
 
-from hyperdvrp.experiments._arms import arms_from
-from hyperdvrp.experiments._corpus import load_day
 from hyperdvrp.experiments._portfolio_report import (
     CANDIDATES,
     ORACLE,
     PortfolioReport,
     Training,
     _in_inverse_runs,
-    store_days,
-    training,
 )
 from hyperdvrp.selection._choice import SELECTORS, ratio_arrays
 
@@ -79,10 +75,7 @@ def held_out(
     out = {}
     for fold in sorted(set(g)):
         test, train = np.flatnonzero(g == fold), np.flatnonzero(g != fold)
-        model = SELECTORS[selector]()
-        if hasattr(model, "random_state"):
-            model.random_state = draw
-        chosen = model.fit(X[train], Y[train], names, CANDIDATES, weights=w[train]).predict(X[test])
+        chosen = fold_choice(selector, draw, X, Y, w, train, test, names)
         out.update({days[i]: names[int(j)] for i, j in zip(test, chosen, strict=True)})
     return out
 
@@ -117,17 +110,10 @@ def main() -> None:
     ap = portfolio_parser(__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=_positive, default=3, help="draws per row; default: %(default)s")
     ap.add_argument("--below", type=_positive, metavar="N", help="only the stored days of fewer than N requests")
-    ap.add_argument(
-        "--doc", type=Path, help="write each table into section 'limits SELECTOR' ('... below N') of this page"
-    )
+    ap.add_argument("--doc", type=Path, help="write each table into section 'limits SELECTOR[ below N]' of this page")
     args = ap.parse_args()
 
-    arms = arms_from(args.arms, [])
-    days = store_days(args.store)
-    if args.below is not None:
-        days = [d for d in days if load_day(d.key).n_requests < args.below]
-    t = training(args.store, arms, budget=args.budget, days=days, runs=args.runs)
-    report = PortfolioReport(tuple(arms), arms[0].name, t.scores, t.features, {}, args.budget, args.store)
+    t, report = stored_report(args)
     head = (
         f"{len(t.scores)} days of {len(set(t.groups.values()))} sources, scored on the mean of their runs; "
         f"single best by the sum: {report.single_best()}; oracle {report.vs_single_best(ORACLE):+.2f}%"

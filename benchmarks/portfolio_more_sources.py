@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 from _docs import markdown_table, replace_section
-from portfolio_learning_curve import _figures, _positive, _spread, portfolio_parser
+from portfolio_learning_curve import _figures, _positive, _spread, fold_choice, portfolio_parser
 
 from hyperdvrp.experiments._arms import arms_from
 from hyperdvrp.experiments._corpus import corpus
@@ -45,10 +45,7 @@ def held_out(t: Training, names: list[str], selector: str, train_keys: set[str],
     for source in sorted(set(g)):
         test = np.flatnonzero(g == source)
         train = np.flatnonzero((g != source) & allowed)
-        model = SELECTORS[selector]()
-        if hasattr(model, "random_state"):
-            model.random_state = draw
-        chosen = model.fit(X[train], Y[train], names, CANDIDATES, weights=w[train]).predict(X[test])
+        chosen = fold_choice(selector, draw, X, Y, w, train, test, names)
         out.update({days[i]: names[int(j)] for i, j in zip(test, chosen, strict=True)})
     return out
 
