@@ -199,7 +199,7 @@ def test_the_large_days_page_ships_every_run_it_is_made_from():
     shipped = read_archive(root / "docs" / "portfolio_large_days" / "runs.jsonl.gz")
     large = [d for d in city_corpus() if d.family == "generated" and load_day(d.key).n_requests >= 500]
     cells = portfolio_cells(large, read_arms(root / "benchmarks" / "portfolio_large_days.toml"))
-    assert len(large) == 36 and len(cells) == 36 * 8 and len(shipped) == 3 * len(cells)
+    assert len(large) == 36 and len(cells) == 36 * 9 and len(shipped) == 3 * len(cells)
     seeds: dict[tuple[str, str, str], list[int]] = {}
     for r in shipped:
         seeds.setdefault((r.instance, r.algorithm, r.config_hash), []).append(r.seed)
