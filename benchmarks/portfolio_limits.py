@@ -88,10 +88,10 @@ def rows(report: PortfolioReport, t: Training, selector: str, repeats: int) -> l
     settings.append((f"mean of {most} run{'s' * (most > 1)}", most, True))
     out, means = [], {}
     for label, j, by_days in settings:
-        draws = []
+        draws, means_j = [], labels(t, j)
         for draw in range(repeats):
             folds = day_folds(t, draw) if by_days else t.groups
-            draws.append(_figures(report, held_out(t, names, selector, labels(t, j), folds, draw)))
+            draws.append(_figures(report, held_out(t, names, selector, means_j, folds, draw)))
         pct, share, acc = (list(col) for col in zip(*draws))
         where = "of days (a day's source is trained on)" if by_days else "of sources (the report's)"
         out.append([label, where, _spread(pct, "+.2f"), _spread(share, ".0f"), _spread(acc, ".0f")])
