@@ -151,6 +151,14 @@ def test_export_errors_are_one_line_and_leave_the_old_archive(tmp_path, capsys, 
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
 
 
+def _seeds_by_cell(shipped) -> dict[tuple[str, str, str], list[int]]:
+    """The seeds an archive holds of each (instance, algorithm, configuration hash), in the archive's order."""
+    seeds: dict[tuple[str, str, str], list[int]] = {}
+    for r in shipped:
+        seeds.setdefault((r.instance, r.algorithm, r.config_hash), []).append(r.seed)
+    return seeds
+
+
 @pytest.mark.parametrize("page, arms", [("portfolio_city", 5), ("portfolio_city_observed", 6)])
 def test_the_city_pages_ship_every_run_they_are_made_from(page, arms):
     # docs/PAGE/runs.jsonl.gz holds the page's three runs of every day and arm; a change of an
@@ -164,9 +172,7 @@ def test_the_city_pages_ship_every_run_they_are_made_from(page, arms):
     shipped = read_archive(root / "docs" / page / "runs.jsonl.gz")
     cells = portfolio_cells(city_corpus(), read_arms(root / "benchmarks" / f"{page}.toml"))
     assert len(cells) == 345 * arms and len(shipped) == 3 * len(cells)
-    seeds: dict[tuple[str, str, str], list[int]] = {}
-    for r in shipped:
-        seeds.setdefault((r.instance, r.algorithm, r.config_hash), []).append(r.seed)
+    seeds = _seeds_by_cell(shipped)
     assert set(seeds) == cells
     assert all(sorted(s) == [1, 2, 3] for s in seeds.values())
     assert all(r.total_distance > 0 and r.routes is None for r in shipped)
@@ -186,7 +192,6 @@ def test_the_wide_page_ships_the_first_run_of_every_new_cell():
     assert {(r.instance, r.algorithm, r.config_hash) for r in shipped} == cells and {r.seed for r in shipped} == {1}
 
 
-
 def test_the_large_days_page_ships_every_run_it_is_made_from():
     # docs/portfolio_large_days/runs.jsonl.gz holds three runs of every arm of its arms file on the city
     # corpus's 36 days of 500 and 1,000 requests
@@ -200,7 +205,5 @@ def test_the_large_days_page_ships_every_run_it_is_made_from():
     large = [d for d in city_corpus() if d.family == "generated" and load_day(d.key).n_requests >= 500]
     cells = portfolio_cells(large, read_arms(root / "benchmarks" / "portfolio_large_days.toml"))
     assert len(large) == 36 and len(cells) == 36 * 9 and len(shipped) == 3 * len(cells)
-    seeds: dict[tuple[str, str, str], list[int]] = {}
-    for r in shipped:
-        seeds.setdefault((r.instance, r.algorithm, r.config_hash), []).append(r.seed)
+    seeds = _seeds_by_cell(shipped)
     assert set(seeds) == cells and all(sorted(s) == [1, 2, 3] for s in seeds.values())
