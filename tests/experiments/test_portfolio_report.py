@@ -56,6 +56,7 @@ def test_significance_needs_two_runs_of_the_two_best_arms():
 def test_render_states_the_budget_and_the_verdict():
     text = render(_report(["b", "a", "a"]))
     assert "1,000 fitness evaluations per day" in text
+    assert "runs per day and arm: 1 (2 days), 3 (1 days)." in text
     assert "met by sel." in text and "met by no selector." in text
     assert "| sel |" in text and "oracle (every day's best arm)" in text
     assert "on the 1 days with two runs of a, its first two runs differ by 2.0%" in text  # 200 |100 - 102| / 202
@@ -108,6 +109,12 @@ def test_with_four_runs_the_oracle_is_picked_on_the_mean_of_two_and_scored_on_th
     assert cross == pytest.approx(100 * (32 - (35 + 34) / 2) / 32)
     assert "the mean of 2 runs" in render(r) and "on the 2 days with 4 runs of each of a, b" in render(r)
     assert "--instances c50,c75 --budget 1000 --runs 4 --store STORE" in render(r)
+
+
+def test_render_says_how_many_runs_each_arm_has_when_the_arms_differ():
+    days = [DayScores(parse_day(k), {"a": (10.0, 11.0, 12.0), "b": (9.0,)}, {"a": 1, "b": 1}) for k in ("c50", "c75")]
+    text = render(PortfolioReport(ARMS, "a", days, {}, {}, 1000, "store"))
+    assert "sources; runs per day: 3 (2 days) of a; 1 (2 days) of b." in text
 
 
 def test_with_three_runs_the_noise_check_says_it_uses_the_first_two():

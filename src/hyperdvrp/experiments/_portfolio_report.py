@@ -580,6 +580,17 @@ def _wall_note(r: PortfolioReport) -> list[str]:
     ]
 
 
+def _runs_per_day(r: PortfolioReport) -> str:
+    """How many runs each arm has of a day: one count for all arms, or one per set of arms that share it."""
+    arms_by_count: dict[str, list[str]] = {}
+    for arm in r.arms:
+        counts = Counter(len(d.scores[arm.name]) for d in r.days)
+        arms_by_count.setdefault(", ".join(f"{k} ({v} days)" for k, v in sorted(counts.items())), []).append(arm.name)
+    if len(arms_by_count) == 1:
+        return f"runs per day and arm: {next(iter(arms_by_count))}"
+    return "runs per day: " + "; ".join(f"{c} of {', '.join(names)}" for c, names in arms_by_count.items())
+
+
 def render(r: PortfolioReport, figures: Sequence[str] = (), extra: Sequence[str] = ()) -> str:
     """``portfolio.md``: the arms, the choices, where each arm wins, and what the numbers mean.
 
@@ -587,15 +598,14 @@ def render(r: PortfolioReport, figures: Sequence[str] = (), extra: Sequence[str]
     """
     room = {kind: -r.vs_single_best(ORACLE, kind) for kind in ("sum", "mean")}
     families = Counter(d.day.family for d in r.days)
-    runs = Counter(len(d.scores[r.reference]) for d in r.days)
     lines = [
         "# A portfolio of arms and the choice among them",
         "",
         "Written by `hyperdvrp experiment portfolio` from the results store.",
         "",
         f"- Days: {len(r.days)} ({families.get('benchmark', 0)} benchmarks, {families.get('variant', 0)} variants, "
-        f"{families.get('generated', 0)} generated) of {len({d.day.source for d in r.days})} sources; runs per day "
-        f"and arm: {', '.join(f'{k} ({v} days)' for k, v in sorted(runs.items()))}.",
+        f"{families.get('generated', 0)} generated) of {len({d.day.source for d in r.days})} sources; "
+        f"{_runs_per_day(r)}.",
         f"- Budget: the PSOs at {r.arms[0].config(budget=r.budget).budget:,} fitness evaluations per day "
         "(the paper's 10^6 is `experiment run` without --budget); hgs in iterations per slice (its "
         "resource below), its mean wall time per day beside the PSOs' (the machine was shared, so wall times "
