@@ -157,6 +157,7 @@ def test_cli_runs_a_portfolio_and_resumes(tmp_path, capsys):
         "portfolio_1e6.toml",
         "portfolio_city.toml",
         "portfolio_city_observed.toml",
+        "portfolio_city_hgs.toml",
         "portfolio_large_days.toml",
     ],
 )
@@ -164,8 +165,10 @@ def test_the_shipped_portfolios_parse_and_leave_the_budget_to_the_command(name):
     from pathlib import Path
 
     arms = read_arms(Path(__file__).parents[2] / "benchmarks" / name)
-    assert {"2mpso", "memso", "hgs", "greedy"} <= {a.name for a in arms}
+    assert {"2mpso", "memso", "hgs", "greedy"} <= {a.algorithm for a in arms}
     assert all("budget" not in a.settings for a in arms)  # the PSOs take --budget (10^6 without it)
-    hgs = next(a for a in arms if a.name == "hgs")
-    # hgs gets 2MPSO's wall time as a count of iterations: per_sqrt at 20,000, a fixed 500 a slice at 10^6
-    assert hgs.params == ({"iterations": 1000, "per_sqrt": 3} if name == "portfolio.toml" else {"iterations": 500})
+    hgs = next(a for a in arms if a.algorithm == "hgs" and "anticipation" not in a.params)
+    # hgs gets 2MPSO's wall time as a count of iterations: per_sqrt at 20,000, a fixed 500 a slice at 10^6,
+    # and 750 a slice for 2mpso-city's
+    expected = {"portfolio.toml": {"iterations": 1000, "per_sqrt": 3}, "portfolio_city_hgs.toml": {"iterations": 750}}
+    assert hgs.params == expected.get(name, {"iterations": 500})
