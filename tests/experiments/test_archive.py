@@ -178,6 +178,24 @@ def test_the_city_pages_ship_every_run_they_are_made_from(page, arms):
     assert all(r.total_distance > 0 and r.routes is None for r in shipped)
 
 
+def test_the_city_hgs_page_ships_three_runs_of_the_city_arms_and_the_first_of_hgs_750():
+    # docs/portfolio_city_hgs/runs.jsonl.gz: the city page's runs of the four arms it keeps, and seed 1 of
+    # hgs-750, the arm in place of hgs, on every day
+    from pathlib import Path
+
+    from hyperdvrp.experiments import city_corpus, portfolio_cells, read_arms
+
+    root = Path(__file__).parents[2]
+    shipped = read_archive(root / "docs" / "portfolio_city_hgs" / "runs.jsonl.gz")
+    arms = read_arms(root / "benchmarks" / "portfolio_city_hgs.toml")
+    cells = portfolio_cells(city_corpus(), arms)
+    hgs = portfolio_cells(city_corpus(), [a for a in arms if a.name == "hgs-750"])
+    seeds = _seeds_by_cell(shipped)
+    assert len(cells) == 345 * 5 and set(seeds) == cells and len(hgs) == 345
+    assert all(sorted(s) == ([1] if cell in hgs else [1, 2, 3]) for cell, s in seeds.items())
+    assert len(shipped) == 345 * (4 * 3 + 1)
+
+
 def test_the_wide_page_ships_the_first_run_of_every_new_cell():
     # docs/portfolio_wide/runs.jsonl.gz holds seed 1 of every arm on the 198 days the wide corpus adds to
     # the city one, whose runs are beside the city page
