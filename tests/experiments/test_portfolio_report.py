@@ -115,6 +115,7 @@ def test_render_says_how_many_runs_each_arm_has_when_the_arms_differ():
     days = [DayScores(parse_day(k), {"a": (10.0, 11.0, 12.0), "b": (9.0,)}, {"a": 1, "b": 1}) for k in ("c50", "c75")]
     text = render(PortfolioReport(ARMS, "a", days, {}, {}, 1000, "store"))
     assert "sources; runs per day: 3 (2 days) of a; 1 (2 days) of b." in text
+    assert "--instances c50,c75 --budget 1000 --runs a=3,b=1 --store STORE" in text
 
 
 def test_with_three_runs_the_noise_check_says_it_uses_the_first_two():
