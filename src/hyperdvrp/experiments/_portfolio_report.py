@@ -658,10 +658,11 @@ def render(r: PortfolioReport, figures: Sequence[str] = (), extra: Sequence[str]
 def _reproduce(r: PortfolioReport) -> list[str]:
     budget = "" if r.budget is None else f" --budget {r.budget}"
     most = {a.name: max((len(d.scores[a.name]) for d in r.days), default=1) for a in r.arms}
-    if len(set(most.values())) > 1:  # 'experiment run --runs' takes a count per arm of a portfolio
+    counts = set(most.values())
+    if len(counts) > 1:  # 'experiment run --runs' takes a count per arm of a portfolio
         runs = " --runs " + ",".join(f"{name}={n}" for name, n in most.items())
     else:
-        runs = "" if set(most.values()) == {1} else f" --runs {next(iter(most.values()))}"
+        runs = "" if counts == {1} else f" --runs {counts.pop()}"
     arms = f" --arms {r.arms_file}" if r.arms_file else ""
     keys = [d.day.key for d in r.days]
     name = corpus_of(keys)
