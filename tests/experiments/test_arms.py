@@ -150,6 +150,36 @@ def test_cli_runs_a_portfolio_and_resumes(tmp_path, capsys):
     assert rc == 0 and "0 runs stored, 4 already in the store" in out
 
 
+def test_cli_below_runs_a_portfolio_on_its_smaller_days_only(tmp_path, capsys):
+    from hyperdvrp.experiments import ResultsStore
+
+    store = tmp_path / "s.sqlite"
+    argv = ["experiment", "run", "--arm", "g=greedy", "--instances", "c50,c75,day:gen:uniform:n=30:seed=1",
+            "--runs", "1", "--store", str(store), "--no-progress"]
+    rc, out, _ = run_cli(capsys, [*argv, "--below", "75"])
+    assert rc == 0 and "2 runs stored, 0 already in the store" in out
+    with ResultsStore(store) as db:
+        assert sorted(r.key.instance for r in db.runs()) == ["c50", "day:gen:uniform:n=30:seed=1"]
+    rc, out, _ = run_cli(capsys, argv)  # without it, the day of 75 requests too
+    assert rc == 0 and "1 runs stored, 2 already in the store" in out
+
+
+@pytest.mark.parametrize(
+    ("extra", "needle"),
+    [
+        (["--arm", "g=greedy", "--below", "30"], "--below 30: no day to run has fewer than 30 requests"),
+        (["--algorithms", "greedy", "--below", "60"], "--below chooses a portfolio's days"),
+        (["--arm", "g=greedy", "--below", "0"], "must be at least 1"),
+    ],
+)
+def test_cli_below_errors_are_one_line(tmp_path, capsys, extra, needle):
+    store = tmp_path / "s.sqlite"
+    argv = ["experiment", "run", "--instances", "c50,day:gen:uniform:n=30:seed=1", "--store", str(store), *extra]
+    rc, _, err = run_cli(capsys, argv)
+    assert needle in one_line_error(rc, err)
+    assert not store.exists()
+
+
 @pytest.mark.parametrize(
     "name",
     [

@@ -259,6 +259,13 @@ def _register_run(sub: argparse._SubParsersAction) -> None:
         "generated days of 100-200 requests of each of 33 more sources (every layout, depot and demand "
         "distribution of 'instances generate' but the defaults), 543 days of 57 sources",
     )
+    p.add_argument(
+        "--below",
+        type=positive_int_arg,
+        metavar="N",
+        help="run a portfolio only on its days of fewer than N requests (those of --corpus or --instances), "
+        "e.g. to screen a candidate arm where the choice has room (benchmarks/arm_screen.py)",
+    )
     _add_where_options(p)
     p.add_argument(
         "--store",
@@ -634,6 +641,8 @@ def _grid_specs(args: argparse.Namespace) -> list:
     """The runs of the grid of --instances x --algorithms."""
     from ..experiments._runner import plan_grid
 
+    if args.below is not None:
+        raise HyperdvrpError("--below chooses a portfolio's days: give it with --corpus, --arms or --arm")
     instances = BENCHMARKS if args.instances.strip().lower() == "all" else _names(args.instances)
     algorithms = [name.lower() for name in _names(args.algorithms)]
     return plan_grid(
@@ -653,7 +662,7 @@ def _grid_specs(args: argparse.Namespace) -> list:
 def _portfolio_specs(args: argparse.Namespace) -> list:
     """The runs of a portfolio of arms on the corpus (or on --instances: benchmarks or day keys)."""
     from ..experiments._arms import ArmsError, arms_from
-    from ..experiments._corpus import corpus, parse_day
+    from ..experiments._corpus import corpus, load_day, parse_day
     from ..experiments._portfolio import plan_portfolio
 
     stray = [f"--{k}" for k in ("slices", "cutoff", "advance", "dispatch", "param") if getattr(args, k)]
@@ -665,6 +674,10 @@ def _portfolio_specs(args: argparse.Namespace) -> list:
     else:
         names = BENCHMARKS if args.instances.strip().lower() == "all" else _names(args.instances)
         days = [parse_day(name) for name in names]
+    if args.below is not None:
+        days = [d for d in days if load_day(d.key).n_requests < args.below]
+        if not days:
+            raise ArmsError(f"--below {args.below}: no day to run has fewer than {args.below} requests")
     runs = args.runs if args.runs is not None else (1 if args.corpus else None)
     return plan_portfolio(days, arms, runs, seed_start=args.seed_start, budget=args.budget)
 
