@@ -15,11 +15,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 
 import _days  # noqa: E402
 import _docs  # noqa: E402
+import arm_screen  # noqa: E402
 import arms_by_dynamism as by_dynamism  # noqa: E402
 import bound  # noqa: E402
 import portfolio_learning_curve as lc  # noqa: E402
 import portfolio_limits as limits  # noqa: E402
 import portfolio_more_sources as more  # noqa: E402
+import portfolio_whatif as whatif  # noqa: E402
 import scale  # noqa: E402
 import speed  # noqa: E402
 
@@ -352,3 +354,51 @@ def test_limits_rows_extrapolate_the_labels_runs_and_deal_days_last():
     v2, v3 = float(table[2][2]), float(table[1][2])
     assert float(table[0][2]) == pytest.approx(3 * v3 - 2 * v2, abs=0.03)
     assert float(table[1][2]) < -1.0 and float(table[3][2]) > 1.0  # three runs teach the rule; the first its opposite
+
+
+def test_whatif_makes_one_arm_better_on_the_given_days_only():
+    t = _limits_training()
+    keys = [d.day.key for d in t.scores]
+    better = whatif.improved(t, "y", 0.5, set(keys[:2]))
+    assert better.scores[0].scores["y"] == tuple(0.5 * v for v in t.scores[0].scores["y"])
+    assert better.scores[0].scores["x"] == t.scores[0].scores["x"]
+    assert better.scores[2] is t.scores[2]  # a day not named is the stored one
+    assert better.means[keys[1]]["y"] == pytest.approx(0.5 * t.means[keys[1]]["y"])
+    assert better.means[keys[5]] == t.means[keys[5]] and better.features is t.features
+    assert t.means[keys[0]]["y"] != better.means[keys[0]]["y"]  # the stored training is left as it was
+
+
+def test_whatif_rows_score_the_changed_days_against_their_own_single_best_and_oracle():
+    from hyperdvrp.experiments._arms import parse_arm
+    from hyperdvrp.experiments._portfolio_report import PortfolioReport
+
+    t = _limits_training()
+    arms = (parse_arm("x=greedy"), parse_arm("y=greedy"))
+    report = PortfolioReport(arms, "x", t.scores, t.features, {}, None, "store")
+    stored = whatif.row(report, t, ["forest"], repeats=1)
+    sums = {a: sum(m[a] for m in t.means.values()) for a in ("x", "y")}
+    oracle = sum(min(m.values()) for m in t.means.values())
+    assert stored[0] == f"x, oracle {100 * (oracle / sums['x'] - 1):+.2f}" and sums["x"] < sums["y"]
+    assert float(stored[1]) < 0.5 * (100 * (oracle / sums["x"] - 1)) and float(stored[2]) > 50  # it learns the rule
+    # y 20% better where it lost (110 -> 88): it wins every day, so there is nothing left to choose
+    losing = {k for k, m in t.means.items() if m["y"] > m["x"]}
+    row = whatif.row(report, whatif.improved(t, "y", 0.8, losing), ["forest"], repeats=1)
+    assert row[0] == "y, oracle +0.00" and float(row[1]) == pytest.approx(0.0)
+    assert report.days is t.scores and report.choices == {}  # the report a row is made from is not changed
+
+
+def test_a_screen_compares_the_candidates_runs_with_the_arms_day_by_day(monkeypatch):
+    from hyperdvrp.experiments._arms import parse_arm
+    from hyperdvrp.experiments._corpus import parse_day
+    from hyperdvrp.experiments._portfolio import DayScores
+
+    def day(seed, a, c):
+        key = f"day:gen:uniform:n=20:seed={seed}:dynamism=0.5:capacity=20"
+        return DayScores(parse_day(key), {"a": a, "c": c}, {"a": 1.0, "c": 1.0})
+
+    days = [day(1, (100.0,), (90.0,)), day(2, (300.0,), (330.0,)), day(3, (50.0, 60.0), ())]
+    monkeypatch.setattr(arm_screen, "portfolio_scores", lambda *args, **kwargs: days)
+    row = arm_screen.screen("store", [], parse_arm("a=greedy"), parse_arm("c=greedy"), None, runs=1)
+    # day 3 lacks a run of c: two days, the sum 420 against 400, the ratios -10% and +10%
+    assert row == ["c: greedy (published settings)", "2", "+5.00", "+0.00 (10.00)", "1 of 2"]
+    assert arm_screen.screen("store", [], parse_arm("a=greedy"), parse_arm("c=greedy"), None, runs=2) is None
