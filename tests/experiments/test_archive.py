@@ -159,7 +159,9 @@ def _seeds_by_cell(shipped) -> dict[tuple[str, str, str], list[int]]:
     return seeds
 
 
-@pytest.mark.parametrize("page, arms", [("portfolio_city", 5), ("portfolio_city_observed", 6)])
+@pytest.mark.parametrize(
+    "page, arms", [("portfolio_city", 5), ("portfolio_city_observed", 6), ("portfolio_city_memso8", 5)]
+)
 def test_the_city_pages_ship_every_run_they_are_made_from(page, arms):
     # docs/PAGE/runs.jsonl.gz holds the page's three runs of every day and arm; a change of an
     # algorithm's defaults would leave them under a stale configuration, which 'experiment run' would make
