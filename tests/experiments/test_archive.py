@@ -198,6 +198,26 @@ def test_the_city_hgs_page_ships_three_runs_of_the_city_arms_and_the_first_of_hg
     assert len(shipped) == 345 * (4 * 3 + 1)
 
 
+def test_the_city_screens_ship_the_candidates_runs_on_the_days_under_500_requests():
+    # docs/portfolio_city/screens.jsonl.gz: seed 1 of every MEMSO candidate and seeds 1-2 of hgs-1000 on the
+    # city corpus's 309 days under 500 requests (room.md); seed 1 of hgs-750 is the city hgs page's
+    from pathlib import Path
+
+    from hyperdvrp.experiments import city_corpus, load_day, portfolio_cells, read_arms
+
+    root = Path(__file__).parents[2]
+    shipped = read_archive(root / "docs" / "portfolio_city" / "screens.jsonl.gz")
+    small = [d for d in city_corpus() if load_day(d.key).n_requests < 500]
+    memso = portfolio_cells(small, read_arms(root / "benchmarks" / "screen_city_memso.toml"))
+    hgs = read_arms(root / "benchmarks" / "screen_city_hgs.toml")
+    hgs_1000 = portfolio_cells(small, [a for a in hgs if a.name == "hgs-1000"])
+    seeds = _seeds_by_cell(shipped)
+    assert len(small) == 309 and len(memso) == 4 * 309 and len(hgs_1000) == 309
+    assert set(seeds) == memso | hgs_1000
+    assert all(sorted(s) == ([1] if cell in memso else [1, 2]) for cell, s in seeds.items())
+    assert all(r.total_distance > 0 and r.routes is None for r in shipped)
+
+
 def test_the_wide_page_ships_the_first_run_of_every_new_cell():
     # docs/portfolio_wide/runs.jsonl.gz holds seed 1 of every arm on the 198 days the wide corpus adds to
     # the city one, whose runs are beside the city page
