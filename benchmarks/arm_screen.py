@@ -31,7 +31,7 @@ from portfolio_learning_curve import _positive
 
 from hyperdvrp.core._errors import HyperdvrpError
 from hyperdvrp.experiments._arms import arms_from
-from hyperdvrp.experiments._corpus import load_day
+from hyperdvrp.experiments._corpus import days_below
 from hyperdvrp.experiments._portfolio import portfolio_scores
 from hyperdvrp.experiments._portfolio_report import store_days
 
@@ -96,9 +96,7 @@ def main() -> None:
         ap.error("no candidate: give --candidates FILE.toml or --candidate NAME=ALGORITHM[:KEY=VALUE,...]")
     if args.against not in arms:
         ap.error(f"--against {args.against!r} is not an arm of {args.arms} ({', '.join(arms)})")
-    days = store_days(args.store)
-    if args.below is not None:
-        days = [d for d in days if load_day(d.key).n_requests < args.below]
+    days = days_below(store_days(args.store), args.below)
     rows, lacking = [], []
     for candidate in candidates:
         found = screen(args.store, days, arms[args.against], candidate, args.budget, args.runs)

@@ -30,7 +30,7 @@ import numpy as np
 from _docs import markdown_table, replace_section
 
 from hyperdvrp.experiments._arms import arms_from
-from hyperdvrp.experiments._corpus import load_day
+from hyperdvrp.experiments._corpus import days_below
 from hyperdvrp.experiments._portfolio_report import (
     CANDIDATES,
     ORACLE,
@@ -160,9 +160,7 @@ def portfolio_parser(description: str) -> argparse.ArgumentParser:
 def stored_report(args: argparse.Namespace) -> tuple[Training, PortfolioReport]:
     """The training days of ``args.store`` (fewer than ``args.below`` requests if given) and a report on them."""
     arms = arms_from(args.arms, [])
-    days = store_days(args.store)
-    if args.below is not None:
-        days = [d for d in days if load_day(d.key).n_requests < args.below]
+    days = days_below(store_days(args.store), args.below)
     t = training(args.store, arms, budget=args.budget, days=days, runs=args.runs)
     return t, PortfolioReport(tuple(arms), arms[0].name, t.scores, t.features, {}, args.budget, args.store)
 

@@ -28,7 +28,7 @@ from _docs import markdown_table, replace_section
 from portfolio_learning_curve import _figures, _positive, _spread, portfolio_parser, stored_report
 from portfolio_limits import held_out
 
-from hyperdvrp.experiments._corpus import load_day
+from hyperdvrp.experiments._corpus import days_below
 from hyperdvrp.experiments._portfolio import DayScores
 from hyperdvrp.experiments._portfolio_report import ORACLE, PortfolioReport, Training
 from hyperdvrp.selection._choice import SELECTORS
@@ -79,7 +79,7 @@ def main() -> None:
     if unknown:
         ap.error(f"--only names {', '.join(unknown)}, which the arms file does not have ({', '.join(names)})")
     selectors = args.selectors.split(",")
-    days = {d.day.key for d in t.scores if below is None or load_day(d.day.key).n_requests < below}
+    days = {d.key for d in days_below([d.day for d in t.scores], below)}
     where = f"the {len(days)} days under {below} requests" if below is not None else f"all {len(days)} days"
     print(f"{len(t.scores)} days of {len(set(t.groups.values()))} sources; an arm {args.better:g}% better on {where}")
 

@@ -662,7 +662,7 @@ def _grid_specs(args: argparse.Namespace) -> list:
 def _portfolio_specs(args: argparse.Namespace) -> list:
     """The runs of a portfolio of arms on the corpus (or on --instances: benchmarks or day keys)."""
     from ..experiments._arms import ArmsError, arms_from
-    from ..experiments._corpus import corpus, load_day, parse_day
+    from ..experiments._corpus import corpus, days_below, parse_day
     from ..experiments._portfolio import plan_portfolio
 
     stray = [f"--{k}" for k in ("slices", "cutoff", "advance", "dispatch", "param") if getattr(args, k)]
@@ -674,10 +674,9 @@ def _portfolio_specs(args: argparse.Namespace) -> list:
     else:
         names = BENCHMARKS if args.instances.strip().lower() == "all" else _names(args.instances)
         days = [parse_day(name) for name in names]
-    if args.below is not None:
-        days = [d for d in days if load_day(d.key).n_requests < args.below]
-        if not days:
-            raise ArmsError(f"--below {args.below}: no day to run has fewer than {args.below} requests")
+    days = days_below(days, args.below)
+    if args.below is not None and not days:
+        raise ArmsError(f"--below {args.below}: no day to run has fewer than {args.below} requests")
     runs = args.runs if args.runs is not None else (1 if args.corpus else None)
     return plan_portfolio(days, arms, runs, seed_start=args.seed_start, budget=args.budget)
 

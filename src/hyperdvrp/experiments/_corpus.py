@@ -30,7 +30,7 @@ its variants.
 from __future__ import annotations
 
 import zlib
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from functools import cache
 
@@ -48,6 +48,7 @@ __all__ = [
     "CorpusError",
     "corpus",
     "corpus_of",
+    "days_below",
     "default_corpus",
     "load_day",
     "parse_day",
@@ -174,6 +175,11 @@ def load_day(key: str) -> Instance:
         demands=f.get("demands", DEMANDS[0]),
         name=key,
     )
+
+
+def days_below(days: Sequence[CorpusDay], below: int | None) -> list[CorpusDay]:
+    """The days of fewer than ``below`` requests, in order (every day when ``below`` is ``None``)."""
+    return list(days) if below is None else [d for d in days if load_day(d.key).n_requests < below]
 
 
 def default_corpus(
