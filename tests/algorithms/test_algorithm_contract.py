@@ -79,8 +79,20 @@ def _probe_hgs(monkeypatch, counter: Counter) -> None:
     _wrap(monkeypatch, pyvrp, "solve", counter, lambda a, out: out.num_iterations)
 
 
+def _probe_race(monkeypatch, counter: Counter) -> None:
+    """A race's evaluations are its members': the default race's, 2MPSO's and MEMSO's."""
+    _probe_2mpso(monkeypatch, counter)
+    _probe_memso(monkeypatch, counter)
+
+
 #: name -> installs counters on the functions whose calls are the algorithm's evaluations
-PROBES: dict[str, Callable] = {"greedy": _probe_none, "2mpso": _probe_2mpso, "memso": _probe_memso, "hgs": _probe_hgs}
+PROBES: dict[str, Callable] = {
+    "greedy": _probe_none,
+    "2mpso": _probe_2mpso,
+    "memso": _probe_memso,
+    "hgs": _probe_hgs,
+    "race": _probe_race,
+}
 #: case -> (algorithm, parameters): the registry at its defaults, and 2MPSO and HGS with sampled future requests
 #: (2MPSO also at the rate of the day's own arrivals, read from the known requests' reveal times)
 CASES: dict[str, tuple[str, dict]] = {name: (name, {}) for name in sorted(ALGORITHMS)} | {

@@ -189,6 +189,7 @@ def test_cli_below_errors_are_one_line(tmp_path, capsys, extra, needle):
         "portfolio_city_observed.toml",
         "portfolio_city_hgs.toml",
         "portfolio_city_memso8.toml",
+        "portfolio_city_race.toml",
         "portfolio_large_days.toml",
     ],
 )

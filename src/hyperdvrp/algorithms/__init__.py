@@ -1,6 +1,6 @@
 """The algorithms: a registry from names to classes, their parameters, and :func:`solve`.
 
-The algorithm classes (``Greedy``, ``TwoMPSO``, ``MEMSO``, ``HGS``) are
+The algorithm classes (``Greedy``, ``TwoMPSO``, ``MEMSO``, ``HGS``, ``Race``) are
 imported on first use, as the registry does, so that ``import hyperdvrp``
 compiles no kernel and loads no PyVRP.
 """
@@ -25,6 +25,7 @@ __all__ = [
     "MEMSO",
     "ParameterError",
     "ParameterSpec",
+    "Race",
     "SlicePolicy",
     "Switching",
     "TwoMPSO",

@@ -15,6 +15,7 @@ ALGORITHMS: dict[str, str] = {
     "2mpso": "hyperdvrp.algorithms.twompso._twompso:TwoMPSO",
     "memso": "hyperdvrp.algorithms._memso:MEMSO",
     "hgs": "hyperdvrp.algorithms._hgs:HGS",
+    "race": "hyperdvrp.algorithms._race:Race",
 }
 
 

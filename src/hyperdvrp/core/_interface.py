@@ -318,6 +318,15 @@ class Algorithm(ABC):
     def optimize(self, snapshot: Snapshot) -> Plan:
         """Plan the pending requests of ``snapshot``."""
 
+    def discard(self) -> None:
+        """The last plan was not executed (a race took another member's): start the next slice from the executed one.
+
+        The algorithms keep the last slice they planned in ``_planned``;
+        forgetting it sends the next :meth:`optimize` down the handover path
+        (:meth:`Snapshot.handover`), from :attr:`Snapshot.previous`.
+        """
+        self._planned = -1
+
     def params(self) -> dict:
         """The algorithm's parameters, for the results and the configuration hash."""
         p = self.parameters
