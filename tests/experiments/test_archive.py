@@ -160,7 +160,8 @@ def _seeds_by_cell(shipped) -> dict[tuple[str, str, str], list[int]]:
 
 
 @pytest.mark.parametrize(
-    "page, arms", [("portfolio_city", 5), ("portfolio_city_observed", 6), ("portfolio_city_memso8", 5)]
+    "page, arms",
+    [("portfolio_city", 5), ("portfolio_city_observed", 6), ("portfolio_city_memso8", 5), ("portfolio_city_race", 6)],
 )
 def test_the_city_pages_ship_every_run_they_are_made_from(page, arms):
     # docs/PAGE/runs.jsonl.gz holds the page's three runs of every day and arm; a change of an
@@ -247,24 +248,6 @@ def test_the_large_days_page_ships_every_run_it_is_made_from():
     assert len(large) == 36 and len(cells) == 36 * 9 and len(shipped) == 3 * len(cells)
     seeds = _seeds_by_cell(shipped)
     assert set(seeds) == cells and all(sorted(s) == [1, 2, 3] for s in seeds.values())
-
-
-def test_the_city_race_page_ships_three_runs_of_the_city_arms_and_the_first_of_race():
-    # docs/portfolio_city_race/runs.jsonl.gz: the city page's runs of its five arms, and seed 1 of race
-    # (2MPSO and MEMSO at 8 swarms racing every slice) on every day
-    from pathlib import Path
-
-    from hyperdvrp.experiments import city_corpus, portfolio_cells, read_arms
-
-    root = Path(__file__).parents[2]
-    shipped = read_archive(root / "docs" / "portfolio_city_race" / "runs.jsonl.gz")
-    arms = read_arms(root / "benchmarks" / "portfolio_city_race.toml")
-    cells = portfolio_cells(city_corpus(), arms)
-    race = portfolio_cells(city_corpus(), [a for a in arms if a.name == "race"])
-    seeds = _seeds_by_cell(shipped)
-    assert len(cells) == 345 * 6 and set(seeds) == cells and len(race) == 345
-    assert all(sorted(s) == ([1] if cell in race else [1, 2, 3]) for cell, s in seeds.items())
-    assert len(shipped) == 345 * (5 * 3 + 1)
 
 
 def test_the_race_page_ships_its_control():
