@@ -264,3 +264,31 @@ def test_the_race_page_ships_its_control():
     cells = portfolio_cells(days, [parse_arm("2mpso-race-sim=2mpso:slices=25,advance=0")])
     assert len(days) == 309 and set(_seeds_by_cell(shipped)) == cells
     assert all(r.seed == 1 for r in shipped) and len(shipped) == 309
+
+
+def test_the_city_race_page_meets_the_goal_from_its_archive(tmp_path, capsys):
+    # issue 16's goal, from docs/portfolio_city_race/runs.jsonl.gz alone: the random forest, held out by
+    # source, 1% or more below the single best arm by the sum and capturing half of the oracle's gain
+    import math
+    from pathlib import Path
+
+    from hyperdvrp.experiments import CANDIDATES, read_arms, training
+    from hyperdvrp.selection import ForestSelector, grouped_choices
+
+    root = Path(__file__).parents[2]
+    store = tmp_path / "race.sqlite"
+    rc, _, _ = run_cli(capsys, ["experiment", "import", str(root / "docs/portfolio_city_race/runs.jsonl.gz"),
+                                "--store", str(store)])
+    arms = read_arms(root / "benchmarks" / "portfolio_city_race.toml")
+    names = [a.name for a in arms]
+    t = training(store, arms)
+    chosen = grouped_choices(t.features, t.means, t.groups, names, names[0], list(CANDIDATES), [ForestSelector()])
+    sums = {a: math.fsum(m[a] for m in t.means.values()) for a in names}
+    best = min(sums, key=sums.__getitem__)
+    oracle = math.fsum(min(m.values()) for m in t.means.values())
+    forest = math.fsum(t.means[d][a] for d, a in chosen["random forest"].items())
+    assert rc == 0 and len(t.means) == 345 and best == "2mpso-city"
+    assert forest <= 0.99 * sums[best] and (sums[best] - forest) >= 0.5 * (sums[best] - oracle)
+    page = (root / "docs" / "portfolio_city_race" / "portfolio.md").read_text()
+    assert f"| single best arm by the sum, in hindsight (2mpso-city) | {sums[best]:,.1f} |" in page
+    assert f"| oracle (every day's best arm) | {oracle:,.1f} |" in page and "is met by random forest" in page
