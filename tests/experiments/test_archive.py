@@ -204,11 +204,12 @@ def test_the_city_screens_ship_the_candidates_runs_on_the_days_under_500_request
     # city corpus's 309 days under 500 requests (room.md); seed 1 of hgs-750 is the city hgs page's
     from pathlib import Path
 
-    from hyperdvrp.experiments import city_corpus, load_day, portfolio_cells, read_arms
+    from hyperdvrp.experiments import city_corpus, portfolio_cells, read_arms
+    from hyperdvrp.experiments._corpus import days_below
 
     root = Path(__file__).parents[2]
     shipped = read_archive(root / "docs" / "portfolio_city" / "screens.jsonl.gz")
-    small = [d for d in city_corpus() if load_day(d.key).n_requests < 500]
+    small = days_below(city_corpus(), 500)
     memso = portfolio_cells(small, read_arms(root / "benchmarks" / "screen_city_memso.toml"))
     hgs = read_arms(root / "benchmarks" / "screen_city_hgs.toml")
     hgs_1000 = portfolio_cells(small, [a for a in hgs if a.name == "hgs-1000"])
